@@ -1,0 +1,87 @@
+//! The command line: clap types in one place, one `run` per subcommand, exit codes decided
+//! only here (0 success, 1 "different" for diff, 2 error). Data to stdout, diagnostics to
+//! stderr; a closed stdout (broken pipe) is a clean exit.
+
+mod fuzzy;
+mod inspect;
+mod record;
+mod scenario;
+mod schemas;
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// navrec: record, replay and compare neuro-fuzzy navigation of a car-like robot.
+#[derive(Debug, Parser)]
+#[command(name = "navrec", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Simulate one run of one approach on one scenario and record it to MCAP.
+    Record(record::Args),
+    /// Evaluate the manual FLC for one input and print its full trace.
+    Fuzzy(fuzzy::Args),
+    /// Read a recording back and print its configuration, outcome and events.
+    Inspect(inspect::Args),
+    /// Print a scenario as JSON (the format `record --scenario` reads).
+    Scenario(scenario::Args),
+    /// Write the JSON Schemas of every recorded message.
+    Schemas(schemas::Args),
+}
+
+/// Outcome of a subcommand that succeeded.
+pub enum Status {
+    Ok,
+    /// A comparison found differences (exit 1).
+    Different,
+}
+
+/// Writes to stdout, treating a closed pipe as success.
+pub fn out(text: &str) -> anyhow::Result<()> {
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|_| stdout.flush())
+    {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => Ok(r?),
+    }
+}
+
+/// Runs the CLI and returns the process exit code.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        Command::Record(a) => record::run(a),
+        Command::Fuzzy(a) => fuzzy::run(a),
+        Command::Inspect(a) => inspect::run(a),
+        Command::Scenario(a) => scenario::run(a),
+        Command::Schemas(a) => schemas::run(a),
+    };
+    match result {
+        Ok(Status::Ok) => ExitCode::SUCCESS,
+        Ok(Status::Different) => ExitCode::from(1),
+        Err(e) => {
+            if let Some(io) = e.downcast_ref::<std::io::Error>() {
+                if io.kind() == std::io::ErrorKind::BrokenPipe {
+                    return ExitCode::SUCCESS;
+                }
+            }
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

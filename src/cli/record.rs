@@ -1,0 +1,179 @@
+//! `navrec record`: simulate one run and write it to MCAP.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+
+use super::{out, Status};
+use crate::control::Approach;
+use crate::params::{AvoidanceMode, ModelParams};
+use crate::record::McapSink;
+use crate::sim::{self, RunSetup};
+use crate::world::Scenario;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Approach: default, flc, nn-flc, ga-flc, ga-anfis, potential-field (or a1..a6).
+    #[arg(long, short = 'a')]
+    pub approach: Approach,
+    /// Number of obstacles N (0-64; the paper's cases are 4, 8, 12, 16).
+    #[arg(long, short = 'n', default_value_t = 8)]
+    pub obstacles: usize,
+    /// Scenario seed.
+    #[arg(long, short = 's', default_value_t = 1)]
+    pub seed: u64,
+    /// Load the scenario from a JSON file (as printed by `navrec scenario`) instead.
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Which obstacles the collision-avoidance scheme checks.
+    #[arg(long, value_enum, default_value_t = AvoidanceArg::All)]
+    pub avoidance: AvoidanceArg,
+    /// Knowledge base of a learned approach (default: the shipped one for N).
+    #[arg(long)]
+    pub kb: Option<PathBuf>,
+    /// Output file (default: recordings/<approach>-n<N>-s<seed>.mcap).
+    #[arg(long, short = 'o')]
+    pub output: Option<PathBuf>,
+    /// Record decision CPU times as 0, so that equal runs give byte-identical files.
+    #[arg(long)]
+    pub no_cpu_time: bool,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum AvoidanceArg {
+    All,
+    Critical,
+}
+
+impl From<AvoidanceArg> for AvoidanceMode {
+    fn from(a: AvoidanceArg) -> Self {
+        match a {
+            AvoidanceArg::All => AvoidanceMode::All,
+            AvoidanceArg::Critical => AvoidanceMode::Critical,
+        }
+    }
+}
+
+/// Loads and validates a scenario file.
+pub fn load_scenario(
+    path: &Path,
+    model: &ModelParams,
+    robot_radius: f64,
+) -> anyhow::Result<Scenario> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read scenario file {}", path.display()))?;
+    let s: Scenario = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a valid scenario JSON file", path.display()))?;
+    s.validate(model, robot_radius)
+        .with_context(|| format!("invalid scenario in {}", path.display()))?;
+    Ok(s)
+}
+
+/// Builds the setup of a run from approach, scenario and options.
+pub fn make_setup(
+    approach: Approach,
+    scenario: Scenario,
+    model: ModelParams,
+    kb: Option<&Path>,
+) -> anyhow::Result<RunSetup> {
+    if kb.is_some() && !approach.is_learned() {
+        bail!("--kb is only for the learned approaches (nn-flc, ga-flc, ga-anfis), not {approach}");
+    }
+    if approach.is_learned() {
+        let loaded = crate::setup::load_kb(approach, scenario.case, kb)?;
+        let mut s = RunSetup::new(approach, loaded.controller, scenario);
+        s.model = model;
+        s.kb_id = Some(loaded.id);
+        s.kb_digest = Some(loaded.digest);
+        Ok(s)
+    } else {
+        Ok(crate::setup::builtin_setup(approach, scenario, model)?)
+    }
+}
+
+/// Default output path of a run.
+pub fn default_output(approach: Approach, n: usize, seed: Option<u64>) -> PathBuf {
+    let seed = seed
+        .map(|s| format!("s{s}"))
+        .unwrap_or_else(|| "custom".into());
+    PathBuf::from("recordings").join(format!("{}-n{n}-{seed}.mcap", approach.name()))
+}
+
+/// Runs and records; returns the summary and the written path.
+pub fn record_to(setup: &RunSetup, path: &Path) -> anyhow::Result<crate::frame::SummaryMsg> {
+    let mut sink = McapSink::create(path)
+        .with_context(|| format!("cannot create recording {}", path.display()))?;
+    let result = sim::run(setup, None, &mut sink, true)?;
+    sink.finish()?;
+    Ok(result.summary)
+}
+
+/// One-line summary.
+pub fn summary_line(
+    approach: Approach,
+    n: usize,
+    seed: Option<u64>,
+    s: &crate::frame::SummaryMsg,
+    path: &Path,
+) -> String {
+    let seed = seed.map(|s| s.to_string()).unwrap_or_else(|| "-".into());
+    format!(
+        "{approach} N={n} seed={seed}: {} in {:.3} s, {} steps, {} stalls, {} deadlocks, path {:.2} m, {:.1} us/decision -> {}\n",
+        s.outcome,
+        s.travel_time_s,
+        s.steps,
+        s.stalls,
+        s.deadlocks,
+        s.path_length_m,
+        s.cpu_time_ns_mean / 1000.0,
+        path.display()
+    )
+}
+
+pub fn run(a: Args) -> anyhow::Result<Status> {
+    let mut model = ModelParams::default();
+    model.avoidance = a.avoidance.into();
+    let robot = crate::params::RobotParams::default();
+    let scenario = match &a.scenario {
+        Some(p) => load_scenario(p, &model, robot.radius_m)?,
+        None => Scenario::generate(a.obstacles, a.seed, &model)
+            .context("cannot generate the scenario")?,
+    };
+    let n = scenario.obstacles.len();
+    let mut setup = make_setup(a.approach, scenario, model, a.kb.as_deref())?;
+    setup.cpu_timing = !a.no_cpu_time;
+    let path = match a.output {
+        Some(p) => p,
+        None => {
+            let p = default_output(a.approach, n, setup.scenario.seed);
+            if let Some(d) = p.parent() {
+                std::fs::create_dir_all(d)
+                    .with_context(|| format!("cannot create {}", d.display()))?;
+            }
+            p
+        }
+    };
+    let summary = record_to(&setup, &path)?;
+    if a.json {
+        let v = serde_json::json!({
+            "approach": a.approach.name(),
+            "obstacles": n,
+            "seed": setup.scenario.seed,
+            "output": path,
+            "summary": summary,
+        });
+        out(&(serde_json::to_string_pretty(&v)? + "\n"))?;
+    } else {
+        out(&summary_line(
+            a.approach,
+            n,
+            setup.scenario.seed,
+            &summary,
+            &path,
+        ))?;
+    }
+    Ok(Status::Ok)
+}

@@ -1,0 +1,24 @@
+//! `navrec scenario`: print a generated scenario as JSON.
+
+use anyhow::Context;
+
+use super::{out, Status};
+use crate::params::ModelParams;
+use crate::world::Scenario;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Number of obstacles N (0-64).
+    #[arg(long, short = 'n', default_value_t = 8)]
+    pub obstacles: usize,
+    /// Scenario seed.
+    #[arg(long, short = 's', default_value_t = 1)]
+    pub seed: u64,
+}
+
+pub fn run(a: Args) -> anyhow::Result<Status> {
+    let s = Scenario::generate(a.obstacles, a.seed, &ModelParams::default())
+        .context("cannot generate the scenario")?;
+    out(&(serde_json::to_string_pretty(&s)? + "\n"))?;
+    Ok(Status::Ok)
+}

@@ -1,0 +1,54 @@
+//! `navrec schemas`: write (or print) the JSON Schemas of every recorded message.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use super::{out, Status};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Directory to write the schema files to (prints them if absent).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// File name of a topic's schema, e.g. `/run/config` -> `run.config.schema.json`.
+pub fn file_name(topic: &str) -> String {
+    format!(
+        "{}.schema.json",
+        topic.trim_start_matches('/').replace('/', ".")
+    )
+}
+
+/// Every schema navrec writes: run topics and any others registered by later layers.
+pub fn all() -> Vec<(String, serde_json::Value)> {
+    crate::frame::schemas()
+        .into_iter()
+        .map(|(topic, _, s)| (file_name(topic), s))
+        .collect()
+}
+
+pub fn run(a: Args) -> anyhow::Result<Status> {
+    let schemas = all();
+    match a.out {
+        Some(dir) => {
+            std::fs::create_dir_all(&dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+            for (name, s) in schemas {
+                let p = dir.join(&name);
+                std::fs::write(&p, serde_json::to_string_pretty(&s)? + "\n")
+                    .with_context(|| format!("cannot write {}", p.display()))?;
+            }
+        }
+        None => {
+            for (name, s) in schemas {
+                out(&format!(
+                    "// {name}\n{}\n",
+                    serde_json::to_string_pretty(&s)?
+                ))?;
+            }
+        }
+    }
+    Ok(Status::Ok)
+}

@@ -1,0 +1,187 @@
+//! The motion planners of the six approaches. Each sees an [`Observation`] (the critical
+//! obstacle's distance and angle, the goal) and returns a [`PlannerOutput`] carrying its own
+//! trace (memberships, fired rules, forces).
+
+pub mod anfis;
+pub mod flc;
+pub mod potential;
+
+use serde::{Deserialize, Serialize};
+
+use crate::frame::{FiredRuleMsg, MembershipsMsg, PotentialMsg};
+use crate::math::Vec2;
+
+pub use flc::{FlcParams, ManualFlc};
+pub use potential::PotentialField;
+
+/// The six approaches of the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Approach {
+    /// Approach 1: maximum acceleration, zero deviation, avoidance only.
+    Default,
+    /// Approach 2: the manually-constructed Mamdani FLC.
+    Flc,
+    /// Approach 3: the FLC with its widths tuned by back-propagation.
+    NnFlc,
+    /// Approach 4: the FLC with rules and widths tuned by a GA.
+    GaFlc,
+    /// Approach 5: a GA-tuned Takagi-Sugeno ANFIS.
+    GaAnfis,
+    /// Approach 6: the potential field method.
+    PotentialField,
+}
+
+impl Approach {
+    /// All approaches in the paper's order.
+    pub const ALL: [Approach; 6] = [
+        Approach::Default,
+        Approach::Flc,
+        Approach::NnFlc,
+        Approach::GaFlc,
+        Approach::GaAnfis,
+        Approach::PotentialField,
+    ];
+
+    /// Canonical name (`default`, `flc`, `nn-flc`, `ga-flc`, `ga-anfis`, `potential-field`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Approach::Default => "default",
+            Approach::Flc => "flc",
+            Approach::NnFlc => "nn-flc",
+            Approach::GaFlc => "ga-flc",
+            Approach::GaAnfis => "ga-anfis",
+            Approach::PotentialField => "potential-field",
+        }
+    }
+
+    /// The paper's number (1-6).
+    pub fn number(self) -> u8 {
+        Self::ALL
+            .iter()
+            .position(|a| *a == self)
+            .map(|i| i as u8 + 1)
+            .unwrap_or(0)
+    }
+
+    /// Whether the approach needs a trained knowledge base.
+    pub fn is_learned(self) -> bool {
+        matches!(self, Approach::NnFlc | Approach::GaFlc | Approach::GaAnfis)
+    }
+
+    /// Parses a name or the paper's alias (`a1`..`a6`, `1`..`6`).
+    pub fn parse(s: &str) -> Option<Approach> {
+        let s = s.trim().to_ascii_lowercase();
+        let by_number = |n: usize| Self::ALL.get(n.wrapping_sub(1)).copied();
+        if let Some(rest) = s.strip_prefix('a') {
+            if let Ok(n) = rest.parse::<usize>() {
+                return by_number(n);
+            }
+        }
+        if let Ok(n) = s.parse::<usize>() {
+            return by_number(n);
+        }
+        let s = s.replace('_', "-");
+        Self::ALL
+            .iter()
+            .copied()
+            .find(|a| a.name() == s)
+            .or(match s.as_str() {
+                "pf" | "potential" => Some(Approach::PotentialField),
+                "anfis" => Some(Approach::GaAnfis),
+                "manual-flc" | "mamdani" => Some(Approach::Flc),
+                _ => None,
+            })
+    }
+}
+
+impl std::fmt::Display for Approach {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Approach {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Approach::parse(s).ok_or_else(|| {
+            format!(
+                "unknown approach '{s}'; expected one of default, flc, nn-flc, ga-flc, ga-anfis, potential-field (or a1..a6)"
+            )
+        })
+    }
+}
+
+/// What a planner sees at a decision point with a critical obstacle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// Surface gap to the critical obstacle, m.
+    pub distance_m: f64,
+    /// Angle from the robot-goal line to the robot-obstacle line, deg (negative = left).
+    pub angle_deg: f64,
+    /// Robot position.
+    pub robot: Vec2,
+    /// Goal position.
+    pub goal: Vec2,
+    /// Critical obstacle centre.
+    pub obstacle: Vec2,
+    /// Critical obstacle radius.
+    pub obstacle_radius: f64,
+    /// Robot radius.
+    pub robot_radius: f64,
+}
+
+/// A planner's answer with its trace.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PlannerOutput {
+    /// Deviation from the robot-goal line, deg (negative = left); None if no rule fired.
+    pub outputs: Option<(f64, f64)>,
+    pub memberships: Option<MembershipsMsg>,
+    pub fired_rules: Vec<FiredRuleMsg>,
+    pub potential: Option<PotentialMsg>,
+}
+
+/// A ready-to-run planner for one approach.
+#[derive(Debug, Clone)]
+pub enum Controller {
+    Default,
+    Flc(Box<ManualFlc>),
+    Anfis(Box<anfis::AnfisController>),
+    PotentialField(PotentialField),
+}
+
+impl Controller {
+    /// Plans deviation (deg) and acceleration for an observation with a critical obstacle.
+    /// `accel_max` is the default rule's acceleration.
+    pub fn plan(&self, obs: &Observation, accel_max: f64) -> PlannerOutput {
+        match self {
+            Controller::Default => PlannerOutput {
+                outputs: Some((0.0, accel_max)),
+                ..Default::default()
+            },
+            Controller::Flc(flc) => flc.plan(obs),
+            Controller::Anfis(anfis) => anfis.plan(obs),
+            Controller::PotentialField(pf) => pf.plan(obs),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn aliases_parse() {
+        assert_eq!(Approach::parse("a1"), Some(Approach::Default));
+        assert_eq!(Approach::parse("A2"), Some(Approach::Flc));
+        assert_eq!(Approach::parse("a6"), Some(Approach::PotentialField));
+        assert_eq!(Approach::parse("ga_anfis"), Some(Approach::GaAnfis));
+        assert_eq!(Approach::parse("a7"), None);
+        assert_eq!(Approach::parse("a0"), None);
+        assert_eq!(Approach::parse("banana"), None);
+        for a in Approach::ALL {
+            assert_eq!(Approach::parse(a.name()), Some(a));
+            assert_eq!(Approach::parse(&format!("a{}", a.number())), Some(a));
+        }
+    }
+}

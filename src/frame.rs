@@ -1,0 +1,491 @@
+//! The recorded messages (the MCAP contract) and the sink the simulator emits them into.
+//! One struct per topic; the simulator knows nothing about MCAP.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use crate::params::{AvoidanceMode, ModelParams, RobotParams};
+use crate::robot::{ConstraintCheck, Phase};
+use crate::world::Scenario;
+
+/// Version of the recording format; readers refuse newer ones.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// `/run/config`: everything needed to re-run the recording.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct RunConfig {
+    pub format_version: u32,
+    pub navrec_version: String,
+    /// Approach name, e.g. `flc` (see `navrec record --help`).
+    pub approach: String,
+    /// Paper number of the approach (1-6).
+    pub approach_number: u8,
+    /// Knowledge-base id (learned approaches) or null.
+    pub kb_id: Option<String>,
+    /// SHA-256 of the knowledge-base file, or null.
+    pub kb_digest: Option<String>,
+    /// Scenario seed (null for a hand-made scenario).
+    pub seed: Option<u64>,
+    /// Number of obstacles N.
+    pub obstacles: usize,
+    pub avoidance: AvoidanceMode,
+    /// Whether decision CPU times were measured (false: recorded as 0 for identical files).
+    pub cpu_timing: bool,
+    pub robot: RobotParams,
+    pub model: ModelParams,
+    pub scenario: Scenario,
+}
+
+/// One obstacle in `/world/obstacles`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ObstacleState {
+    pub id: u32,
+    pub x: f64,
+    pub y: f64,
+    pub vx: f64,
+    pub vy: f64,
+    pub radius: f64,
+}
+
+/// `/world/obstacles`: every obstacle at a decision point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ObstaclesMsg {
+    pub step: u32,
+    pub t: f64,
+    pub obstacles: Vec<ObstacleState>,
+}
+
+/// `/robot/state`: pose at a decision point or a phase boundary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct RobotStateMsg {
+    pub step: u32,
+    pub t: f64,
+    pub x: f64,
+    pub y: f64,
+    /// Heading, rad, counter-clockwise from +x.
+    pub theta: f64,
+    /// Speed, m/s.
+    pub speed: f64,
+    /// Signed tangential acceleration of the phase that starts here, m/s^2.
+    pub accel: f64,
+    /// Turn rate of the phase that starts here, rad/s.
+    pub turn_rate: f64,
+    /// The phase that starts here.
+    pub phase: Phase,
+}
+
+/// Why an obstacle is not a candidate for the critical obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum RejectReason {
+    /// Its circle does not reach inside the extended circle.
+    TooFar,
+    /// Its centre is outside the +-60 deg cone about the robot's main axis.
+    OutsideCone,
+    /// It is not closing in (relative velocity pointing away).
+    MovingAway,
+    /// A candidate, but another candidate is nearer.
+    NotNearest,
+}
+
+/// One obstacle as the critical-obstacle search saw it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct CandidateMsg {
+    pub id: u32,
+    /// Chosen as the critical obstacle.
+    pub accepted: bool,
+    pub reason: Option<RejectReason>,
+    /// Surface gap to the robot, m.
+    pub gap_m: f64,
+    /// Angle of its centre from the robot's main axis, deg (negative = left).
+    pub axis_angle_deg: f64,
+    /// Closing speed (positive = closing in), m/s.
+    pub closing_mps: f64,
+}
+
+/// Planner inputs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct InputsMsg {
+    /// Surface gap to the critical obstacle, m.
+    pub distance_m: f64,
+    /// Angle from the robot-goal line to the robot-obstacle line, deg (negative = left).
+    pub angle_deg: f64,
+}
+
+/// Membership of an input in one term.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct TermValue {
+    pub term: String,
+    pub value: f64,
+}
+
+/// Input memberships.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct MembershipsMsg {
+    pub distance: Vec<TermValue>,
+    pub angle: Vec<TermValue>,
+}
+
+/// Area and centre of a fired Mamdani rule for one output.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct AreaCentre {
+    pub area: f64,
+    pub centre: f64,
+}
+
+/// One fired rule.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct FiredRuleMsg {
+    /// Index in the 4 x 5 table (distance * 5 + angle).
+    pub rule: usize,
+    /// Label, e.g. `VN&AL->AR,H` (Mamdani) or `VN&AL` (ANFIS).
+    pub label: String,
+    /// Antecedent terms (distance, angle).
+    pub antecedents: [String; 2],
+    /// Firing strength (min for Mamdani, product for ANFIS).
+    pub strength: f64,
+    /// Consequent terms (deviation, acceleration), Mamdani only.
+    pub consequents: Option<[String; 2]>,
+    /// Centre-of-sums contribution to the deviation, Mamdani only.
+    pub deviation: Option<AreaCentre>,
+    /// Centre-of-sums contribution to the acceleration, Mamdani only.
+    pub accel: Option<AreaCentre>,
+    /// Normalised firing strength, ANFIS only.
+    pub normalized: Option<f64>,
+    /// Consequent values (deviation deg, acceleration m/s^2), ANFIS only.
+    pub consequent_values: Option<[f64; 2]>,
+}
+
+/// Forces of the potential field, N-like units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct PotentialMsg {
+    pub attractive: [f64; 2],
+    pub repulsive: [f64; 2],
+    pub total: [f64; 2],
+}
+
+/// Raw planner outputs before avoidance.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct OutputsMsg {
+    /// Deviation from the robot-goal line, deg (negative = left).
+    pub deviation_deg: f64,
+    /// Acceleration, m/s^2.
+    pub accel: f64,
+}
+
+/// What the collision-avoidance scheme did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct AvoidanceMsg {
+    /// Obstacles checked against the predicted motion.
+    pub checked: Vec<u32>,
+    /// Obstacles in conflict with the planned direction.
+    pub conflicts: Vec<u32>,
+    pub conflict_found: bool,
+    /// Correction applied to the planned direction, deg (negative = left), 0 if none.
+    pub correction_deg: f64,
+    pub correction_applied: bool,
+    /// No free direction within the limits (a stall).
+    pub no_free_direction: bool,
+    /// Per tried correction, the obstacles (or `field`) that blocked it.
+    pub blocked: Vec<BlockedDirection>,
+    /// Smallest predicted clearance over the step for the chosen direction, m.
+    pub min_clearance_m: Option<f64>,
+}
+
+/// A direction the avoidance scheme rejected.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct BlockedDirection {
+    pub correction_deg: f64,
+    pub obstacles: Vec<u32>,
+    pub field: bool,
+    pub infeasible: bool,
+}
+
+/// How the step is executed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum StepKind {
+    Move,
+    FinalApproach,
+    /// Stationary: no free direction.
+    StallNoFreeDirection,
+    /// Stationary: the plan violates a constraint.
+    StallInfeasible,
+}
+
+/// `/planner/decision`: one decision with its full trace.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DecisionMsg {
+    pub step: u32,
+    pub t: f64,
+    pub x: f64,
+    pub y: f64,
+    /// Heading at the decision point, rad.
+    pub heading: f64,
+    /// Bearing of the goal, rad.
+    pub goal_bearing: f64,
+    pub distance_to_goal_m: f64,
+    pub candidates: Vec<CandidateMsg>,
+    pub critical: Option<u32>,
+    pub inputs: Option<InputsMsg>,
+    pub memberships: Option<MembershipsMsg>,
+    pub fired_rules: Vec<FiredRuleMsg>,
+    pub no_rule_fired: bool,
+    pub potential: Option<PotentialMsg>,
+    /// Planner outputs (the default rule when there is no critical obstacle).
+    pub outputs: OutputsMsg,
+    /// Where the outputs came from: `planner`, `no_critical_obstacle`, `no_rule_fired`.
+    pub source: String,
+    pub avoidance: AvoidanceMsg,
+    /// Final direction, rad, and as deviation from the goal line, deg.
+    pub final_heading: f64,
+    pub final_deviation_deg: f64,
+    pub final_accel: f64,
+    pub kind: StepKind,
+    /// CPU time of the decision, ns (0 when timing is off).
+    pub cpu_time_ns: u64,
+}
+
+/// `/robot/constraints`: every check of the executed step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ConstraintsMsg {
+    pub step: u32,
+    pub t: f64,
+    /// Whether these are the checks of a plan that was rejected (the robot stood still).
+    pub plan_rejected: bool,
+    pub checks: Vec<ConstraintCheck>,
+}
+
+/// Kinds of events.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, PartialOrd, Ord,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum EventKind {
+    Stall,
+    Deadlock,
+    InfeasiblePlan,
+    NoRuleFired,
+    AvoidanceCorrection,
+    Collision,
+    GoalReached,
+    Timeout,
+}
+
+/// `/events`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct EventMsg {
+    pub kind: EventKind,
+    pub step: u32,
+    pub t: f64,
+    pub x: f64,
+    pub y: f64,
+    /// Obstacle involved, if any.
+    pub obstacle: Option<u32>,
+    pub detail: String,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    Reached,
+    Collision,
+    Timeout,
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Outcome::Reached => "reached",
+            Outcome::Collision => "collision",
+            Outcome::Timeout => "timeout",
+        })
+    }
+}
+
+/// Details of a collision.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct CollisionMsg {
+    pub obstacle: u32,
+    pub t: f64,
+    pub x: f64,
+    pub y: f64,
+    pub robot_moving: bool,
+    /// Angle of the obstacle from the robot's heading at contact, deg (negative = left).
+    pub contact_angle_deg: f64,
+    /// Hit from behind (contact more than 90 deg off the heading).
+    pub from_behind: bool,
+}
+
+/// `/run/summary`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SummaryMsg {
+    pub outcome: Outcome,
+    /// Travel time, s (for failures: the time at which the run ended).
+    pub travel_time_s: f64,
+    pub steps: u32,
+    pub stalls: u32,
+    pub deadlocks: u32,
+    pub collisions: u32,
+    pub collision: Option<CollisionMsg>,
+    pub path_length_m: f64,
+    pub final_x: f64,
+    pub final_y: f64,
+    pub distance_to_goal_m: f64,
+    pub cpu_time_ns_mean: f64,
+    pub cpu_time_ns_max: u64,
+}
+
+/// One recorded message with its simulated time.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Frame {
+    Config(Box<RunConfig>),
+    Obstacles(ObstaclesMsg),
+    RobotState(RobotStateMsg),
+    Decision(Box<DecisionMsg>),
+    Constraints(ConstraintsMsg),
+    Event(EventMsg),
+    Summary(SummaryMsg),
+}
+
+/// Topic names, exactly as the MCAP files carry them.
+pub mod topics {
+    pub const CONFIG: &str = "/run/config";
+    pub const OBSTACLES: &str = "/world/obstacles";
+    pub const ROBOT_STATE: &str = "/robot/state";
+    pub const DECISION: &str = "/planner/decision";
+    pub const CONSTRAINTS: &str = "/robot/constraints";
+    pub const EVENTS: &str = "/events";
+    pub const SUMMARY: &str = "/run/summary";
+    /// All run topics in channel order.
+    pub const ALL: [&str; 7] = [
+        CONFIG,
+        OBSTACLES,
+        ROBOT_STATE,
+        DECISION,
+        CONSTRAINTS,
+        EVENTS,
+        SUMMARY,
+    ];
+}
+
+impl Frame {
+    /// Topic of the frame.
+    pub fn topic(&self) -> &'static str {
+        match self {
+            Frame::Config(_) => topics::CONFIG,
+            Frame::Obstacles(_) => topics::OBSTACLES,
+            Frame::RobotState(_) => topics::ROBOT_STATE,
+            Frame::Decision(_) => topics::DECISION,
+            Frame::Constraints(_) => topics::CONSTRAINTS,
+            Frame::Event(_) => topics::EVENTS,
+            Frame::Summary(_) => topics::SUMMARY,
+        }
+    }
+
+    /// Simulated time of the frame, s.
+    pub fn time(&self) -> f64 {
+        match self {
+            Frame::Config(_) => 0.0,
+            Frame::Obstacles(m) => m.t,
+            Frame::RobotState(m) => m.t,
+            Frame::Decision(m) => m.t,
+            Frame::Constraints(m) => m.t,
+            Frame::Event(m) => m.t,
+            Frame::Summary(m) => m.travel_time_s,
+        }
+    }
+
+    /// The message as JSON.
+    pub fn to_json(&self) -> serde_json::Result<Vec<u8>> {
+        match self {
+            Frame::Config(m) => serde_json::to_vec(m),
+            Frame::Obstacles(m) => serde_json::to_vec(m),
+            Frame::RobotState(m) => serde_json::to_vec(m),
+            Frame::Decision(m) => serde_json::to_vec(m),
+            Frame::Constraints(m) => serde_json::to_vec(m),
+            Frame::Event(m) => serde_json::to_vec(m),
+            Frame::Summary(m) => serde_json::to_vec(m),
+        }
+    }
+
+    /// Parses a message of `topic`; `None` for an unknown topic.
+    pub fn from_json(topic: &str, data: &[u8]) -> Option<serde_json::Result<Frame>> {
+        Some(match topic {
+            topics::CONFIG => serde_json::from_slice(data).map(|m| Frame::Config(Box::new(m))),
+            topics::OBSTACLES => serde_json::from_slice(data).map(Frame::Obstacles),
+            topics::ROBOT_STATE => serde_json::from_slice(data).map(Frame::RobotState),
+            topics::DECISION => serde_json::from_slice(data).map(|m| Frame::Decision(Box::new(m))),
+            topics::CONSTRAINTS => serde_json::from_slice(data).map(Frame::Constraints),
+            topics::EVENTS => serde_json::from_slice(data).map(Frame::Event),
+            topics::SUMMARY => serde_json::from_slice(data).map(Frame::Summary),
+            _ => return None,
+        })
+    }
+}
+
+/// Where the simulator sends its frames.
+pub trait FrameSink {
+    type Error;
+    fn emit(&mut self, frame: Frame) -> Result<(), Self::Error>;
+}
+
+impl FrameSink for Vec<Frame> {
+    type Error = std::convert::Infallible;
+    fn emit(&mut self, frame: Frame) -> Result<(), Self::Error> {
+        self.push(frame);
+        Ok(())
+    }
+}
+
+/// A sink that drops everything (runs without recording, e.g. training).
+pub struct NullSink;
+
+impl FrameSink for NullSink {
+    type Error = std::convert::Infallible;
+    fn emit(&mut self, _frame: Frame) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
+
+/// JSON Schemas of every run topic, `(topic, schema name, schema JSON)`.
+pub fn schemas() -> Vec<(&'static str, &'static str, serde_json::Value)> {
+    vec![
+        (
+            topics::CONFIG,
+            "navrec.RunConfig",
+            serde_json::to_value(schemars::schema_for!(RunConfig)).unwrap_or_default(),
+        ),
+        (
+            topics::OBSTACLES,
+            "navrec.Obstacles",
+            serde_json::to_value(schemars::schema_for!(ObstaclesMsg)).unwrap_or_default(),
+        ),
+        (
+            topics::ROBOT_STATE,
+            "navrec.RobotState",
+            serde_json::to_value(schemars::schema_for!(RobotStateMsg)).unwrap_or_default(),
+        ),
+        (
+            topics::DECISION,
+            "navrec.Decision",
+            serde_json::to_value(schemars::schema_for!(DecisionMsg)).unwrap_or_default(),
+        ),
+        (
+            topics::CONSTRAINTS,
+            "navrec.Constraints",
+            serde_json::to_value(schemars::schema_for!(ConstraintsMsg)).unwrap_or_default(),
+        ),
+        (
+            topics::EVENTS,
+            "navrec.Event",
+            serde_json::to_value(schemars::schema_for!(EventMsg)).unwrap_or_default(),
+        ),
+        (
+            topics::SUMMARY,
+            "navrec.Summary",
+            serde_json::to_value(schemars::schema_for!(SummaryMsg)).unwrap_or_default(),
+        ),
+    ]
+}

@@ -1,0 +1,159 @@
+//! A first-order Takagi-Sugeno ANFIS with two inputs and two outputs (paper section 3.5,
+//! Eq. 21-24): product firing strengths, normalisation, linear consequents.
+
+use serde::{Deserialize, Serialize};
+
+use super::Variable;
+
+/// Linear consequent y = a d + b angle + c.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Linear {
+    pub a: f64,
+    pub b: f64,
+    pub c: f64,
+}
+
+impl Linear {
+    pub fn eval(&self, x: [f64; 2]) -> f64 {
+        self.a * x[0] + self.b * x[1] + self.c
+    }
+}
+
+/// One ANFIS rule: antecedent terms and a linear consequent per output.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TskRule {
+    pub antecedents: [usize; 2],
+    pub consequents: [Linear; 2],
+}
+
+/// The network: input variables and rules.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Tsk {
+    pub inputs: [Variable; 2],
+    pub rules: Vec<TskRule>,
+    /// Output clamps (min, max) per output.
+    pub clamps: [(f64, f64); 2],
+}
+
+/// A fired ANFIS rule.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TskFired {
+    pub rule: usize,
+    pub antecedents: [usize; 2],
+    /// Product firing strength (Eq. 21).
+    pub strength: f64,
+    /// Normalised strength (Eq. 22).
+    pub normalized: f64,
+    /// Consequent values per output (Eq. 23 before weighting).
+    pub values: [f64; 2],
+}
+
+/// Trace of one ANFIS evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TskInference {
+    pub memberships: [Vec<f64>; 2],
+    pub fired: Vec<TskFired>,
+    /// Clamped outputs, or None if no rule fired.
+    pub outputs: Option<[f64; 2]>,
+}
+
+impl Tsk {
+    /// Evaluates the network (pure).
+    pub fn infer(&self, x: [f64; 2]) -> TskInference {
+        let memberships = [
+            self.inputs[0].memberships(x[0]),
+            self.inputs[1].memberships(x[1]),
+        ];
+        let mut fired = Vec::new();
+        let mut total = 0.0;
+        for (i, r) in self.rules.iter().enumerate() {
+            let w = memberships[0][r.antecedents[0]] * memberships[1][r.antecedents[1]];
+            if w > 0.0 {
+                total += w;
+                fired.push(TskFired {
+                    rule: i,
+                    antecedents: r.antecedents,
+                    strength: w,
+                    normalized: 0.0,
+                    values: [r.consequents[0].eval(x), r.consequents[1].eval(x)],
+                });
+            }
+        }
+        if total <= 0.0 {
+            return TskInference {
+                memberships,
+                fired,
+                outputs: None,
+            };
+        }
+        let mut out = [0.0; 2];
+        for f in &mut fired {
+            f.normalized = f.strength / total;
+            for (k, o) in out.iter_mut().enumerate() {
+                *o += f.normalized * f.values[k];
+            }
+        }
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = o.clamp(self.clamps[k].0, self.clamps[k].1);
+        }
+        TskInference {
+            memberships,
+            fired,
+            outputs: Some(out),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn net(c_dev: f64) -> Tsk {
+        let d = Variable::input("distance", &["VN", "NR", "FR", "VF"], 0.1, 0.7);
+        let a = Variable::input("angle", &["LT", "AL", "AH", "AR", "RT"], -70.0, 35.0);
+        let mut rules = Vec::new();
+        for i in 0..4 {
+            for j in 0..5 {
+                rules.push(TskRule {
+                    antecedents: [i, j],
+                    consequents: [
+                        Linear {
+                            a: 0.0,
+                            b: 0.0,
+                            c: c_dev + j as f64,
+                        },
+                        Linear {
+                            a: 0.01,
+                            b: 0.0,
+                            c: 0.01,
+                        },
+                    ],
+                });
+            }
+        }
+        Tsk {
+            inputs: [d, a],
+            rules,
+            clamps: [(-90.0, 90.0), (0.005, 0.05)],
+        }
+    }
+
+    #[test]
+    fn normalised_strengths_sum_to_one_and_weight_outputs() {
+        let n = net(10.0);
+        let inf = n.infer([0.7, -40.0]);
+        let s: f64 = inf.fired.iter().map(|f| f.normalized).sum();
+        assert!((s - 1.0).abs() < 1e-12);
+        // VN/NR x LT/AL: products 1/7*1/7, 1/7*6/7, 6/7*1/7, 6/7*6/7, angle columns 0 and 1.
+        let [dev, acc] = inf.outputs.unwrap();
+        let expect = 10.0 + 6.0 / 7.0; // weight of column AL is 6/7
+        assert!((dev - expect).abs() < 1e-9, "{dev}");
+        assert!((acc - (0.01 * 0.7 + 0.01)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn outputs_are_clamped() {
+        let inf = net(500.0).infer([1.0, 0.0]);
+        assert_eq!(inf.outputs.unwrap()[0], 90.0);
+    }
+}

@@ -1,0 +1,17 @@
+//! navrec: a log-first simulator of the car-like robot of Hui, Mahendar and Pratihar (2006)
+//! navigating among moving obstacles with six approaches, recording every decision to MCAP.
+//!
+//! Layers, lower never importing higher: `math params` -> `fuzzy world robot` -> `control`
+//! -> `frame sim` -> `record` -> `cli`.
+
+pub mod cli;
+pub mod control;
+pub mod frame;
+pub mod fuzzy;
+pub mod math;
+pub mod params;
+pub mod record;
+pub mod robot;
+pub mod setup;
+pub mod sim;
+pub mod world;

@@ -1,0 +1,208 @@
+//! Robot and model parameters (SPEC sections 2-6), with the paper's values as defaults.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// Physical robot parameters and limits (paper section 4, SPEC 3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RobotParams {
+    /// Mass in kg (default: 0.5).
+    pub mass_kg: f64,
+    /// Power of each motor in W (default: 4.55).
+    pub motor_power_w: f64,
+    /// Maximum motor speed in rpm (default: 7200).
+    pub motor_max_rpm: f64,
+    /// Wheel radius in m (default: 0.0215, a 43 mm wheel).
+    pub wheel_radius_m: f64,
+    /// Gear ratio (default: 7.5).
+    pub gear_ratio: f64,
+    /// Time step dT in s (default: 16).
+    pub dt_secs: f64,
+    /// Minimum radius of curvature in m (default: 0.063).
+    pub rho_min_m: f64,
+    /// Acceleration range in m/s^2 (default: 0.005..0.05).
+    pub accel_min_mps2: f64,
+    /// Maximum planned acceleration in m/s^2 (default: 0.05).
+    pub accel_max_mps2: f64,
+    /// Speed range in m/s (default: 0.007..1).
+    pub speed_min_mps: f64,
+    /// Maximum speed in m/s (default: 1).
+    pub speed_max_mps: f64,
+    /// Steering-rate limit in deg/s (default: 30).
+    pub steer_rate_max_dps: f64,
+    /// Gravity in m/s^2 (default: 9.81).
+    pub gravity_mps2: f64,
+    /// Sliding friction coefficient (default: 0.5, our choice).
+    pub friction: f64,
+    /// Bounding-circle radius in m (default: 0.0501, half the 63 x 78 mm diagonal).
+    pub radius_m: f64,
+}
+
+impl Default for RobotParams {
+    fn default() -> Self {
+        Self {
+            mass_kg: 0.5,
+            motor_power_w: 4.55,
+            motor_max_rpm: 7200.0,
+            wheel_radius_m: 0.0215,
+            gear_ratio: 7.5,
+            dt_secs: 16.0,
+            rho_min_m: 0.063,
+            accel_min_mps2: 0.005,
+            accel_max_mps2: 0.05,
+            speed_min_mps: 0.007,
+            speed_max_mps: 1.0,
+            steer_rate_max_dps: 30.0,
+            gravity_mps2: 9.81,
+            friction: 0.5,
+            radius_m: (0.063f64.hypot(0.078)) / 2.0,
+        }
+    }
+}
+
+impl RobotParams {
+    /// Motor acceleration bound of Eq. 6, 60 P / (2 pi r GR M N_max) (0.0748 m/s^2).
+    pub fn motor_accel_limit(&self) -> f64 {
+        60.0 * self.motor_power_w
+            / (std::f64::consts::TAU
+                * self.wheel_radius_m
+                * self.gear_ratio
+                * self.mass_kg
+                * self.motor_max_rpm)
+    }
+
+    /// Sliding bound mu_f g of Eq. 3.
+    pub fn sliding_limit(&self) -> f64 {
+        self.friction * self.gravity_mps2
+    }
+
+    /// Cruise speed of a step planned with acceleration `a`: v = a dT / 4.
+    pub fn cruise_speed(&self, accel_mps2: f64) -> f64 {
+        accel_mps2 * self.dt_secs / 4.0
+    }
+}
+
+/// Which obstacles the collision-avoidance scheme checks (SPEC 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum AvoidanceMode {
+    /// Every obstacle (default).
+    #[default]
+    All,
+    /// Only the critical obstacle, as in the paper.
+    Critical,
+}
+
+impl std::fmt::Display for AvoidanceMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            AvoidanceMode::All => "all",
+            AvoidanceMode::Critical => "critical",
+        })
+    }
+}
+
+/// Model parameters the paper leaves open (documented in docs/MODEL.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ModelParams {
+    /// Field side in m (default: 20).
+    pub field_m: f64,
+    /// Margin of the hypothetical field on each side in m (default: 0.025, a 19.95 m field).
+    pub field_margin_m: f64,
+    /// Start position (default: (1, 1)).
+    pub start: [f64; 2],
+    /// Goal position (default: (19, 19)).
+    pub goal: [f64; 2],
+    /// Initial heading in rad (default: 0, along +x).
+    pub initial_heading_rad: f64,
+    /// Obstacle integration sub-step in s (default: 0.05).
+    pub substep_secs: f64,
+    /// Maximum number of time steps before a timeout (default: 20).
+    pub max_steps: u32,
+    /// Goal tolerance in m (default: 0.05).
+    pub goal_tolerance_m: f64,
+    /// Half-angle of the critical-obstacle search cone in deg (default: 60).
+    pub cone_half_angle_deg: f64,
+    /// Extra clearance of the avoidance check in m (default: 0.05).
+    pub avoidance_clearance_m: f64,
+    /// Correction increment of the avoidance scheme in deg (default: 5).
+    pub avoidance_step_deg: f64,
+    /// Largest avoidance correction in deg (default: 90).
+    pub avoidance_max_deg: f64,
+    /// Which obstacles the avoidance checks (default: all).
+    pub avoidance: AvoidanceMode,
+    /// Heading change above which a step turns, in deg (default: 0.5).
+    pub turn_threshold_deg: f64,
+    /// Progress toward G below which a step counts toward a deadlock, in m (default: 0.05).
+    pub deadlock_progress_m: f64,
+    /// Consecutive low-progress steps that make a deadlock (default: 3).
+    pub deadlock_steps: u32,
+    /// Sampling interval of the avoidance prediction in s (default: 0.25).
+    pub prediction_sample_secs: f64,
+    /// Potential field: attractive gain xi_att (default: 1.0).
+    pub pf_xi_att: f64,
+    /// Potential field: repulsive gain xi_rep (default: 5.0).
+    pub pf_xi_rep: f64,
+    /// Potential field: acceleration per unit force k (default: 0.002).
+    pub pf_accel_gain: f64,
+}
+
+impl Default for ModelParams {
+    fn default() -> Self {
+        Self {
+            field_m: 20.0,
+            field_margin_m: 0.025,
+            start: [1.0, 1.0],
+            goal: [19.0, 19.0],
+            initial_heading_rad: 0.0,
+            substep_secs: 0.05,
+            max_steps: 20,
+            goal_tolerance_m: 0.05,
+            cone_half_angle_deg: 60.0,
+            avoidance_clearance_m: 0.05,
+            avoidance_step_deg: 5.0,
+            avoidance_max_deg: 90.0,
+            avoidance: AvoidanceMode::All,
+            turn_threshold_deg: 0.5,
+            deadlock_progress_m: 0.05,
+            deadlock_steps: 3,
+            prediction_sample_secs: 0.25,
+            pf_xi_att: 1.0,
+            pf_xi_rep: 5.0,
+            pf_accel_gain: 0.002,
+        }
+    }
+}
+
+impl ModelParams {
+    /// Extended-circle radius R_ext: distance covered in one step at maximum acceleration
+    /// from rest to cruise, a_max dT^2 / 4 = 3.2 m (SPEC 6).
+    pub fn extended_radius(&self, robot: &RobotParams) -> f64 {
+        robot.cruise_speed(robot.accel_max_mps2) * robot.dt_secs
+    }
+
+    /// Time limit of a run: the alignment plus `max_steps` steps (324 s by default).
+    pub fn time_limit(&self, robot: &RobotParams) -> f64 {
+        robot.dt_secs / 4.0 + self.max_steps as f64 * robot.dt_secs
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn motor_limit_matches_spec() {
+        let p = RobotParams::default();
+        assert!(
+            (p.motor_accel_limit() - 0.0748).abs() < 5e-5,
+            "{}",
+            p.motor_accel_limit()
+        );
+        assert!((p.radius_m - 0.0501).abs() < 1e-4);
+        let m = ModelParams::default();
+        assert!((m.extended_radius(&p) - 3.2).abs() < 1e-12);
+    }
+}

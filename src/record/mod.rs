@@ -1,0 +1,57 @@
+//! MCAP recordings: the pinned writer (chunked, indexed, zstd, JSON messages with JSON
+//! Schemas), written to a temporary file and renamed into place, and the reader that turns
+//! a recording back into typed messages with clear errors for foreign or broken files.
+
+mod reader;
+mod writer;
+
+pub use reader::{read_mcap_messages, RawMcap, Recording};
+pub use writer::{McapSink, McapWriter, TopicSpec};
+
+use std::path::PathBuf;
+
+/// MCAP profile string of every navrec file.
+pub const PROFILE: &str = "navrec";
+
+/// Errors of reading or writing recordings.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordingError {
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}: not an MCAP file (it does not start with the MCAP magic bytes)")]
+    NotMcap { path: PathBuf },
+    #[error("{path}: truncated or unfinished MCAP file ({detail}); the recording was cut off before it was closed")]
+    Truncated { path: PathBuf, detail: String },
+    #[error("{path}: corrupt MCAP file: {detail}")]
+    Corrupt { path: PathBuf, detail: String },
+    #[error("{path}: MCAP file from another program (profile '{profile}', library '{library}'), not a navrec {kind} recording")]
+    Foreign {
+        path: PathBuf,
+        profile: String,
+        library: String,
+        kind: &'static str,
+    },
+    #[error("{path}: recording format version {found} is newer than this navrec supports ({supported}); upgrade navrec")]
+    NewerFormat {
+        path: PathBuf,
+        found: u32,
+        supported: u32,
+    },
+    #[error("{path}: message on {topic} does not parse: {detail}")]
+    BadMessage {
+        path: PathBuf,
+        topic: String,
+        detail: String,
+    },
+    #[error("{path}: recording has no {topic} message")]
+    MissingTopic { path: PathBuf, topic: String },
+    #[error("MCAP writer: {0}")]
+    Mcap(#[from] mcap::McapError),
+    #[error("JSON encoding: {0}")]
+    Json(#[from] serde_json::Error),
+    #[error("unknown topic {0} (no channel was declared for it)")]
+    UnknownTopic(String),
+}

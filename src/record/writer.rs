@@ -1,0 +1,209 @@
+//! The pinned MCAP writer. Every option that could change the bytes is fixed here: zstd at
+//! the default level, one compression thread, a 1 MiB chunk size, the library string.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use super::{RecordingError, PROFILE};
+use crate::frame::{schemas, Frame, FrameSink};
+
+/// A topic to declare: name, schema name, JSON Schema.
+pub struct TopicSpec {
+    pub topic: String,
+    pub schema_name: String,
+    pub schema: serde_json::Value,
+}
+
+/// An MCAP file being written to `<dir>/.<name>.partial`, renamed to its path on `finish`.
+/// Dropped without `finish`, it removes the partial file and leaves any existing file alone.
+pub struct McapWriter {
+    writer: Option<mcap::Writer<BufWriter<File>>>,
+    channels: BTreeMap<String, u16>,
+    sequence: u32,
+    tmp: PathBuf,
+    path: PathBuf,
+}
+
+fn write_options() -> mcap::WriteOptions {
+    mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .chunk_size(Some(1024 * 1024))
+        .compression_threads(0)
+        .profile(PROFILE)
+        .library(concat!("navrec ", env!("CARGO_PKG_VERSION")))
+}
+
+impl McapWriter {
+    /// Creates the writer and declares the topics.
+    pub fn create(path: &Path, topics: &[TopicSpec]) -> Result<Self, RecordingError> {
+        let io = |source| RecordingError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_else(|| "recording.mcap".into());
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        if !dir.is_dir() {
+            return Err(io(std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                format!("directory {} does not exist", dir.display()),
+            )));
+        }
+        if path.is_dir() {
+            return Err(io(std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "output path is a directory",
+            )));
+        }
+        let tmp = dir.join(format!(".{name}.{}.partial", std::process::id()));
+        let file = File::create(&tmp).map_err(io)?;
+        let mut w = Self {
+            writer: None,
+            channels: BTreeMap::new(),
+            sequence: 0,
+            tmp,
+            path: path.to_path_buf(),
+        };
+        let mut writer = write_options().create(BufWriter::new(file))?;
+        for t in topics {
+            let schema = serde_json::to_vec_pretty(&t.schema)?;
+            let sid = writer.add_schema(&t.schema_name, "jsonschema", &schema)?;
+            let cid = writer.add_channel(sid, &t.topic, "json", &BTreeMap::new())?;
+            w.channels.insert(t.topic.clone(), cid);
+        }
+        w.writer = Some(writer);
+        Ok(w)
+    }
+
+    /// Writes one message at simulated time `t` seconds.
+    pub fn write(&mut self, topic: &str, t_secs: f64, data: &[u8]) -> Result<(), RecordingError> {
+        let cid = *self
+            .channels
+            .get(topic)
+            .ok_or_else(|| RecordingError::UnknownTopic(topic.to_string()))?;
+        let log_time = (t_secs.max(0.0) * 1e9).round() as u64;
+        let seq = self.sequence;
+        self.sequence += 1;
+        if let Some(w) = self.writer.as_mut() {
+            w.write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id: cid,
+                    sequence: seq,
+                    log_time,
+                    publish_time: log_time,
+                },
+                data,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Adds an attachment (e.g. a knowledge base).
+    pub fn attach(
+        &mut self,
+        name: &str,
+        media_type: &str,
+        data: &[u8],
+    ) -> Result<(), RecordingError> {
+        if let Some(w) = self.writer.as_mut() {
+            w.attach(&mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: name.to_string(),
+                media_type: media_type.to_string(),
+                data: std::borrow::Cow::Borrowed(data),
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Adds a metadata record.
+    pub fn metadata(
+        &mut self,
+        name: &str,
+        entries: BTreeMap<String, String>,
+    ) -> Result<(), RecordingError> {
+        if let Some(w) = self.writer.as_mut() {
+            w.write_metadata(&mcap::records::Metadata {
+                name: name.to_string(),
+                metadata: entries,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Finishes the file and renames it into place; returns the final path.
+    pub fn finish(mut self) -> Result<PathBuf, RecordingError> {
+        let io = |p: &Path, source| RecordingError::Io {
+            path: p.to_path_buf(),
+            source,
+        };
+        if let Some(mut w) = self.writer.take() {
+            w.finish()?;
+            let buf = w.into_inner();
+            let file = buf
+                .into_inner()
+                .map_err(|e| io(&self.tmp, e.into_error()))?;
+            file.sync_all().map_err(|e| io(&self.tmp, e))?;
+        }
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| io(&self.path, e))?;
+        Ok(self.path.clone())
+    }
+}
+
+impl Drop for McapWriter {
+    fn drop(&mut self) {
+        if self.writer.is_some() {
+            // Not finished: discard the partial file, never touch the destination.
+            self.writer = None;
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// The run-recording sink: one channel per run topic.
+pub struct McapSink {
+    writer: McapWriter,
+}
+
+impl McapSink {
+    /// Creates a run recording at `path` (written to a temporary file until `finish`).
+    pub fn create(path: &Path) -> Result<Self, RecordingError> {
+        let topics: Vec<TopicSpec> = schemas()
+            .into_iter()
+            .map(|(topic, name, schema)| TopicSpec {
+                topic: topic.to_string(),
+                schema_name: name.to_string(),
+                schema,
+            })
+            .collect();
+        Ok(Self {
+            writer: McapWriter::create(path, &topics)?,
+        })
+    }
+
+    /// Access to the underlying writer (attachments, metadata).
+    pub fn writer(&mut self) -> &mut McapWriter {
+        &mut self.writer
+    }
+
+    /// Finishes and renames into place.
+    pub fn finish(self) -> Result<PathBuf, RecordingError> {
+        self.writer.finish()
+    }
+}
+
+impl FrameSink for McapSink {
+    type Error = RecordingError;
+    fn emit(&mut self, frame: Frame) -> Result<(), RecordingError> {
+        let data = frame.to_json()?;
+        self.writer.write(frame.topic(), frame.time(), &data)
+    }
+}

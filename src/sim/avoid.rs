@@ -1,0 +1,116 @@
+//! The collision-avoidance scheme (paper section 2.3.2, SPEC 6) and the simulator's
+//! ground-truth collision check over continuous time.
+
+use crate::math::{min_distance_linear, Vec2};
+use crate::robot::StepPlan;
+use crate::world::{ObstacleSnapshot, ObstacleTrajectory};
+
+/// Smallest predicted centre-distance margin between the planned motion and an obstacle
+/// moving straight at its current velocity: `min |p_R(t) - p_O(t)| - r_R - r_O`.
+pub fn predicted_clearance(
+    plan: &StepPlan,
+    samples: &[(f64, Vec2)],
+    o: &ObstacleSnapshot,
+    robot_radius: f64,
+) -> f64 {
+    let t0 = plan.t0;
+    let at = |t: f64| o.pos + o.vel * (t - t0);
+    let mut best = f64::INFINITY;
+    for w in samples.windows(2) {
+        let (ta, pa) = w[0];
+        let (tb, pb) = w[1];
+        let (d, _) = min_distance_linear(pa, pb, at(ta), at(tb));
+        best = best.min(d);
+    }
+    if samples.len() == 1 {
+        best = (samples[0].1 - o.pos).norm();
+    }
+    best - robot_radius - o.radius
+}
+
+/// First contact of the robot's executed motion with any obstacle, found by conservative
+/// advancement (the gap can shrink no faster than the bound on the relative speed), with a
+/// 1 ms floor on the advance. Returns (time, obstacle index).
+pub fn first_contact(
+    plan: &StepPlan,
+    traj: &ObstacleTrajectory,
+    robot_radius: f64,
+) -> Option<(f64, usize)> {
+    let t_end = plan.t_end();
+    let v_rel = plan.max_speed() + traj.speed_bound();
+    let mut hit: Option<(f64, usize)> = None;
+    for i in 0..traj.len() {
+        let r = robot_radius + traj.radius(i);
+        let mut t = plan.t0;
+        loop {
+            if hit.is_some_and(|(th, _)| t >= th) {
+                break;
+            }
+            let gap = (plan.at(t).0 - traj.position(i, t)).norm() - r;
+            if gap <= 0.0 {
+                hit = Some((t, i));
+                break;
+            }
+            if t >= t_end {
+                break;
+            }
+            let adv = if v_rel > 0.0 {
+                (gap / v_rel).max(1e-3)
+            } else {
+                t_end - t
+            };
+            t = (t + adv).min(t_end);
+        }
+    }
+    hit
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{ModelParams, RobotParams};
+    use crate::robot::{plan_step, RobotState, StepRequest};
+    use crate::world::{Obstacle, Scenario};
+
+    #[test]
+    fn ground_truth_finds_a_crossing_obstacle_mid_step() {
+        let r = RobotParams::default();
+        let m = ModelParams::default();
+        let s = RobotState {
+            pos: Vec2::new(2.0, 10.0),
+            heading_rad: 0.0,
+            speed_mps: 0.2,
+        };
+        let plan = plan_step(
+            &s,
+            &StepRequest {
+                t0: 0.0,
+                heading_rad: 0.0,
+                accel_mps2: 0.05,
+                stop_at: None,
+            },
+            &r,
+            &m,
+        );
+        // Robot at x = 2 + 0.2 t; obstacle crosses y = 10 at x = 3.6 at t = 8 s.
+        let sc = Scenario {
+            case: 1,
+            seed: None,
+            obstacles: vec![Obstacle {
+                id: 0,
+                x: 3.6,
+                y: 11.6,
+                vx: 0.0,
+                vy: -0.2,
+                radius: 0.3,
+            }],
+        };
+        let traj = ObstacleTrajectory::new(&sc, 20.0, 0.05, 20.0);
+        let (t, i) = first_contact(&plan, &traj, r.radius_m).expect("collision");
+        assert_eq!(i, 0);
+        assert!(t > 5.0 && t < 8.0, "{t}");
+        // At contact the gap is ~0 (within the 1 ms resolution).
+        let gap = (plan.at(t).0 - traj.position(0, t)).norm() - r.radius_m - 0.3;
+        assert!(gap <= 0.0 && gap > -0.001, "{gap}");
+    }
+}

@@ -1,0 +1,161 @@
+use super::*;
+use crate::control::ManualFlc;
+use crate::world::Obstacle;
+
+fn setup(approach: Approach, scenario: Scenario) -> RunSetup {
+    let controller = match approach {
+        Approach::Flc => Controller::Flc(Box::new(ManualFlc::manual())),
+        _ => Controller::Default,
+    };
+    let mut s = RunSetup::new(approach, controller, scenario);
+    s.cpu_timing = false;
+    s
+}
+
+fn empty() -> Scenario {
+    Scenario {
+        case: 0,
+        seed: None,
+        obstacles: vec![],
+    }
+}
+
+#[test]
+fn straight_unobstructed_run_takes_about_137_s() {
+    let mut frames = Vec::new();
+    let r = run(&setup(Approach::Default, empty()), None, &mut frames, true).unwrap();
+    assert_eq!(r.summary.outcome, Outcome::Reached);
+    // Alignment 4 s + first step 16 s (2.8 m) + 22.656 m at 0.2 m/s + 2 s of braking.
+    let expect = 4.0 + 16.0 + (25.4558441227 - 2.8) / 0.2 + 2.0;
+    assert!(
+        (r.summary.travel_time_s - expect).abs() < 1e-6,
+        "{}",
+        r.summary.travel_time_s
+    );
+    assert!(r.summary.distance_to_goal_m < 1e-6);
+    assert!((r.summary.path_length_m - 25.4558441227).abs() < 1e-6);
+}
+
+#[test]
+fn obstacle_parked_on_the_diagonal_forces_a_correction_or_stall() {
+    // A slow obstacle drifting toward the robot on the S-G diagonal.
+    let sc = Scenario {
+        case: 1,
+        seed: None,
+        obstacles: vec![Obstacle {
+            id: 0,
+            x: 5.0,
+            y: 5.0,
+            vx: -0.05,
+            vy: -0.05,
+            radius: 0.6,
+        }],
+    };
+    let mut frames = Vec::new();
+    let r = run(&setup(Approach::Default, sc), None, &mut frames, true).unwrap();
+    let decisions: Vec<&DecisionMsg> = frames
+        .iter()
+        .filter_map(|f| {
+            if let Frame::Decision(d) = f {
+                Some(d.as_ref())
+            } else {
+                None
+            }
+        })
+        .collect();
+    assert!(decisions.iter().any(|d| d.critical == Some(0)));
+    assert!(decisions.iter().any(|d| d.avoidance.conflict_found));
+    assert!(decisions
+        .iter()
+        .any(|d| d.avoidance.correction_applied || d.avoidance.no_free_direction));
+    // Whatever happens next, a collision is recorded with its event.
+    if r.summary.outcome == Outcome::Collision {
+        assert!(frames
+            .iter()
+            .any(|f| matches!(f, Frame::Event(e) if e.kind == EventKind::Collision)));
+    }
+}
+
+#[test]
+fn runs_are_deterministic() {
+    let m = ModelParams::default();
+    let sc = Scenario::generate(12, 5, &m).unwrap();
+    let mut a = Vec::new();
+    let mut b = Vec::new();
+    run(&setup(Approach::Flc, sc.clone()), None, &mut a, true).unwrap();
+    run(&setup(Approach::Flc, sc), None, &mut b, true).unwrap();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn recording_off_gives_the_same_outcome() {
+    let m = ModelParams::default();
+    let sc = Scenario::generate(16, 9, &m).unwrap();
+    let mut a = Vec::new();
+    let ra = run(&setup(Approach::Flc, sc.clone()), None, &mut a, true).unwrap();
+    let rb = run(
+        &setup(Approach::Flc, sc),
+        None,
+        &mut crate::frame::NullSink,
+        false,
+    )
+    .unwrap();
+    assert_eq!(ra, rb);
+}
+
+#[test]
+fn no_undetected_collision_on_many_scenarios() {
+    // Brute-force check at 10 ms of every recorded path against every obstacle.
+    let m = ModelParams::default();
+    for seed in 0..12 {
+        let sc = Scenario::generate(16, seed, &m).unwrap();
+        let s = setup(Approach::Default, sc);
+        let traj = s.trajectory();
+        let mut frames = Vec::new();
+        let r = run(&s, Some(&traj), &mut frames, true).unwrap();
+        let end = r
+            .summary
+            .collision
+            .as_ref()
+            .map(|c| c.t)
+            .unwrap_or(r.summary.travel_time_s);
+        let states: Vec<&RobotStateMsg> = frames
+            .iter()
+            .filter_map(|f| {
+                if let Frame::RobotState(s) = f {
+                    Some(s)
+                } else {
+                    None
+                }
+            })
+            .collect();
+        for w in states.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let seg = crate::robot::Segment {
+                phase: a.phase,
+                t0: a.t,
+                duration: b.t - a.t,
+                p0: Vec2::new(a.x, a.y),
+                heading0_rad: a.theta,
+                v0_mps: a.speed,
+                accel_mps2: a.accel,
+                turn_rate_rps: a.turn_rate,
+            };
+            let n = ((b.t - a.t) / 0.01).ceil() as usize;
+            for k in 0..n {
+                let t = a.t + (b.t - a.t) * k as f64 / n as f64;
+                if t >= end - 1e-9 {
+                    break;
+                }
+                let p = seg.at(t - a.t).0;
+                for i in 0..traj.len() {
+                    let gap = (p - traj.position(i, t)).norm() - traj.radius(i) - s.robot.radius_m;
+                    assert!(
+                        gap > -1e-3,
+                        "seed {seed}: undetected contact with {i} at t = {t} (gap {gap})"
+                    );
+                }
+            }
+        }
+    }
+}

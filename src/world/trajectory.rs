@@ -1,0 +1,364 @@
+//! Exact obstacle motion: straight lines at constant speed, elastic reflections off the
+//! walls and off each other (equal masses), resolved event by event inside each fixed
+//! sub-step and stored on the sub-step grid so that every query and replay is exact.
+
+use super::Scenario;
+use crate::math::Vec2;
+
+/// One obstacle's state at a time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObstacleSnapshot {
+    pub id: u32,
+    pub pos: Vec2,
+    pub vel: Vec2,
+    pub radius: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Body {
+    p: Vec2,
+    v: Vec2,
+    r: f64,
+}
+
+/// Obstacle states on the sub-step grid, `t = k * dt` for `k = 0..=steps`.
+#[derive(Debug, Clone)]
+pub struct ObstacleTrajectory {
+    ids: Vec<u32>,
+    radii: Vec<f64>,
+    dt: f64,
+    field: f64,
+    steps: usize,
+    /// `(steps + 1) * n` states: position then velocity (after the sub-step's events).
+    states: Vec<(Vec2, Vec2)>,
+    /// Upper bound on any obstacle's speed (kinetic energy is conserved).
+    speed_bound: f64,
+}
+
+impl ObstacleTrajectory {
+    /// Integrates the scenario's obstacles from 0 to at least `horizon_secs`.
+    pub fn new(scenario: &Scenario, field: f64, dt: f64, horizon_secs: f64) -> Self {
+        let n = scenario.obstacles.len();
+        let steps = (horizon_secs / dt).ceil().max(1.0) as usize;
+        let mut bodies: Vec<Body> = scenario
+            .obstacles
+            .iter()
+            .map(|o| Body {
+                p: Vec2::new(o.x, o.y),
+                v: Vec2::new(o.vx, o.vy),
+                r: o.radius,
+            })
+            .collect();
+        let speed_bound = bodies
+            .iter()
+            .map(|b| b.v.norm_squared())
+            .sum::<f64>()
+            .sqrt();
+        let mut states = Vec::with_capacity((steps + 1) * n);
+        states.extend(bodies.iter().map(|b| (b.p, b.v)));
+        // Earliest time each pair can possibly touch (a conservative bound), to skip checks.
+        let mut next_check = vec![0.0f64; n * n.saturating_sub(1) / 2];
+        for k in 0..steps {
+            let t0 = k as f64 * dt;
+            advance(
+                &mut bodies,
+                dt,
+                field,
+                t0,
+                &mut next_check,
+                2.0 * speed_bound,
+            );
+            states.extend(bodies.iter().map(|b| (b.p, b.v)));
+        }
+        Self {
+            ids: scenario.obstacles.iter().map(|o| o.id).collect(),
+            radii: scenario.obstacles.iter().map(|o| o.radius).collect(),
+            dt,
+            field,
+            steps,
+            states,
+            speed_bound,
+        }
+    }
+
+    /// Number of obstacles.
+    pub fn len(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// Whether there are no obstacles.
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// Last time covered.
+    pub fn horizon(&self) -> f64 {
+        self.steps as f64 * self.dt
+    }
+
+    /// Upper bound on any obstacle's speed, m/s.
+    pub fn speed_bound(&self) -> f64 {
+        self.speed_bound
+    }
+
+    /// Field side the walls are at.
+    pub fn field(&self) -> f64 {
+        self.field
+    }
+
+    /// Obstacle radius by index.
+    pub fn radius(&self, i: usize) -> f64 {
+        self.radii[i]
+    }
+
+    /// Obstacle id by index.
+    pub fn id(&self, i: usize) -> u32 {
+        self.ids[i]
+    }
+
+    fn grid(&self, t: f64) -> (usize, f64) {
+        let x = (t / self.dt).max(0.0);
+        let k = x.floor();
+        let frac = x - k;
+        let k = k as usize;
+        if k >= self.steps {
+            (self.steps, 0.0)
+        } else if frac > 1.0 - 1e-9 {
+            (k + 1, 0.0)
+        } else {
+            (k, frac)
+        }
+    }
+
+    /// Position of obstacle `i` at time `t` (linear between grid points; times past the
+    /// horizon are extrapolated along the last velocity).
+    pub fn position(&self, i: usize, t: f64) -> Vec2 {
+        let n = self.len();
+        let (k, frac) = self.grid(t);
+        let (p0, v0) = self.states[k * n + i];
+        if k >= self.steps {
+            return p0 + v0 * (t - self.horizon()).max(0.0);
+        }
+        if frac == 0.0 {
+            return p0;
+        }
+        let (p1, _) = self.states[(k + 1) * n + i];
+        p0 + (p1 - p0) * frac
+    }
+
+    /// State of every obstacle at time `t`; the velocity is the one in force at `t`.
+    pub fn snapshot(&self, t: f64) -> Vec<ObstacleSnapshot> {
+        let n = self.len();
+        let (k, _) = self.grid(t);
+        (0..n)
+            .map(|i| ObstacleSnapshot {
+                id: self.ids[i],
+                pos: self.position(i, t),
+                vel: self.states[k * n + i].1,
+                radius: self.radii[i],
+            })
+            .collect()
+    }
+
+    /// State of every obstacle at grid index `k`.
+    pub fn grid_states(&self, k: usize) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
+        let n = self.len();
+        let k = k.min(self.steps);
+        self.states[k * n..(k + 1) * n].iter().copied()
+    }
+
+    /// Number of grid intervals.
+    pub fn grid_len(&self) -> usize {
+        self.steps
+    }
+
+    /// The sub-step.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+}
+
+const MAX_EVENTS_PER_SUBSTEP: usize = 10_000;
+
+/// Advances all bodies by `dt`, resolving wall and pair contacts in time order.
+fn advance(
+    bodies: &mut [Body],
+    dt: f64,
+    field: f64,
+    t0: f64,
+    next_check: &mut [f64],
+    rel_bound: f64,
+) {
+    let n = bodies.len();
+    let mut remaining = dt;
+    let mut now = t0;
+    for _ in 0..MAX_EVENTS_PER_SUBSTEP {
+        let mut best: Option<(f64, Event)> = None;
+        let mut consider = |t: f64, e: Event| {
+            if t <= remaining && best.is_none_or(|(bt, _)| t < bt) {
+                best = Some((t, e));
+            }
+        };
+        for (i, b) in bodies.iter().enumerate() {
+            for axis in 0..2 {
+                let (p, v) = (b.p[axis], b.v[axis]);
+                if v > 0.0 {
+                    consider(((field - b.r - p) / v).max(0.0), Event::Wall(i, axis));
+                } else if v < 0.0 {
+                    consider(((b.r - p) / v).max(0.0), Event::Wall(i, axis));
+                }
+            }
+        }
+        let mut pair = 0;
+        for i in 0..n {
+            for j in (i + 1)..n {
+                let idx = pair;
+                pair += 1;
+                if next_check[idx] > now + remaining {
+                    continue;
+                }
+                let dp = bodies[j].p - bodies[i].p;
+                let dv = bodies[j].v - bodies[i].v;
+                let rsum = bodies[i].r + bodies[j].r;
+                let dist = dp.norm();
+                let gap = dist - rsum;
+                if rel_bound > 0.0 && gap > rel_bound * remaining {
+                    next_check[idx] = now + gap / rel_bound;
+                    continue;
+                }
+                let b = dp.dot(&dv);
+                if b >= 0.0 {
+                    continue; // separating
+                }
+                let a = dv.norm_squared();
+                let c = dp.norm_squared() - rsum * rsum;
+                if c <= 0.0 {
+                    consider(0.0, Event::Pair(i, j));
+                    continue;
+                }
+                let disc = b * b - a * c;
+                if disc < 0.0 {
+                    continue;
+                }
+                let t = (-b - disc.sqrt()) / a;
+                consider(t.max(0.0), Event::Pair(i, j));
+            }
+        }
+        match best {
+            None => {
+                for b in bodies.iter_mut() {
+                    b.p += b.v * remaining;
+                }
+                return;
+            }
+            Some((t, event)) => {
+                for b in bodies.iter_mut() {
+                    b.p += b.v * t;
+                }
+                remaining -= t;
+                now += t;
+                match event {
+                    Event::Wall(i, axis) => {
+                        let b = &mut bodies[i];
+                        b.v[axis] = -b.v[axis];
+                        // Remove round-off penetration.
+                        b.p[axis] = b.p[axis].clamp(b.r, field - b.r);
+                    }
+                    Event::Pair(i, j) => {
+                        let normal = (bodies[j].p - bodies[i].p).normalize();
+                        let vi = bodies[i].v.dot(&normal);
+                        let vj = bodies[j].v.dot(&normal);
+                        // Equal masses: exchange the normal components.
+                        bodies[i].v += normal * (vj - vi);
+                        bodies[j].v += normal * (vi - vj);
+                    }
+                }
+            }
+        }
+    }
+    // Pathological cluster: move on without further events (never seen in practice).
+    for b in bodies.iter_mut() {
+        b.p += b.v * remaining;
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Event {
+    Wall(usize, usize),
+    Pair(usize, usize),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::ModelParams;
+    use crate::world::Obstacle;
+
+    fn one(x: f64, y: f64, vx: f64, vy: f64, r: f64, id: u32) -> Obstacle {
+        Obstacle {
+            id,
+            x,
+            y,
+            vx,
+            vy,
+            radius: r,
+        }
+    }
+
+    #[test]
+    fn wall_reflection_is_mirror() {
+        let s = Scenario {
+            case: 1,
+            seed: None,
+            obstacles: vec![one(19.0, 10.0, 0.2, 0.1, 0.5, 0)],
+        };
+        let tr = ObstacleTrajectory::new(&s, 20.0, 0.05, 10.0);
+        // Hits x = 19.5 after 2.5 s, then comes back: at t = 5 s, x = 19.5 - 0.5 = 19.0.
+        let p = tr.position(0, 5.0);
+        assert!((p.x - 19.0).abs() < 1e-9, "{p:?}");
+        assert!((p.y - 10.5).abs() < 1e-9);
+        let snap = tr.snapshot(5.0);
+        assert!(snap[0].vel.x < 0.0);
+    }
+
+    #[test]
+    fn head_on_pair_exchanges_velocities() {
+        let s = Scenario {
+            case: 2,
+            seed: None,
+            obstacles: vec![
+                one(5.0, 10.0, 0.1, 0.0, 0.5, 0),
+                one(8.0, 10.0, -0.1, 0.0, 0.5, 1),
+            ],
+        };
+        let tr = ObstacleTrajectory::new(&s, 20.0, 0.05, 20.0);
+        // Contact after 10 s (gap 2 m closing at 0.2 m/s); then they separate.
+        let snap = tr.snapshot(15.0);
+        assert!(snap[0].vel.x < 0.0 && snap[1].vel.x > 0.0);
+        assert!((snap[0].pos.x - 5.5).abs() < 1e-9, "{:?}", snap[0].pos);
+    }
+
+    #[test]
+    fn generated_obstacles_never_overlap() {
+        let m = ModelParams::default();
+        for seed in 0..10 {
+            let s = Scenario::generate(16, seed, &m).unwrap();
+            let tr = ObstacleTrajectory::new(&s, 20.0, 0.05, 330.0);
+            for k in 0..=tr.grid_len() {
+                let st: Vec<_> = tr.grid_states(k).collect();
+                for i in 0..st.len() {
+                    let r = tr.radius(i);
+                    assert!(st[i].0.x >= r - 1e-9 && st[i].0.x <= 20.0 - r + 1e-9);
+                    assert!(st[i].0.y >= r - 1e-9 && st[i].0.y <= 20.0 - r + 1e-9);
+                    for j in 0..i {
+                        let d = (st[i].0 - st[j].0).norm();
+                        assert!(
+                            d >= r + tr.radius(j) - 1e-7,
+                            "seed {seed} k {k}: {i} {j} overlap {d}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
