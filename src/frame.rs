@@ -13,6 +13,7 @@ pub const FORMAT_VERSION: u32 = 1;
 
 /// `/run/config`: everything needed to re-run the recording.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct RunConfig {
     pub format_version: u32,
     pub navrec_version: String,
@@ -38,6 +39,7 @@ pub struct RunConfig {
 
 /// One obstacle in `/world/obstacles`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct ObstacleState {
     pub id: u32,
     pub x: f64,
@@ -49,6 +51,7 @@ pub struct ObstacleState {
 
 /// `/world/obstacles`: every obstacle at a decision point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct ObstaclesMsg {
     pub step: u32,
     pub t: f64,
@@ -57,6 +60,7 @@ pub struct ObstaclesMsg {
 
 /// `/robot/state`: pose at a decision point or a phase boundary.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct RobotStateMsg {
     pub step: u32,
     pub t: f64,
@@ -90,6 +94,7 @@ pub enum RejectReason {
 
 /// One obstacle as the critical-obstacle search saw it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct CandidateMsg {
     pub id: u32,
     /// Chosen as the critical obstacle.
@@ -105,6 +110,7 @@ pub struct CandidateMsg {
 
 /// Planner inputs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct InputsMsg {
     /// Surface gap to the critical obstacle, m.
     pub distance_m: f64,
@@ -114,6 +120,7 @@ pub struct InputsMsg {
 
 /// Membership of an input in one term.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct TermValue {
     pub term: String,
     pub value: f64,
@@ -121,6 +128,7 @@ pub struct TermValue {
 
 /// Input memberships.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct MembershipsMsg {
     pub distance: Vec<TermValue>,
     pub angle: Vec<TermValue>,
@@ -128,6 +136,7 @@ pub struct MembershipsMsg {
 
 /// Area and centre of a fired Mamdani rule for one output.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct AreaCentre {
     pub area: f64,
     pub centre: f64,
@@ -135,6 +144,7 @@ pub struct AreaCentre {
 
 /// One fired rule.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct FiredRuleMsg {
     /// Index in the 4 x 5 table (distance * 5 + angle).
     pub rule: usize,
@@ -158,6 +168,7 @@ pub struct FiredRuleMsg {
 
 /// Forces of the potential field, N-like units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct PotentialMsg {
     pub attractive: [f64; 2],
     pub repulsive: [f64; 2],
@@ -166,6 +177,7 @@ pub struct PotentialMsg {
 
 /// Raw planner outputs before avoidance.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct OutputsMsg {
     /// Deviation from the robot-goal line, deg (negative = left).
     pub deviation_deg: f64,
@@ -175,6 +187,7 @@ pub struct OutputsMsg {
 
 /// What the collision-avoidance scheme did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct AvoidanceMsg {
     /// Obstacles checked against the predicted motion.
     pub checked: Vec<u32>,
@@ -194,6 +207,7 @@ pub struct AvoidanceMsg {
 
 /// A direction the avoidance scheme rejected.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct BlockedDirection {
     pub correction_deg: f64,
     pub obstacles: Vec<u32>,
@@ -215,6 +229,7 @@ pub enum StepKind {
 
 /// `/planner/decision`: one decision with its full trace.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct DecisionMsg {
     pub step: u32,
     pub t: f64,
@@ -248,6 +263,7 @@ pub struct DecisionMsg {
 
 /// `/robot/constraints`: every check of the executed step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct ConstraintsMsg {
     pub step: u32,
     pub t: f64,
@@ -274,6 +290,7 @@ pub enum EventKind {
 
 /// `/events`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct EventMsg {
     pub kind: EventKind,
     pub step: u32,
@@ -306,6 +323,7 @@ impl std::fmt::Display for Outcome {
 
 /// Details of a collision.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct CollisionMsg {
     pub obstacle: u32,
     pub t: f64,
@@ -320,6 +338,7 @@ pub struct CollisionMsg {
 
 /// `/run/summary`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct SummaryMsg {
     pub outcome: Outcome,
     /// Travel time, s (for failures: the time at which the run ended).

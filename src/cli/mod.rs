@@ -8,6 +8,8 @@ mod record;
 mod scenario;
 mod schemas;
 
+pub use schemas::all as schema_files;
+
 use std::io::Write;
 use std::process::ExitCode;
 

@@ -134,8 +134,10 @@ pub fn summary_line(
 }
 
 pub fn run(a: Args) -> anyhow::Result<Status> {
-    let mut model = ModelParams::default();
-    model.avoidance = a.avoidance.into();
+    let model = ModelParams {
+        avoidance: a.avoidance.into(),
+        ..Default::default()
+    };
     let robot = crate::params::RobotParams::default();
     let scenario = match &a.scenario {
         Some(p) => load_scenario(p, &model, robot.radius_m)?,

@@ -159,9 +159,12 @@ impl Sim<'_> {
 
         // Alignment: rotate in place toward G.
         let align = alignment(&state, goal, robot);
-        self.emit_plan_states(sink, &align, 0)?;
         let mut t = align.t_end();
-        if let Some(c) = self.contact(&align, 0, sink, &mut events)? {
+        let hit = self.contact(&align, 0);
+        self.emit_plan_states(sink, &align, 0, hit.as_ref().map(|h| h.0.t))?;
+        if let Some((c, e)) = hit {
+            self.emit_event(sink, &mut events, e)?;
+            t = c.t;
             collision = Some(c);
             outcome = Some(Outcome::Collision);
         }
@@ -423,9 +426,11 @@ impl Sim<'_> {
             }
             events.extend(new_events);
             // Move.
-            self.emit_plan_states(sink, &executed, step)?;
             steps_done = step + 1;
-            if let Some(c) = self.contact(&executed, step, sink, &mut events)? {
+            let hit = self.contact(&executed, step);
+            self.emit_plan_states(sink, &executed, step, hit.as_ref().map(|h| h.0.t))?;
+            if let Some((c, e)) = hit {
+                self.emit_event(sink, &mut events, e)?;
                 let (p, _, _) = executed.at(c.t);
                 path += executed
                     .segments
@@ -491,7 +496,7 @@ impl Sim<'_> {
             }
             step += 1;
         }
-        let outcome = outcome.unwrap_or_else(|| Outcome::Timeout);
+        let outcome = outcome.unwrap_or(Outcome::Timeout);
         if outcome == Outcome::Timeout {
             let e = EventMsg {
                 kind: EventKind::Timeout,
@@ -566,16 +571,22 @@ impl Sim<'_> {
         Ok(())
     }
 
+    /// Emits the state at the start of every segment (that starts before `until`).
     fn emit_plan_states<S: FrameSink>(
         &self,
         sink: &mut S,
         plan: &StepPlan,
         step: u32,
+        until: Option<f64>,
     ) -> Result<(), S::Error> {
         if !self.record {
             return Ok(());
         }
-        for s in &plan.segments {
+        for s in plan
+            .segments
+            .iter()
+            .filter(|s| until.is_none_or(|u| s.t0 < u))
+        {
             sink.emit(Frame::RobotState(RobotStateMsg {
                 step,
                 t: s.t0,
@@ -591,17 +602,9 @@ impl Sim<'_> {
         Ok(())
     }
 
-    /// Ground-truth check of an executed plan; emits the collision event.
-    fn contact<S: FrameSink>(
-        &self,
-        plan: &StepPlan,
-        step: u32,
-        sink: &mut S,
-        events: &mut Vec<EventMsg>,
-    ) -> Result<Option<CollisionMsg>, S::Error> {
-        let Some((tc, i)) = avoid::first_contact(plan, self.traj, self.setup.robot.radius_m) else {
-            return Ok(None);
-        };
+    /// Ground-truth check of an executed plan: the collision and its event.
+    fn contact(&self, plan: &StepPlan, step: u32) -> Option<(CollisionMsg, EventMsg)> {
+        let (tc, i) = avoid::first_contact(plan, self.traj, self.setup.robot.radius_m)?;
         let (p, heading, speed) = plan.at(tc);
         let op = self.traj.position(i, tc);
         let angle = controller_angle_deg(heading, bearing(op - p));
@@ -631,8 +634,7 @@ impl Sim<'_> {
                 if c.robot_moving { "moving" } else { "stationary" }
             ),
         };
-        self.emit_event(sink, events, e)?;
-        Ok(Some(c))
+        Some((c, e))
     }
 
     /// The step for a direction: the final approach when the direction aims at G and G is
