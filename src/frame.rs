@@ -30,6 +30,8 @@ pub struct RunConfig {
     /// Number of obstacles N.
     pub obstacles: usize,
     pub avoidance: AvoidanceMode,
+    /// Which contacts end the run.
+    pub contacts: crate::params::ContactPolicy,
     /// Whether decision CPU times were measured (false: recorded as 0 for identical files).
     pub cpu_timing: bool,
     pub robot: RobotParams,
@@ -284,6 +286,8 @@ pub enum EventKind {
     NoRuleFired,
     AvoidanceCorrection,
     Collision,
+    /// A contact the paper's contact policy does not count (robot stationary or hit from behind).
+    IgnoredContact,
     GoalReached,
     Timeout,
 }
@@ -347,6 +351,8 @@ pub struct SummaryMsg {
     pub stalls: u32,
     pub deadlocks: u32,
     pub collisions: u32,
+    /// Contacts the contact policy ignored (paper policy only).
+    pub ignored_contacts: u32,
     pub collision: Option<CollisionMsg>,
     pub path_length_m: f64,
     pub final_x: f64,

@@ -147,6 +147,29 @@ pub struct ModelParams {
     pub pf_xi_rep: f64,
     /// Potential field: acceleration per unit force k (default: 0.002).
     pub pf_accel_gain: f64,
+    /// Which contacts end a run (default: all).
+    pub contacts: ContactPolicy,
+}
+
+/// Which contacts between robot and obstacles end a run (SPEC 13).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactPolicy {
+    /// Every contact is a collision and ends the run (default).
+    #[default]
+    All,
+    /// The paper's view: only the robot running into an obstacle counts; an obstacle
+    /// hitting a stationary robot or hitting it from behind is recorded and ignored.
+    Paper,
+}
+
+impl std::fmt::Display for ContactPolicy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ContactPolicy::All => "all",
+            ContactPolicy::Paper => "paper",
+        })
+    }
 }
 
 impl Default for ModelParams {
@@ -172,6 +195,7 @@ impl Default for ModelParams {
             pf_xi_att: 1.0,
             pf_xi_rep: 5.0,
             pf_accel_gain: 0.002,
+            contacts: ContactPolicy::All,
         }
     }
 }

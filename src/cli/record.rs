@@ -6,7 +6,7 @@ use anyhow::{bail, Context};
 
 use super::{out, Status};
 use crate::control::Approach;
-use crate::params::{AvoidanceMode, ModelParams};
+use crate::params::{AvoidanceMode, ContactPolicy, ModelParams};
 use crate::record::McapSink;
 use crate::sim::{self, RunSetup};
 use crate::world::Scenario;
@@ -28,6 +28,10 @@ pub struct Args {
     /// Which obstacles the collision-avoidance scheme checks.
     #[arg(long, value_enum, default_value_t = AvoidanceArg::All)]
     pub avoidance: AvoidanceArg,
+    /// Which contacts end a run: all, or the paper's view (an obstacle hitting a stationary
+    /// robot or hitting it from behind is recorded and ignored).
+    #[arg(long, value_enum, default_value_t = ContactsArg::All)]
+    pub contacts: ContactsArg,
     /// Knowledge base of a learned approach (default: the shipped one for N).
     #[arg(long)]
     pub kb: Option<PathBuf>,
@@ -40,6 +44,21 @@ pub struct Args {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum ContactsArg {
+    All,
+    Paper,
+}
+
+impl From<ContactsArg> for ContactPolicy {
+    fn from(a: ContactsArg) -> Self {
+        match a {
+            ContactsArg::All => ContactPolicy::All,
+            ContactsArg::Paper => ContactPolicy::Paper,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -136,6 +155,7 @@ pub fn summary_line(
 pub fn run(a: Args) -> anyhow::Result<Status> {
     let model = ModelParams {
         avoidance: a.avoidance.into(),
+        contacts: a.contacts.into(),
         ..Default::default()
     };
     let robot = crate::params::RobotParams::default();

@@ -28,13 +28,16 @@ pub fn predicted_clearance(
     best - robot_radius - o.radius
 }
 
-/// First contact of the robot's executed motion with any obstacle, found by conservative
-/// advancement (the gap can shrink no faster than the bound on the relative speed), with a
-/// 1 ms floor on the advance. Returns (time, obstacle index).
+/// First contact of the robot's executed motion with any obstacle that `counts(t, i)`
+/// accepts, found by conservative advancement (the gap can shrink no faster than the bound
+/// on the relative speed) with a 1 ms floor on the advance. Contacts that do not count are
+/// collected in `ignored` (time, obstacle index) and skipped until the circles separate.
 pub fn first_contact(
     plan: &StepPlan,
     traj: &ObstacleTrajectory,
     robot_radius: f64,
+    counts: impl Fn(f64, usize) -> bool,
+    ignored: &mut Vec<(f64, usize)>,
 ) -> Option<(f64, usize)> {
     let t_end = plan.t_end();
     let v_rel = plan.max_speed() + traj.speed_bound();
@@ -42,19 +45,30 @@ pub fn first_contact(
     for i in 0..traj.len() {
         let r = robot_radius + traj.radius(i);
         let mut t = plan.t0;
+        let mut inside = false;
         loop {
             if hit.is_some_and(|(th, _)| t >= th) {
                 break;
             }
             let gap = (plan.at(t).0 - traj.position(i, t)).norm() - r;
             if gap <= 0.0 {
-                hit = Some((t, i));
-                break;
+                if !inside {
+                    if counts(t, i) {
+                        hit = Some((t, i));
+                        break;
+                    }
+                    ignored.push((t, i));
+                    inside = true;
+                }
+            } else {
+                inside = false;
             }
             if t >= t_end {
                 break;
             }
-            let adv = if v_rel > 0.0 {
+            let adv = if inside {
+                0.01
+            } else if v_rel > 0.0 {
                 (gap / v_rel).max(1e-3)
             } else {
                 t_end - t
@@ -106,7 +120,8 @@ mod tests {
             }],
         };
         let traj = ObstacleTrajectory::new(&sc, 20.0, 0.05, 20.0);
-        let (t, i) = first_contact(&plan, &traj, r.radius_m).expect("collision");
+        let (t, i) = first_contact(&plan, &traj, r.radius_m, |_, _| true, &mut Vec::new())
+            .expect("collision");
         assert_eq!(i, 0);
         assert!(t > 5.0 && t < 8.0, "{t}");
         // At contact the gap is ~0 (within the 1 ms resolution).

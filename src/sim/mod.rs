@@ -10,7 +10,7 @@ use std::time::Instant;
 use crate::control::{Approach, Controller, Observation, PlannerOutput};
 use crate::frame::*;
 use crate::math::{apply_deviation, bearing, controller_angle_deg, unit, wrap_pi, Vec2};
-use crate::params::{AvoidanceMode, ModelParams, RobotParams};
+use crate::params::{AvoidanceMode, ContactPolicy, ModelParams, RobotParams};
 use crate::robot::{alignment, plan_step, Phase, RobotState, StepPlan, StepRequest};
 use crate::world::{ObstacleSnapshot, ObstacleTrajectory, Scenario};
 
@@ -66,6 +66,7 @@ impl RunSetup {
             seed: self.scenario.seed,
             obstacles: self.scenario.obstacles.len(),
             avoidance: self.model.avoidance,
+            contacts: self.model.contacts,
             cpu_timing: self.cpu_timing,
             robot: self.robot.clone(),
             model: self.model.clone(),
@@ -156,12 +157,17 @@ impl Sim<'_> {
         let mut outcome = None;
         let mut collision = None;
         let mut steps_done = 0;
+        let mut ignored_contacts = 0u32;
 
         // Alignment: rotate in place toward G.
         let align = alignment(&state, goal, robot);
         let mut t = align.t_end();
-        let hit = self.contact(&align, 0);
+        let (hit, ignored) = self.contact(&align, 0);
+        ignored_contacts += ignored.len() as u32;
         self.emit_plan_states(sink, &align, 0, hit.as_ref().map(|h| h.0.t))?;
+        for e in ignored {
+            self.emit_event(sink, &mut events, e)?;
+        }
         if let Some((c, e)) = hit {
             self.emit_event(sink, &mut events, e)?;
             t = c.t;
@@ -427,8 +433,12 @@ impl Sim<'_> {
             events.extend(new_events);
             // Move.
             steps_done = step + 1;
-            let hit = self.contact(&executed, step);
+            let (hit, ignored) = self.contact(&executed, step);
+            ignored_contacts += ignored.len() as u32;
             self.emit_plan_states(sink, &executed, step, hit.as_ref().map(|h| h.0.t))?;
+            for e in ignored {
+                self.emit_event(sink, &mut events, e)?;
+            }
             if let Some((c, e)) = hit {
                 self.emit_event(sink, &mut events, e)?;
                 let (p, _, _) = executed.at(c.t);
@@ -537,6 +547,7 @@ impl Sim<'_> {
             stalls,
             deadlocks,
             collisions: u32::from(collision.is_some()),
+            ignored_contacts,
             collision,
             path_length_m: path,
             final_x: state.pos.x,
@@ -602,13 +613,12 @@ impl Sim<'_> {
         Ok(())
     }
 
-    /// Ground-truth check of an executed plan: the collision and its event.
-    fn contact(&self, plan: &StepPlan, step: u32) -> Option<(CollisionMsg, EventMsg)> {
-        let (tc, i) = avoid::first_contact(plan, self.traj, self.setup.robot.radius_m)?;
+    /// Classifies a contact of the plan with obstacle `i` at `tc`.
+    fn classify(&self, plan: &StepPlan, tc: f64, i: usize) -> CollisionMsg {
         let (p, heading, speed) = plan.at(tc);
         let op = self.traj.position(i, tc);
         let angle = controller_angle_deg(heading, bearing(op - p));
-        let c = CollisionMsg {
+        CollisionMsg {
             obstacle: self.traj.id(i),
             t: tc,
             x: p.x,
@@ -616,25 +626,69 @@ impl Sim<'_> {
             robot_moving: speed > 1e-9,
             contact_angle_deg: angle,
             from_behind: angle.abs() > 90.0,
+        }
+    }
+
+    /// Ground-truth check of an executed plan: the collision that ends the run (with its
+    /// event), and the events of contacts the contact policy ignores.
+    fn contact(
+        &self,
+        plan: &StepPlan,
+        step: u32,
+    ) -> (Option<(CollisionMsg, EventMsg)>, Vec<EventMsg>) {
+        let policy = self.setup.model.contacts;
+        let counts = |t: f64, i: usize| match policy {
+            ContactPolicy::All => true,
+            ContactPolicy::Paper => {
+                let c = self.classify(plan, t, i);
+                c.robot_moving && !c.from_behind
+            }
         };
-        let e = EventMsg {
-            kind: EventKind::Collision,
-            step,
-            t: tc,
-            x: p.x,
-            y: p.y,
-            obstacle: Some(c.obstacle),
-            detail: format!(
-                "collision with obstacle {} at t = {:.3} s, contact {:.0} deg {} of the heading ({}), robot {}",
-                c.obstacle,
-                tc,
-                angle.abs(),
-                if angle < 0.0 { "left" } else { "right" },
-                if c.from_behind { "from behind" } else { "frontal" },
-                if c.robot_moving { "moving" } else { "stationary" }
-            ),
+        let mut ignored = Vec::new();
+        let hit = avoid::first_contact(
+            plan,
+            self.traj,
+            self.setup.robot.radius_m,
+            counts,
+            &mut ignored,
+        );
+        let event = |c: &CollisionMsg, kind: EventKind| {
+            let what = if kind == EventKind::Collision {
+                "collision"
+            } else {
+                "contact ignored by the paper's contact policy"
+            };
+            EventMsg {
+                kind,
+                step,
+                t: c.t,
+                x: c.x,
+                y: c.y,
+                obstacle: Some(c.obstacle),
+                detail: format!(
+                    "{what}: obstacle {} at t = {:.3} s, contact {:.0} deg {} of the heading ({}), robot {}",
+                    c.obstacle,
+                    c.t,
+                    c.contact_angle_deg.abs(),
+                    if c.contact_angle_deg < 0.0 { "left" } else { "right" },
+                    if c.from_behind { "from behind" } else { "frontal" },
+                    if c.robot_moving { "moving" } else { "stationary" }
+                ),
+            }
         };
-        Some((c, e))
+        let hit = hit.map(|(t, i)| {
+            let c = self.classify(plan, t, i);
+            let e = event(&c, EventKind::Collision);
+            (c, e)
+        });
+        let end = hit.as_ref().map(|h| h.0.t).unwrap_or(f64::INFINITY);
+        let mut ignored: Vec<EventMsg> = ignored
+            .into_iter()
+            .filter(|(t, _)| *t < end)
+            .map(|(t, i)| event(&self.classify(plan, t, i), EventKind::IgnoredContact))
+            .collect();
+        ignored.sort_by(|a, b| a.t.total_cmp(&b.t));
+        (hit, ignored)
     }
 
     /// The step for a direction: the final approach when the direction aims at G and G is

@@ -159,3 +159,35 @@ fn no_undetected_collision_on_many_scenarios() {
         }
     }
 }
+
+#[test]
+fn paper_contact_policy_ignores_an_obstacle_hitting_a_stationary_robot() {
+    // The head-on drifting obstacle of the test above: with every contact counted the
+    // stalled robot is hit; under the paper's policy the contact is recorded and ignored.
+    let sc = Scenario {
+        case: 1,
+        seed: None,
+        obstacles: vec![Obstacle {
+            id: 0,
+            x: 5.0,
+            y: 5.0,
+            vx: -0.05,
+            vy: -0.05,
+            radius: 0.6,
+        }],
+    };
+    let mut all = setup(Approach::Default, sc.clone());
+    all.model.contacts = crate::params::ContactPolicy::All;
+    let ra = run(&all, None, &mut crate::frame::NullSink, false).unwrap();
+    let c = ra.summary.collision.expect("hit while stalled");
+    assert!(!c.robot_moving);
+    let mut paper = setup(Approach::Default, sc);
+    paper.model.contacts = crate::params::ContactPolicy::Paper;
+    let mut frames = Vec::new();
+    let rp = run(&paper, None, &mut frames, true).unwrap();
+    assert_ne!(rp.summary.outcome, Outcome::Collision);
+    assert!(rp.summary.ignored_contacts >= 1);
+    assert!(frames
+        .iter()
+        .any(|f| matches!(f, Frame::Event(e) if e.kind == EventKind::IgnoredContact)));
+}
