@@ -73,7 +73,7 @@ impl McapWriter {
         };
         let mut writer = write_options().create(BufWriter::new(file))?;
         for t in topics {
-            let schema = serde_json::to_vec_pretty(&t.schema)?;
+            let schema = serde_json::to_vec(&t.schema)?;
             let sid = writer.add_schema(&t.schema_name, "jsonschema", &schema)?;
             let cid = writer.add_channel(sid, &t.topic, "json", &BTreeMap::new())?;
             w.channels.insert(t.topic.clone(), cid);

@@ -202,9 +202,11 @@ fn advance(
         for (i, b) in bodies.iter().enumerate() {
             for axis in 0..2 {
                 let (p, v) = (b.p[axis], b.v[axis]);
-                if v > 0.0 {
+                // Skip the division when the wall is clearly out of reach this sub-step.
+                let reach = p + v * remaining;
+                if v > 0.0 && reach >= field - b.r - 1e-9 {
                     consider(((field - b.r - p) / v).max(0.0), Event::Wall(i, axis));
-                } else if v < 0.0 {
+                } else if v < 0.0 && reach <= b.r + 1e-9 {
                     consider(((b.r - p) / v).max(0.0), Event::Wall(i, axis));
                 }
             }
