@@ -6,6 +6,7 @@
 
 pub mod cli;
 pub mod control;
+pub mod experiment;
 pub mod frame;
 pub mod fuzzy;
 pub mod math;

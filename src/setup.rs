@@ -72,3 +72,66 @@ pub fn load_kb(
 ) -> anyhow::Result<LoadedKb> {
     anyhow::bail!("approach {approach} needs a trained knowledge base, and training is not implemented in this build yet")
 }
+
+/// A reusable template of one approach for a case N: its controller and knowledge-base
+/// identity, so that a knowledge base is loaded once for many scenarios.
+#[derive(Debug, Clone)]
+pub struct ApproachTemplate {
+    pub approach: Approach,
+    pub controller: Controller,
+    pub kb_id: Option<String>,
+    pub kb_digest: Option<String>,
+}
+
+impl ApproachTemplate {
+    /// Loads the template (the shipped or given knowledge base for a learned approach).
+    pub fn load(
+        approach: Approach,
+        n: usize,
+        kb: Option<&std::path::Path>,
+        robot: &RobotParams,
+        model: &ModelParams,
+    ) -> anyhow::Result<Self> {
+        if kb.is_some() && !approach.is_learned() {
+            anyhow::bail!("--kb is only for the learned approaches (nn-flc, ga-flc, ga-anfis), not {approach}");
+        }
+        if approach.is_learned() {
+            let l = load_kb(approach, n, kb)?;
+            Ok(Self {
+                approach,
+                controller: l.controller,
+                kb_id: Some(l.id),
+                kb_digest: Some(l.digest),
+            })
+        } else {
+            Ok(Self {
+                approach,
+                controller: builtin_controller(approach, robot, model)?,
+                kb_id: None,
+                kb_digest: None,
+            })
+        }
+    }
+
+    /// The setup of one run of this template.
+    pub fn setup(&self, scenario: Scenario, robot: &RobotParams, model: &ModelParams) -> RunSetup {
+        let mut s = RunSetup::new(self.approach, self.controller.clone(), scenario);
+        s.robot = robot.clone();
+        s.model = model.clone();
+        s.kb_id = self.kb_id.clone();
+        s.kb_digest = self.kb_digest.clone();
+        s
+    }
+}
+
+/// Retrains a learned approach on `train` training scenarios of case N and returns its
+/// template; the knowledge base and training recording are written into `out_dir`.
+pub fn retrain(
+    approach: Approach,
+    _n: usize,
+    _train: u64,
+    _seed: u64,
+    _out_dir: &std::path::Path,
+) -> anyhow::Result<ApproachTemplate> {
+    anyhow::bail!("retraining {approach} is not implemented in this build yet")
+}

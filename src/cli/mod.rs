@@ -2,9 +2,10 @@
 //! only here (0 success, 1 "different" for diff, 2 error). Data to stdout, diagnostics to
 //! stderr; a closed stdout (broken pipe) is a clean exit.
 
+mod experiment;
 mod fuzzy;
 mod inspect;
-mod record;
+pub mod record;
 mod scenario;
 mod schemas;
 
@@ -35,6 +36,13 @@ pub enum Command {
     Scenario(scenario::Args),
     /// Write the JSON Schemas of every recorded message.
     Schemas(schemas::Args),
+    /// The paper's experiment: all approaches on the test scenarios of each N, then the report.
+    Experiment(experiment::ExperimentArgs),
+    /// Write the report (Table 2, CSVs, plots) of a directory of recordings.
+    Report(experiment::ReportArgs),
+    /// A small experiment on built-in defaults (N = 8, 5 scenarios, all six approaches), its
+    /// report and a guide to what to run next.
+    Demo(experiment::DemoArgs),
 }
 
 /// Outcome of a subcommand that succeeded.
@@ -72,6 +80,9 @@ pub fn main() -> ExitCode {
         Command::Inspect(a) => inspect::run(a),
         Command::Scenario(a) => scenario::run(a),
         Command::Schemas(a) => schemas::run(a),
+        Command::Experiment(a) => experiment::experiment(a),
+        Command::Report(a) => experiment::report(a),
+        Command::Demo(a) => experiment::demo(a),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,

@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context};
+use anyhow::Context;
 
 use super::{out, Status};
 use crate::control::Approach;
@@ -98,19 +98,9 @@ pub fn make_setup(
     model: ModelParams,
     kb: Option<&Path>,
 ) -> anyhow::Result<RunSetup> {
-    if kb.is_some() && !approach.is_learned() {
-        bail!("--kb is only for the learned approaches (nn-flc, ga-flc, ga-anfis), not {approach}");
-    }
-    if approach.is_learned() {
-        let loaded = crate::setup::load_kb(approach, scenario.case, kb)?;
-        let mut s = RunSetup::new(approach, loaded.controller, scenario);
-        s.model = model;
-        s.kb_id = Some(loaded.id);
-        s.kb_digest = Some(loaded.digest);
-        Ok(s)
-    } else {
-        Ok(crate::setup::builtin_setup(approach, scenario, model)?)
-    }
+    let robot = crate::params::RobotParams::default();
+    let t = crate::setup::ApproachTemplate::load(approach, scenario.case, kb, &robot, &model)?;
+    Ok(t.setup(scenario, &robot, &model))
 }
 
 /// Default output path of a run.

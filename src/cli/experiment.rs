@@ -1,0 +1,267 @@
+//! `navrec experiment`, `navrec report` and `navrec demo`: the paper's comparison as
+//! recordings plus a report computed from them.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use anyhow::{bail, Context};
+
+use super::{out, Status};
+use crate::cli::record::ContactsArg;
+use crate::control::Approach;
+use crate::experiment::{self, report, Plan};
+use crate::params::{ModelParams, RobotParams};
+use crate::setup::ApproachTemplate;
+
+#[derive(Debug, clap::Args)]
+pub struct ExperimentArgs {
+    /// Cases N, comma-separated.
+    #[arg(long, short = 'n', value_delimiter = ',', default_value = "4,8,12,16")]
+    pub obstacles: Vec<usize>,
+    /// Training scenarios per case (used with --retrain).
+    #[arg(long, default_value_t = 100)]
+    pub train: u64,
+    /// Test scenarios per case.
+    #[arg(long, default_value_t = 20)]
+    pub test: u64,
+    /// Seed offset: test scenario i of a case uses seed 1000000 + seed + i.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Retrain the learned approaches instead of using the shipped knowledge bases.
+    #[arg(long)]
+    pub retrain: bool,
+    /// Approaches to run, comma-separated (default: all six).
+    #[arg(long, value_delimiter = ',')]
+    pub approaches: Option<Vec<Approach>>,
+    /// Which contacts end a run (see `navrec record --help`).
+    #[arg(long, value_enum, default_value_t = ContactsArg::All)]
+    pub contacts: ContactsArg,
+    /// Output directory.
+    #[arg(long, short = 'o', default_value = "out/experiment")]
+    pub out: PathBuf,
+    /// Write into a non-empty output directory.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ReportArgs {
+    /// Directory of recordings (as written by `navrec experiment`).
+    pub dir: PathBuf,
+    /// Print the report as JSON instead of Markdown.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct DemoArgs {
+    /// Output directory (replaced if it holds an earlier navrec output).
+    #[arg(long, short = 'o', default_value = "out/demo")]
+    pub out: PathBuf,
+    /// Number of obstacles.
+    #[arg(long, short = 'n', default_value_t = 8)]
+    pub obstacles: usize,
+    /// Test scenarios.
+    #[arg(long, default_value_t = 5)]
+    pub test: u64,
+}
+
+/// Checks that `dir` can be written, refusing a non-empty one unless `force` (or, for the
+/// demo, unless it holds an earlier experiment).
+fn prepare_dir(dir: &Path, force: bool, replace_own: bool) -> anyhow::Result<()> {
+    if dir.exists() {
+        if !dir.is_dir() {
+            bail!("{} exists and is not a directory", dir.display());
+        }
+        let entries: Vec<_> = std::fs::read_dir(dir)
+            .with_context(|| format!("cannot read {}", dir.display()))?
+            .filter_map(|e| e.ok())
+            .collect();
+        let own = dir.join(experiment::MANIFEST).exists();
+        let allowed = entries.is_empty() || force || (replace_own && own);
+        if !allowed {
+            bail!(
+                "output directory {} is not empty; use --force to write into it anyway",
+                dir.display()
+            );
+        }
+        if own && (force || replace_own) {
+            for e in entries {
+                let p = e.path();
+                let name = p
+                    .file_name()
+                    .map(|n| n.to_string_lossy().to_string())
+                    .unwrap_or_default();
+                let ours = [".mcap", ".png", ".svg", ".csv", ".rrd"]
+                    .iter()
+                    .any(|x| name.ends_with(x))
+                    || name.starts_with("report.")
+                    || name == experiment::MANIFEST;
+                if ours && p.is_file() {
+                    std::fs::remove_file(&p)
+                        .with_context(|| format!("cannot remove {}", p.display()))?;
+                }
+            }
+        }
+    } else {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create output directory {}", dir.display()))?;
+    }
+    let probe = dir.join(".navrec-write-test");
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("output directory {} is not writable", dir.display()))?;
+    let _ = std::fs::remove_file(probe);
+    Ok(())
+}
+
+/// Runs an experiment; returns (report, interrupted).
+pub fn run_experiment(
+    a: &ExperimentArgs,
+    replace_own: bool,
+) -> anyhow::Result<(report::Report, bool)> {
+    if a.obstacles.is_empty() || a.obstacles.iter().any(|&n| n > crate::world::MAX_OBSTACLES) {
+        bail!(
+            "--obstacles must list cases between 0 and {}",
+            crate::world::MAX_OBSTACLES
+        );
+    }
+    if a.test == 0 {
+        bail!("--test must be at least 1");
+    }
+    if a.retrain && a.train == 0 {
+        bail!("--train must be at least 1");
+    }
+    prepare_dir(&a.out, a.force, replace_own)?;
+    let model = ModelParams {
+        contacts: a.contacts.into(),
+        ..Default::default()
+    };
+    let robot = RobotParams::default();
+    let approaches = a
+        .approaches
+        .clone()
+        .unwrap_or_else(|| Approach::ALL.to_vec());
+    let mut templates = Vec::new();
+    for &n in &a.obstacles {
+        for &ap in &approaches {
+            let t = if a.retrain && ap.is_learned() {
+                crate::setup::retrain(ap, n, a.train, a.seed, &a.out)?
+            } else {
+                ApproachTemplate::load(ap, n, None, &robot, &model)?
+            };
+            templates.push((ap, n, t));
+        }
+    }
+    let plan = Plan::new(a.obstacles.clone(), a.test, a.seed, approaches, model);
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
+    }
+    let bar = indicatif::ProgressBar::new(plan.runs.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg:>12} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, {eta} left",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_message("recording");
+    let started = std::time::Instant::now();
+    let done = experiment::execute(&plan, &a.out, &templates, &stop, &|_| bar.inc(1))?;
+    bar.finish_and_clear();
+    eprintln!(
+        "recorded {} of {} runs into {} in {:.2} s",
+        done.written.len(),
+        plan.runs.len(),
+        a.out.display(),
+        started.elapsed().as_secs_f64()
+    );
+    if done.interrupted {
+        eprintln!(
+            "interrupted: the report below covers what was recorded and lists what is missing"
+        );
+    }
+    let r = report::write(&a.out)?;
+    Ok((r, done.interrupted))
+}
+
+pub fn experiment(a: ExperimentArgs) -> anyhow::Result<Status> {
+    let (r, _) = run_experiment(&a, false)?;
+    out(&format!("report: {}\n", a.out.join("report.md").display()))?;
+    summarise(&r)?;
+    Ok(Status::Ok)
+}
+
+fn summarise(r: &report::Report) -> anyhow::Result<()> {
+    let mut s = String::from("  N  approach          reached  mean(s)  mean w/ failures  paper   stalls  deadlocks  CPU median us\n");
+    for c in &r.table {
+        s += &format!(
+            "{:>3}  A{} {:<15} {:>2}/{:<2}   {:>7}  {:>8.1}          {:>7}  {:>5}  {:>9}  {:>8.1}\n",
+            c.obstacles,
+            c.approach_number,
+            c.approach,
+            c.reached,
+            c.runs,
+            c.mean_s.map(|m| format!("{m:.1}")).unwrap_or_else(|| "-".into()),
+            c.mean_with_failures_s,
+            c.paper_mean_s.map(|m| format!("{m:.1}")).unwrap_or_else(|| "-".into()),
+            c.stalls,
+            c.deadlocks,
+            c.cpu_median_us
+        );
+    }
+    if !r.missing.is_empty() {
+        s += &format!("missing {} planned recordings\n", r.missing.len());
+    }
+    out(&s)
+}
+
+pub fn report(a: ReportArgs) -> anyhow::Result<Status> {
+    let r = report::write(&a.dir)?;
+    if a.json {
+        out(&(serde_json::to_string_pretty(&r)? + "\n"))?;
+    } else {
+        out(&format!(
+            "wrote {}/report.md, report.json, table2.csv, runs.csv and plots\n",
+            a.dir.display()
+        ))?;
+        summarise(&r)?;
+    }
+    Ok(Status::Ok)
+}
+
+pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
+    let started = std::time::Instant::now();
+    let args = ExperimentArgs {
+        obstacles: vec![a.obstacles],
+        train: 100,
+        test: a.test,
+        seed: 0,
+        retrain: false,
+        approaches: None,
+        contacts: ContactsArg::All,
+        out: a.out.clone(),
+        force: false,
+    };
+    let (r, _) = run_experiment(&args, true)?;
+    summarise(&r)?;
+    let d = a.out.display();
+    let seed = crate::world::test_seed(0);
+    let n = a.obstacles;
+    let mut guide = format!(
+        "\nnavrec demo finished in {:.1} s. What was written to {d}/:\n",
+        started.elapsed().as_secs_f64()
+    );
+    guide += &format!("  *.mcap         one recording per run ({} runs): open them in Foxglove or `navrec inspect`\n", r.runs.len());
+    guide += "  report.md      the paper's Table 2 for these runs, next to the paper's numbers, and runs worth a look\n";
+    guide += "  report.json, table2.csv, runs.csv, *.png, *.svg   the same as data and plots\n";
+    guide += "\nWhat to run next:\n";
+    guide += &format!("  navrec inspect {d}/flc-n{n}-s{seed}.mcap\n");
+    guide += &format!("  navrec explain {d}/default-n{n}-s{seed}.mcap\n");
+    guide += &format!("  navrec diff {d}/default-n{n}-s{seed}.mcap {d}/ga-flc-n{n}-s{seed}.mcap\n");
+    guide += &format!("  navrec replay {d}/*-n{n}-s{seed}.mcap        (needs the Rerun viewer: pip install rerun-sdk==0.36.3)\n");
+    guide += "  navrec experiment                             (the full comparison: 4 cases x 6 approaches x 20 scenarios)\n";
+    out(&guide)?;
+    Ok(Status::Ok)
+}

@@ -1,0 +1,140 @@
+//! The paper's experiment (section 4): all six approaches on the same test scenarios for
+//! each N, one recording per run, then a report computed only from the recordings.
+
+pub mod plots;
+pub mod report;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::control::Approach;
+use crate::params::{ModelParams, RobotParams};
+use crate::record::McapSink;
+use crate::setup::ApproachTemplate;
+use crate::world::{test_seed, Scenario};
+
+/// File name of the experiment manifest in the output directory.
+pub const MANIFEST: &str = "experiment.json";
+
+/// What an experiment is asked to do.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Plan {
+    pub navrec_version: String,
+    pub obstacles: Vec<usize>,
+    pub test_scenarios: u64,
+    /// Offset of the test seeds: scenario i uses `test_seed(seed + i)`.
+    pub seed: u64,
+    pub approaches: Vec<Approach>,
+    pub model: ModelParams,
+    pub runs: Vec<PlannedRun>,
+}
+
+/// One planned recording.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct PlannedRun {
+    pub file: String,
+    pub approach: Approach,
+    pub obstacles: usize,
+    pub seed: u64,
+}
+
+impl Plan {
+    /// The runs of an experiment, in a fixed order.
+    pub fn new(
+        obstacles: Vec<usize>,
+        test_scenarios: u64,
+        seed: u64,
+        approaches: Vec<Approach>,
+        model: ModelParams,
+    ) -> Self {
+        let mut runs = Vec::new();
+        for &n in &obstacles {
+            for i in 0..test_scenarios {
+                for &a in &approaches {
+                    let s = test_seed(seed + i);
+                    runs.push(PlannedRun {
+                        file: run_file_name(a, n, s),
+                        approach: a,
+                        obstacles: n,
+                        seed: s,
+                    });
+                }
+            }
+        }
+        Self {
+            navrec_version: env!("CARGO_PKG_VERSION").into(),
+            obstacles,
+            test_scenarios,
+            seed,
+            approaches,
+            model,
+            runs,
+        }
+    }
+}
+
+/// `<approach>-n<N>-s<seed>.mcap`, like `navrec record`'s default.
+pub fn run_file_name(a: Approach, n: usize, seed: u64) -> String {
+    format!("{}-n{n}-s{seed}.mcap", a.name())
+}
+
+/// Result of running a plan.
+#[derive(Debug, Clone)]
+pub struct Executed {
+    pub written: Vec<PathBuf>,
+    pub interrupted: bool,
+}
+
+/// Runs every planned recording into `dir` in parallel (each file is written atomically),
+/// calling `progress` after each run. Stops early (keeping what was written) when `stop`
+/// becomes true. Knowledge bases come from `templates` (one per approach and N).
+pub fn execute(
+    plan: &Plan,
+    dir: &Path,
+    templates: &[(Approach, usize, ApproachTemplate)],
+    stop: &AtomicBool,
+    progress: &(dyn Fn(&PlannedRun) + Sync),
+) -> anyhow::Result<Executed> {
+    let robot = RobotParams::default();
+    std::fs::write(
+        dir.join(MANIFEST),
+        serde_json::to_string_pretty(plan)? + "\n",
+    )?;
+    let results: Vec<anyhow::Result<Option<PathBuf>>> = plan
+        .runs
+        .par_iter()
+        .map(|r| {
+            if stop.load(Ordering::Relaxed) {
+                return Ok(None);
+            }
+            let t = templates
+                .iter()
+                .find(|(a, n, _)| *a == r.approach && *n == r.obstacles)
+                .map(|x| &x.2)
+                .ok_or_else(|| {
+                    anyhow::anyhow!("no controller for {} at N = {}", r.approach, r.obstacles)
+                })?;
+            let sc = Scenario::generate(r.obstacles, r.seed, &plan.model)?;
+            let setup = t.setup(sc, &robot, &plan.model);
+            let path = dir.join(&r.file);
+            let mut sink = McapSink::create(&path)?;
+            crate::sim::run(&setup, None, &mut sink, true)?;
+            sink.finish()?;
+            progress(r);
+            Ok(Some(path))
+        })
+        .collect();
+    let mut written = Vec::new();
+    for r in results {
+        if let Some(p) = r? {
+            written.push(p);
+        }
+    }
+    Ok(Executed {
+        interrupted: written.len() < plan.runs.len(),
+        written,
+    })
+}

@@ -1,0 +1,424 @@
+//! The report's plots as PNG and SVG (plotters, with an embedded DejaVu Sans font so that
+//! no system font is needed): travel time per test scenario (the paper's Figs. 19, 21, 23,
+//! 25), the paths of one scenario under every approach (Figs. 20, 22, 24, 26), CPU time per
+//! decision against N (Fig. 27) and training curves (Figs. 16-18) when training recordings
+//! are present.
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::report::Report;
+use crate::frame::Outcome;
+use crate::math::Vec2;
+use crate::record::Recording;
+use crate::robot::Segment;
+
+static FONT: Once = Once::new();
+
+fn register_font() {
+    FONT.call_once(|| {
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            include_bytes!("../../assets/fonts/DejaVuSans.ttf"),
+        );
+    });
+}
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(120, 120, 120),
+    RGBColor(214, 39, 40),
+    RGBColor(255, 127, 14),
+    RGBColor(31, 119, 180),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+];
+
+fn color(approach_number: u8) -> RGBColor {
+    COLORS[(approach_number.max(1) as usize - 1) % COLORS.len()]
+}
+
+type PResult = Result<(), String>;
+
+fn err<E: std::fmt::Debug>(e: E) -> String {
+    format!("{e:?}")
+}
+
+/// Renders `draw` into `<stem>.png` and `<stem>.svg`; returns the PNG file name.
+fn both(
+    dir: &Path,
+    stem: &str,
+    size: (u32, u32),
+    draw: &dyn Fn(DrawingArea<SVGBackend, Shift>) -> PResult,
+    draw_png: &dyn Fn(DrawingArea<BitMapBackend, Shift>) -> PResult,
+) -> anyhow::Result<String> {
+    let png = dir.join(format!("{stem}.png"));
+    let svg = dir.join(format!("{stem}.svg"));
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        draw_png(root).map_err(|e| anyhow::anyhow!("plot {stem}.png: {e}"))?;
+    }
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        draw(root).map_err(|e| anyhow::anyhow!("plot {stem}.svg: {e}"))?;
+    }
+    Ok(format!("{stem}.png"))
+}
+
+macro_rules! plot_both {
+    ($dir:expr, $stem:expr, $size:expr, $f:expr) => {
+        both($dir, $stem, $size, &|root| $f(root), &|root| $f(root))
+    };
+}
+
+/// Writes every plot; returns the PNG file names.
+pub fn write_all(dir: &Path, report: &Report, recs: &[Recording]) -> anyhow::Result<Vec<String>> {
+    register_font();
+    let mut out = Vec::new();
+    let mut ns: Vec<usize> = report.table.iter().map(|c| c.obstacles).collect();
+    ns.dedup();
+    for &n in &ns {
+        out.push(plot_both!(
+            dir,
+            &format!("travel_time_n{n}"),
+            (900, 560),
+            |root| travel_time(root, report, n)
+        )?);
+        if let Some(seed) = most_varied_scenario(report, n) {
+            let runs: Vec<&Recording> = recs
+                .iter()
+                .filter(|r| r.config.obstacles == n && r.config.seed == Some(seed))
+                .collect();
+            out.push(plot_both!(
+                dir,
+                &format!("paths_n{n}_s{seed}"),
+                (820, 820),
+                |root| paths(root, &runs, n, seed)
+            )?);
+        }
+    }
+    out.push(plot_both!(
+        dir,
+        "cpu_per_decision",
+        (760, 520),
+        |root| cpu(root, report)
+    )?);
+    Ok(out)
+}
+
+fn most_varied_scenario(report: &Report, n: usize) -> Option<u64> {
+    let mut seeds: Vec<u64> = report
+        .runs
+        .iter()
+        .filter(|r| r.obstacles == n)
+        .filter_map(|r| r.seed)
+        .collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    seeds.into_iter().max_by(|a, b| {
+        let spread = |s: u64| {
+            let t: Vec<f64> = report
+                .runs
+                .iter()
+                .filter(|r| r.obstacles == n && r.seed == Some(s))
+                .map(|r| r.time_with_failures_s)
+                .collect();
+            t.iter().cloned().fold(f64::MIN, f64::max) - t.iter().cloned().fold(f64::MAX, f64::min)
+        };
+        spread(*a).total_cmp(&spread(*b)).then(b.cmp(a))
+    })
+}
+
+fn travel_time<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    report: &Report,
+    n: usize,
+) -> PResult {
+    root.fill(&WHITE).map_err(err)?;
+    let mut seeds: Vec<u64> = report
+        .runs
+        .iter()
+        .filter(|r| r.obstacles == n)
+        .filter_map(|r| r.seed)
+        .collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    let ymax = report.time_limit_s + 10.0;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "Travel time per test scenario, {n} obstacles (failures at {:.0} s, crossed)",
+                report.time_limit_s
+            ),
+            ("sans-serif", 20),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0.5f64..(seeds.len() as f64 + 0.5), 100f64..ymax)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("test scenario")
+        .y_desc("travel time (s)")
+        .x_labels(seeds.len().min(20))
+        .draw()
+        .map_err(err)?;
+    let mut numbers: Vec<(u8, String)> = report
+        .runs
+        .iter()
+        .filter(|r| r.obstacles == n)
+        .map(|r| (r.approach_number, r.approach.clone()))
+        .collect();
+    numbers.sort();
+    numbers.dedup();
+    for (num, name) in numbers {
+        let c = color(num);
+        let pts: Vec<(f64, f64, bool)> = seeds
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| {
+                report
+                    .runs
+                    .iter()
+                    .find(|r| r.obstacles == n && r.seed == Some(*s) && r.approach_number == num)
+                    .map(|r| {
+                        (
+                            i as f64 + 1.0,
+                            r.time_with_failures_s,
+                            r.outcome != Outcome::Reached,
+                        )
+                    })
+            })
+            .collect();
+        chart
+            .draw_series(LineSeries::new(
+                pts.iter().map(|p| (p.0, p.1)),
+                c.stroke_width(2),
+            ))
+            .map_err(err)?
+            .label(format!("A{num} {name}"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        chart
+            .draw_series(
+                pts.iter()
+                    .filter(|p| !p.2)
+                    .map(|p| Circle::new((p.0, p.1), 3, c.filled())),
+            )
+            .map_err(err)?;
+        chart
+            .draw_series(
+                pts.iter()
+                    .filter(|p| p.2)
+                    .map(|p| Cross::new((p.0, p.1), 6, c.stroke_width(2))),
+            )
+            .map_err(err)?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)
+}
+
+/// Robot path of a recording, sampled along its exact segments every 0.5 s.
+pub fn robot_path(r: &Recording) -> Vec<(f64, f64)> {
+    let mut pts = Vec::new();
+    for w in r.states.windows(2) {
+        let (s, e) = (&w[0], &w[1]);
+        let seg = Segment {
+            phase: s.phase,
+            t0: s.t,
+            duration: e.t - s.t,
+            p0: Vec2::new(s.x, s.y),
+            heading0_rad: s.theta,
+            v0_mps: s.speed,
+            accel_mps2: s.accel,
+            turn_rate_rps: s.turn_rate,
+        };
+        let k = ((seg.duration / 0.5).ceil() as usize).max(1);
+        for i in 0..k {
+            let p = seg.at(seg.duration * i as f64 / k as f64).0;
+            pts.push((p.x, p.y));
+        }
+    }
+    if let Some(l) = r.states.last() {
+        pts.push((l.x, l.y));
+    }
+    pts
+}
+
+fn paths<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    runs: &[&Recording],
+    n: usize,
+    seed: u64,
+) -> PResult {
+    root.fill(&WHITE).map_err(err)?;
+    let Some(first) = runs.first() else {
+        return Ok(());
+    };
+    let field = first.config.model.field_m;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("Robot and obstacle paths, {n} obstacles, scenario seed {seed}"),
+            ("sans-serif", 20),
+        )
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(40)
+        .build_cartesian_2d(0f64..field, 0f64..field)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .light_line_style(RGBColor(240, 240, 240))
+        .draw()
+        .map_err(err)?;
+    // Obstacles: recorded positions at the decision points of the longest run, initial circles.
+    let longest = runs
+        .iter()
+        .max_by_key(|r| r.obstacles.len())
+        .copied()
+        .unwrap_or(first);
+    let gray = RGBColor(170, 170, 170);
+    for o in &first.config.scenario.obstacles {
+        let mut pts: Vec<(f64, f64)> = vec![(o.x, o.y)];
+        for m in &longest.obstacles {
+            if let Some(s) = m.obstacles.iter().find(|s| s.id == o.id) {
+                pts.push((s.x, s.y));
+            }
+        }
+        chart
+            .draw_series(LineSeries::new(pts.clone(), gray.stroke_width(1)))
+            .map_err(err)?;
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                (0..36)
+                    .map(|k| {
+                        let a = k as f64 * std::f64::consts::TAU / 36.0;
+                        (o.x + o.radius * a.cos(), o.y + o.radius * a.sin())
+                    })
+                    .collect::<Vec<_>>(),
+                gray.mix(0.25).filled(),
+            )))
+            .map_err(err)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("{}", o.id),
+                (o.x, o.y),
+                ("sans-serif", 12),
+            )))
+            .map_err(err)?;
+    }
+    let mut sorted: Vec<&&Recording> = runs.iter().collect();
+    sorted.sort_by_key(|r| r.config.approach_number);
+    for r in sorted {
+        let c = color(r.config.approach_number);
+        let label = format!(
+            "A{} {} ({}, {:.1} s)",
+            r.config.approach_number, r.config.approach, r.summary.outcome, r.summary.travel_time_s
+        );
+        chart
+            .draw_series(LineSeries::new(robot_path(r), c.stroke_width(2)))
+            .map_err(err)?
+            .label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        if let Some(col) = &r.summary.collision {
+            chart
+                .draw_series(std::iter::once(Cross::new(
+                    (col.x, col.y),
+                    8,
+                    c.stroke_width(3),
+                )))
+                .map_err(err)?;
+        }
+    }
+    let (s, g) = (first.config.model.start, first.config.model.goal);
+    chart
+        .draw_series([
+            Circle::new((s[0], s[1]), 5, BLACK.filled()),
+            Circle::new((g[0], g[1]), 5, BLACK.filled()),
+        ])
+        .map_err(err)?;
+    chart
+        .draw_series([
+            Text::new("S", (s[0] + 0.3, s[1]), ("sans-serif", 16)),
+            Text::new("G", (g[0] - 0.8, g[1]), ("sans-serif", 16)),
+        ])
+        .map_err(err)?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)
+}
+
+fn cpu<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, report: &Report) -> PResult {
+    root.fill(&WHITE).map_err(err)?;
+    let ymax = report
+        .table
+        .iter()
+        .map(|c| c.cpu_median_us)
+        .fold(1.0, f64::max)
+        * 1.2;
+    let nmax = report.table.iter().map(|c| c.obstacles).max().unwrap_or(16) as f64 + 2.0;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "CPU time per decision (median) against N",
+            ("sans-serif", 20),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0f64..nmax, 0f64..ymax)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("obstacles N")
+        .y_desc("CPU per decision (us)")
+        .draw()
+        .map_err(err)?;
+    let mut numbers: Vec<(u8, String)> = report
+        .table
+        .iter()
+        .map(|c| (c.approach_number, c.approach.clone()))
+        .collect();
+    numbers.sort();
+    numbers.dedup();
+    for (num, name) in numbers {
+        let c = color(num);
+        let pts: Vec<(f64, f64)> = report
+            .table
+            .iter()
+            .filter(|x| x.approach_number == num)
+            .map(|x| (x.obstacles as f64, x.cpu_median_us))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
+            .map_err(err)?
+            .label(format!("A{num} {name}"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        chart
+            .draw_series(pts.iter().map(|p| Circle::new(*p, 3, c.filled())))
+            .map_err(err)?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)
+}

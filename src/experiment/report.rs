@@ -1,0 +1,561 @@
+//! `navrec report`: the paper's Table 2 for our runs, computed only from the recordings in a
+//! directory, next to the paper's published numbers, plus CSVs and the most interesting runs.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use serde::Serialize;
+
+use super::{Plan, MANIFEST};
+use crate::frame::Outcome;
+use crate::record::Recording;
+
+/// The paper's Table 2 / section 4.1 (mean, std of travel time, s), by N then approach 1-6.
+pub const PAPER_TABLE2: [(usize, [(f64, f64); 6]); 4] = [
+    (
+        4,
+        [
+            (193.015, 71.205),
+            (165.206, 39.056),
+            (143.391, 15.271),
+            (141.113, 12.412),
+            (140.605, 13.586),
+            (145.799, 16.191),
+        ],
+    ),
+    (
+        8,
+        [
+            (206.432, 80.654),
+            (174.652, 42.518),
+            (148.936, 18.932),
+            (147.047, 16.765),
+            (145.598, 16.017),
+            (159.328, 26.249),
+        ],
+    ),
+    (
+        12,
+        [
+            (242.688, 58.168),
+            (197.122, 28.676),
+            (174.915, 24.173),
+            (166.259, 22.706),
+            (169.275, 29.027),
+            (183.615, 25.849),
+        ],
+    ),
+    (
+        16,
+        [
+            (249.029, 68.089),
+            (190.951, 26.656),
+            (179.178, 21.865),
+            (171.861, 21.835),
+            (171.016, 21.520),
+            (182.328, 35.047),
+        ],
+    ),
+];
+
+/// Approach 1's failures (timeouts) in the paper, of 20, by N.
+pub const PAPER_A1_FAILURES: [(usize, u32); 4] = [(4, 1), (8, 3), (12, 7), (16, 9)];
+
+/// One recording, reduced to what the report needs.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunRow {
+    pub file: String,
+    pub approach: String,
+    pub approach_number: u8,
+    pub obstacles: usize,
+    pub seed: Option<u64>,
+    pub outcome: Outcome,
+    pub travel_time_s: f64,
+    /// Travel time counting a failure at the time limit (the paper's view).
+    pub time_with_failures_s: f64,
+    /// `timeout`, `collision` (robot moving, frontal), `collision_from_behind` (from behind
+    /// or the robot stationary), or empty when reached.
+    pub failure: String,
+    pub steps: u32,
+    pub stalls: u32,
+    pub deadlocks: u32,
+    pub ignored_contacts: u32,
+    pub path_length_m: f64,
+    #[serde(skip)]
+    pub cpu_ns: Vec<u64>,
+}
+
+/// One cell of Table 2.
+#[derive(Debug, Clone, Serialize)]
+pub struct Cell {
+    pub obstacles: usize,
+    pub approach: String,
+    pub approach_number: u8,
+    pub runs: usize,
+    pub reached: usize,
+    pub mean_s: Option<f64>,
+    pub std_s: Option<f64>,
+    pub mean_with_failures_s: f64,
+    pub std_with_failures_s: f64,
+    pub timeouts: usize,
+    pub collisions: usize,
+    pub collisions_from_behind: usize,
+    pub stalls: u32,
+    pub deadlocks: u32,
+    pub cpu_median_us: f64,
+    pub cpu_p99_us: f64,
+    pub paper_mean_s: Option<f64>,
+    pub paper_std_s: Option<f64>,
+    /// Our mean counting failures minus the paper's mean.
+    pub diff_mean_s: Option<f64>,
+}
+
+/// A run worth a look, with the commands that explain and show it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Interesting {
+    pub why: String,
+    pub explain: String,
+    pub replay: String,
+}
+
+/// The whole report.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    pub dir: PathBuf,
+    pub format_version: u32,
+    pub time_limit_s: f64,
+    pub runs: Vec<RunRow>,
+    pub table: Vec<Cell>,
+    pub missing: Vec<String>,
+    pub interesting: Vec<Interesting>,
+}
+
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    let s = if v.len() > 1 {
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+    } else {
+        0.0
+    };
+    (m, s)
+}
+
+/// Percentile (nearest rank) of sorted values.
+fn percentile(sorted: &[u64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let rank = ((p / 100.0) * sorted.len() as f64).ceil().max(1.0) as usize;
+    sorted[rank.min(sorted.len()) - 1] as f64
+}
+
+/// Run recordings in a directory (not training recordings), sorted by name.
+pub fn recordings_in(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("cannot read directory {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "mcap")
+                && !p.to_string_lossy().ends_with(".train.mcap")
+        })
+        .collect();
+    v.sort();
+    Ok(v)
+}
+
+/// Builds the report from the recordings in `dir`.
+pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
+    let files = recordings_in(dir)?;
+    if files.is_empty() {
+        bail!(
+            "{} holds no recordings (*.mcap); run `navrec experiment --out {}` first",
+            dir.display(),
+            dir.display()
+        );
+    }
+    let mut recs = Vec::with_capacity(files.len());
+    for f in &files {
+        recs.push(Recording::read(f)?);
+    }
+    // Same format version and the same robot and model parameters everywhere.
+    let first = &recs[0];
+    for r in &recs[1..] {
+        if r.config.format_version != first.config.format_version {
+            bail!(
+                "recordings from different format versions: {} is v{}, {} is v{}",
+                first.path.display(),
+                first.config.format_version,
+                r.path.display(),
+                r.config.format_version
+            );
+        }
+        if r.config.model != first.config.model || r.config.robot != first.config.robot {
+            let what = config_difference(&first.config, &r.config);
+            bail!(
+                "recordings with different configurations: {} and {} differ in {what}",
+                first.path.display(),
+                r.path.display()
+            );
+        }
+    }
+    let time_limit = first.config.model.time_limit(&first.config.robot);
+    let runs: Vec<RunRow> = recs
+        .iter()
+        .map(|r| {
+            let s = &r.summary;
+            let failure = match (s.outcome, &s.collision) {
+                (Outcome::Reached, _) => String::new(),
+                (Outcome::Timeout, _) => "timeout".into(),
+                (Outcome::Collision, Some(c)) if c.from_behind || !c.robot_moving => {
+                    "collision_from_behind".into()
+                }
+                (Outcome::Collision, _) => "collision".into(),
+            };
+            RunRow {
+                file: r
+                    .path
+                    .file_name()
+                    .map(|f| f.to_string_lossy().to_string())
+                    .unwrap_or_default(),
+                approach: r.config.approach.clone(),
+                approach_number: r.config.approach_number,
+                obstacles: r.config.obstacles,
+                seed: r.config.seed,
+                outcome: s.outcome,
+                travel_time_s: s.travel_time_s,
+                time_with_failures_s: if s.outcome == Outcome::Reached {
+                    s.travel_time_s
+                } else {
+                    time_limit
+                },
+                failure,
+                steps: s.steps,
+                stalls: s.stalls,
+                deadlocks: s.deadlocks,
+                ignored_contacts: s.ignored_contacts,
+                path_length_m: s.path_length_m,
+                cpu_ns: r.decisions.iter().map(|d| d.cpu_time_ns).collect(),
+            }
+        })
+        .collect();
+    let mut groups: BTreeMap<(usize, u8), Vec<&RunRow>> = BTreeMap::new();
+    for r in &runs {
+        groups
+            .entry((r.obstacles, r.approach_number))
+            .or_default()
+            .push(r);
+    }
+    let table = groups
+        .iter()
+        .map(|(&(n, num), rows)| {
+            let ok: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.outcome == Outcome::Reached)
+                .map(|r| r.travel_time_s)
+                .collect();
+            let all: Vec<f64> = rows.iter().map(|r| r.time_with_failures_s).collect();
+            let (m, s) = mean_std(&ok);
+            let (mf, sf) = mean_std(&all);
+            let mut cpu: Vec<u64> = rows.iter().flat_map(|r| r.cpu_ns.iter().copied()).collect();
+            cpu.sort_unstable();
+            let paper = PAPER_TABLE2
+                .iter()
+                .find(|(pn, _)| *pn == n)
+                .and_then(|(_, v)| v.get(num as usize - 1))
+                .copied();
+            let count = |k: &str| rows.iter().filter(|r| r.failure == k).count();
+            Cell {
+                obstacles: n,
+                approach: rows[0].approach.clone(),
+                approach_number: num,
+                runs: rows.len(),
+                reached: ok.len(),
+                mean_s: (!ok.is_empty()).then_some(m),
+                std_s: (!ok.is_empty()).then_some(s),
+                mean_with_failures_s: mf,
+                std_with_failures_s: sf,
+                timeouts: count("timeout"),
+                collisions: count("collision"),
+                collisions_from_behind: count("collision_from_behind"),
+                stalls: rows.iter().map(|r| r.stalls).sum(),
+                deadlocks: rows.iter().map(|r| r.deadlocks).sum(),
+                cpu_median_us: percentile(&cpu, 50.0) / 1e3,
+                cpu_p99_us: percentile(&cpu, 99.0) / 1e3,
+                paper_mean_s: paper.map(|p| p.0),
+                paper_std_s: paper.map(|p| p.1),
+                diff_mean_s: paper.map(|p| mf - p.0),
+            }
+        })
+        .collect();
+    let missing = match std::fs::read_to_string(dir.join(MANIFEST)) {
+        Ok(text) => {
+            let plan: Plan = serde_json::from_str(&text).with_context(|| {
+                format!(
+                    "{} is not a valid experiment manifest",
+                    dir.join(MANIFEST).display()
+                )
+            })?;
+            plan.runs
+                .iter()
+                .filter(|r| !dir.join(&r.file).exists())
+                .map(|r| r.file.clone())
+                .collect()
+        }
+        Err(_) => Vec::new(),
+    };
+    let interesting = interesting_runs(dir, &runs);
+    Ok((
+        Report {
+            dir: dir.to_path_buf(),
+            format_version: first.config.format_version,
+            time_limit_s: time_limit,
+            runs,
+            table,
+            missing,
+            interesting,
+        },
+        recs,
+    ))
+}
+
+/// Names the first top-level section of the configuration that differs.
+fn config_difference(a: &crate::frame::RunConfig, b: &crate::frame::RunConfig) -> String {
+    let (va, vb) = (
+        serde_json::to_value(&a.model).unwrap_or_default(),
+        serde_json::to_value(&b.model).unwrap_or_default(),
+    );
+    if let (Some(ma), Some(mb)) = (va.as_object(), vb.as_object()) {
+        for (k, x) in ma {
+            if mb.get(k) != Some(x) {
+                return format!(
+                    "model.{k} ({x} vs {})",
+                    mb.get(k).cloned().unwrap_or_default()
+                );
+            }
+        }
+    }
+    "robot parameters".into()
+}
+
+fn interesting_runs(dir: &Path, runs: &[RunRow]) -> Vec<Interesting> {
+    let d = dir.display();
+    let mut out = Vec::new();
+    // Largest travel-time spread between approaches on one scenario.
+    let mut by_scenario: BTreeMap<(usize, Option<u64>), Vec<&RunRow>> = BTreeMap::new();
+    for r in runs {
+        by_scenario
+            .entry((r.obstacles, r.seed))
+            .or_default()
+            .push(r);
+    }
+    let mut spreads: Vec<(f64, &RunRow, &RunRow)> = by_scenario
+        .values()
+        .filter_map(|v| {
+            let best = v
+                .iter()
+                .min_by(|a, b| a.time_with_failures_s.total_cmp(&b.time_with_failures_s))?;
+            let worst = v
+                .iter()
+                .max_by(|a, b| a.time_with_failures_s.total_cmp(&b.time_with_failures_s))?;
+            Some((
+                worst.time_with_failures_s - best.time_with_failures_s,
+                *best,
+                *worst,
+            ))
+        })
+        .collect();
+    spreads.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (spread, best, worst) in spreads.iter().take(5) {
+        out.push(Interesting {
+            why: format!(
+                "N={} seed {}: {} took {:.1} s, {} {:.1} s ({}), a spread of {spread:.1} s",
+                best.obstacles,
+                best.seed.unwrap_or(0),
+                best.approach,
+                best.time_with_failures_s,
+                worst.approach,
+                worst.time_with_failures_s,
+                if worst.failure.is_empty() {
+                    "reached"
+                } else {
+                    &worst.failure
+                }
+            ),
+            explain: format!("navrec diff {d}/{} {d}/{}", best.file, worst.file),
+            replay: format!("navrec replay {d}/{} {d}/{}", best.file, worst.file),
+        });
+    }
+    for r in runs.iter().filter(|r| r.stalls > 0 || r.deadlocks > 0) {
+        out.push(Interesting {
+            why: format!(
+                "{}: {} stalls, {} deadlocks, {}",
+                r.file,
+                r.stalls,
+                r.deadlocks,
+                if r.failure.is_empty() {
+                    "reached"
+                } else {
+                    &r.failure
+                }
+            ),
+            explain: format!("navrec explain {d}/{}", r.file),
+            replay: format!("navrec replay {d}/{}", r.file),
+        });
+    }
+    out
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:.3}")).unwrap_or_else(|| "-".into())
+}
+
+/// The Markdown report.
+pub fn markdown(r: &Report, plots: &[String]) -> String {
+    let mut s = String::from("# navrec experiment report\n\n");
+    s += &format!(
+        "Computed from the {} recordings in `{}` (format v{}). Travel times in seconds; a failed run counts as the {:.0} s time limit in the \"with failures\" columns (the paper's view). Standard deviations are sample (n-1). Failures: `timeout`; `collision` = the robot, moving, ran into an obstacle; `behind` = an obstacle hit the robot from behind or while it stood still (the paper neglects these). CPU time is per decision on this machine.\n\n",
+        r.runs.len(),
+        r.dir.display(),
+        r.format_version,
+        r.time_limit_s
+    );
+    if !r.missing.is_empty() {
+        s += &format!(
+            "**Partial experiment: {} planned recordings are missing** (interrupted?): {}\n\n",
+            r.missing.len(),
+            r.missing.join(", ")
+        );
+    }
+    let ns: Vec<usize> = {
+        let mut v: Vec<usize> = r.table.iter().map(|c| c.obstacles).collect();
+        v.dedup();
+        v
+    };
+    for n in ns {
+        s += &format!("## {n} obstacles\n\n| approach | runs | reached | mean | std | mean with failures | std with failures | paper mean | paper std | diff | timeouts | collisions | behind | stalls | deadlocks | CPU median us | CPU p99 us |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        for c in r.table.iter().filter(|c| c.obstacles == n) {
+            s += &format!(
+                "| A{} {} | {} | {} | {} | {} | {:.3} | {:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.1} |\n",
+                c.approach_number,
+                c.approach,
+                c.runs,
+                c.reached,
+                opt(c.mean_s),
+                opt(c.std_s),
+                c.mean_with_failures_s,
+                c.std_with_failures_s,
+                opt(c.paper_mean_s),
+                opt(c.paper_std_s),
+                c.diff_mean_s.map(|x| format!("{x:+.1}")).unwrap_or_else(|| "-".into()),
+                c.timeouts,
+                c.collisions,
+                c.collisions_from_behind,
+                c.stalls,
+                c.deadlocks,
+                c.cpu_median_us,
+                c.cpu_p99_us
+            );
+        }
+        if let Some((_, f)) = PAPER_A1_FAILURES.iter().find(|(pn, _)| *pn == n) {
+            s += &format!(
+                "\nThe paper's Approach 1 failed (timeout) in {f} of 20 scenarios at N = {n}.\n"
+            );
+        }
+        s += "\n";
+    }
+    if !plots.is_empty() {
+        s += "## Plots\n\n";
+        for p in plots {
+            s += &format!("![{p}]({p})\n\n");
+        }
+    }
+    if !r.interesting.is_empty() {
+        s += "## Runs worth a look\n\n";
+        for i in &r.interesting {
+            s += &format!("- {}\n  - `{}`\n  - `{}`\n", i.why, i.explain, i.replay);
+        }
+    }
+    s
+}
+
+/// Writes `report.md`, `report.json`, `table2.csv`, `runs.csv` and the plots into `dir`.
+pub fn write(dir: &Path) -> anyhow::Result<Report> {
+    let (report, recs) = build(dir)?;
+    let plots = super::plots::write_all(dir, &report, &recs)?;
+    let atomic = |name: &str, text: String| -> anyhow::Result<()> {
+        let p = dir.join(name);
+        let tmp = dir.join(format!(".{name}.partial"));
+        std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
+        std::fs::rename(&tmp, &p).with_context(|| format!("cannot write {}", p.display()))?;
+        Ok(())
+    };
+    atomic("report.md", markdown(&report, &plots))?;
+    atomic("report.json", serde_json::to_string_pretty(&report)? + "\n")?;
+    let mut t = String::from("obstacles,approach_number,approach,runs,reached,mean_s,std_s,mean_with_failures_s,std_with_failures_s,paper_mean_s,paper_std_s,diff_mean_s,timeouts,collisions,collisions_from_behind,stalls,deadlocks,cpu_median_us,cpu_p99_us\n");
+    for c in &report.table {
+        let o = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_default();
+        t += &format!(
+            "{},{},{},{},{},{},{},{:.6},{:.6},{},{},{},{},{},{},{},{},{:.3},{:.3}\n",
+            c.obstacles,
+            c.approach_number,
+            c.approach,
+            c.runs,
+            c.reached,
+            o(c.mean_s),
+            o(c.std_s),
+            c.mean_with_failures_s,
+            c.std_with_failures_s,
+            o(c.paper_mean_s),
+            o(c.paper_std_s),
+            o(c.diff_mean_s),
+            c.timeouts,
+            c.collisions,
+            c.collisions_from_behind,
+            c.stalls,
+            c.deadlocks,
+            c.cpu_median_us,
+            c.cpu_p99_us
+        );
+    }
+    atomic("table2.csv", t)?;
+    let mut t = String::from("file,obstacles,approach_number,approach,seed,outcome,failure,travel_time_s,time_with_failures_s,steps,stalls,deadlocks,ignored_contacts,path_length_m\n");
+    for r in &report.runs {
+        t += &format!(
+            "{},{},{},{},{},{},{},{:.6},{:.6},{},{},{},{},{:.6}\n",
+            r.file,
+            r.obstacles,
+            r.approach_number,
+            r.approach,
+            r.seed.map(|s| s.to_string()).unwrap_or_default(),
+            r.outcome,
+            r.failure,
+            r.travel_time_s,
+            r.time_with_failures_s,
+            r.steps,
+            r.stalls,
+            r.deadlocks,
+            r.ignored_contacts,
+            r.path_length_m
+        );
+    }
+    atomic("runs.csv", t)?;
+    Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn statistics() {
+        let (m, s) = mean_std(&[1.0, 2.0, 3.0, 4.0]);
+        assert!((m - 2.5).abs() < 1e-12);
+        assert!((s - (5.0f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert_eq!(percentile(&[1, 2, 3, 4, 5, 6, 7, 8, 9, 10], 50.0), 5.0);
+        assert_eq!(percentile(&[1, 2, 3, 4, 5, 6, 7, 8, 9, 10], 99.0), 10.0);
+    }
+}
