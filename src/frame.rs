@@ -474,43 +474,50 @@ impl FrameSink for NullSink {
     }
 }
 
-/// JSON Schemas of every run topic, `(topic, schema name, schema JSON)`.
+/// JSON Schemas of every run topic, `(topic, schema name, schema JSON)` (generated once).
 pub fn schemas() -> Vec<(&'static str, &'static str, serde_json::Value)> {
-    vec![
-        (
-            topics::CONFIG,
-            "navrec.RunConfig",
-            serde_json::to_value(schemars::schema_for!(RunConfig)).unwrap_or_default(),
-        ),
-        (
-            topics::OBSTACLES,
-            "navrec.Obstacles",
-            serde_json::to_value(schemars::schema_for!(ObstaclesMsg)).unwrap_or_default(),
-        ),
-        (
-            topics::ROBOT_STATE,
-            "navrec.RobotState",
-            serde_json::to_value(schemars::schema_for!(RobotStateMsg)).unwrap_or_default(),
-        ),
-        (
-            topics::DECISION,
-            "navrec.Decision",
-            serde_json::to_value(schemars::schema_for!(DecisionMsg)).unwrap_or_default(),
-        ),
-        (
-            topics::CONSTRAINTS,
-            "navrec.Constraints",
-            serde_json::to_value(schemars::schema_for!(ConstraintsMsg)).unwrap_or_default(),
-        ),
-        (
-            topics::EVENTS,
-            "navrec.Event",
-            serde_json::to_value(schemars::schema_for!(EventMsg)).unwrap_or_default(),
-        ),
-        (
-            topics::SUMMARY,
-            "navrec.Summary",
-            serde_json::to_value(schemars::schema_for!(SummaryMsg)).unwrap_or_default(),
-        ),
-    ]
+    static SCHEMAS: std::sync::OnceLock<Vec<(&'static str, &'static str, serde_json::Value)>> =
+        std::sync::OnceLock::new();
+    SCHEMAS
+        .get_or_init(|| {
+            let v = |s: schemars::Schema| serde_json::to_value(s).unwrap_or_default();
+            vec![
+                (
+                    topics::CONFIG,
+                    "navrec.RunConfig",
+                    v(schemars::schema_for!(RunConfig)),
+                ),
+                (
+                    topics::OBSTACLES,
+                    "navrec.Obstacles",
+                    v(schemars::schema_for!(ObstaclesMsg)),
+                ),
+                (
+                    topics::ROBOT_STATE,
+                    "navrec.RobotState",
+                    v(schemars::schema_for!(RobotStateMsg)),
+                ),
+                (
+                    topics::DECISION,
+                    "navrec.Decision",
+                    v(schemars::schema_for!(DecisionMsg)),
+                ),
+                (
+                    topics::CONSTRAINTS,
+                    "navrec.Constraints",
+                    v(schemars::schema_for!(ConstraintsMsg)),
+                ),
+                (
+                    topics::EVENTS,
+                    "navrec.Event",
+                    v(schemars::schema_for!(EventMsg)),
+                ),
+                (
+                    topics::SUMMARY,
+                    "navrec.Summary",
+                    v(schemars::schema_for!(SummaryMsg)),
+                ),
+            ]
+        })
+        .clone()
 }

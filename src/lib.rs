@@ -2,8 +2,9 @@
 //! navigating among moving obstacles with six approaches, recording every decision to MCAP.
 //!
 //! Layers, lower never importing higher: `math params` -> `fuzzy world robot` -> `control`
-//! -> `frame sim` -> `record` -> `cli`.
+//! -> `frame sim` -> `train record` -> `replay analysis experiment` -> `setup cli`.
 
+pub mod analysis;
 pub mod cli;
 pub mod control;
 pub mod experiment;
@@ -12,7 +13,9 @@ pub mod fuzzy;
 pub mod math;
 pub mod params;
 pub mod record;
+pub mod replay;
 pub mod robot;
 pub mod setup;
 pub mod sim;
+pub mod train;
 pub mod world;

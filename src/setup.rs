@@ -63,14 +63,26 @@ pub struct LoadedKb {
     pub digest: String,
 }
 
-/// Loads the knowledge base of a learned approach from `path` (or the shipped one for N
-/// when `path` is None).
+/// Loads and validates the knowledge base of a learned approach from `path`, or the one
+/// shipped for N in `recordings/kb/<approach>-n<N>.json` when `path` is None.
 pub fn load_kb(
     approach: Approach,
-    _n: usize,
-    _path: Option<&std::path::Path>,
+    n: usize,
+    path: Option<&std::path::Path>,
 ) -> anyhow::Result<LoadedKb> {
-    anyhow::bail!("approach {approach} needs a trained knowledge base, and training is not implemented in this build yet")
+    if !approach.is_learned() {
+        anyhow::bail!("approach {approach} does not use a knowledge base");
+    }
+    let path = match path {
+        Some(p) => p.to_path_buf(),
+        None => crate::train::kb::find_shipped(approach, n)?,
+    };
+    let loaded = crate::train::kb::load(&path, approach)?;
+    Ok(LoadedKb {
+        controller: loaded.controller,
+        id: loaded.kb.id,
+        digest: loaded.digest,
+    })
 }
 
 /// A reusable template of one approach for a case N: its controller and knowledge-base
@@ -122,16 +134,4 @@ impl ApproachTemplate {
         s.kb_digest = self.kb_digest.clone();
         s
     }
-}
-
-/// Retrains a learned approach on `train` training scenarios of case N and returns its
-/// template; the knowledge base and training recording are written into `out_dir`.
-pub fn retrain(
-    approach: Approach,
-    _n: usize,
-    _train: u64,
-    _seed: u64,
-    _out_dir: &std::path::Path,
-) -> anyhow::Result<ApproachTemplate> {
-    anyhow::bail!("retraining {approach} is not implemented in this build yet")
 }

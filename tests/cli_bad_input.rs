@@ -154,7 +154,7 @@ fn unwritable_output_path() {
 #[test]
 fn failed_run_never_touches_an_existing_recording() {
     let d = tmpdir();
-    let good = record(d.path(), "flc", 4, 3);
+    let good = record_cli(d.path(), "flc", 4, 3);
     let before = std::fs::read(&good).unwrap();
     let f = scenario_file(&d, "{ broken");
     let o = navrec(&[
@@ -190,7 +190,7 @@ fn inspect_rejects_a_file_that_is_not_mcap() {
 #[test]
 fn inspect_rejects_a_truncated_recording() {
     let d = tmpdir();
-    let good = record(d.path(), "default", 8, 2);
+    let good = record_cli(d.path(), "default", 8, 2);
     let bytes = std::fs::read(&good).unwrap();
     for cut in [bytes.len() / 2, bytes.len() - 3, 20] {
         let p = d.path().join(format!("cut{cut}.mcap"));
@@ -238,7 +238,7 @@ fn inspect_rejects_an_mcap_file_from_another_program() {
 fn inspect_rejects_a_newer_format_version() {
     use navrec::frame::{Frame, FrameSink};
     let d = tmpdir();
-    let good = record(d.path(), "flc", 4, 5);
+    let good = record_cli(d.path(), "flc", 4, 5);
     let rec = navrec::record::Recording::read(&good).unwrap();
     let p = d.path().join("future.mcap");
     let mut sink = navrec::record::McapSink::create(&p).unwrap();

@@ -25,7 +25,7 @@ fn fuzzy_reproduces_the_papers_worked_example() {
 #[test]
 fn record_then_inspect() {
     let d = tmpdir();
-    let p = record(d.path(), "potential-field", 8, 11);
+    let p = record_cli(d.path(), "potential-field", 8, 11);
     let o = navrec(&["inspect", p.to_str().unwrap(), "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -68,10 +68,10 @@ fn record_accepts_paper_aliases_and_prints_json() {
 #[test]
 fn equal_runs_give_identical_bytes_without_cpu_timing() {
     let d = tmpdir();
-    let a = record(d.path(), "flc", 16, 7);
+    let a = record_cli(d.path(), "flc", 16, 7);
     let b_dir = d.path().join("b");
     std::fs::create_dir(&b_dir).unwrap();
-    let b = record(&b_dir, "flc", 16, 7);
+    let b = record_cli(&b_dir, "flc", 16, 7);
     assert_eq!(std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
 }
 
@@ -94,7 +94,7 @@ fn scenario_output_is_what_record_reads() {
         from_file.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let generated = record(d.path(), "flc", 12, 42);
+    let generated = record_cli(d.path(), "flc", 12, 42);
     assert_eq!(
         std::fs::read(from_file).unwrap(),
         std::fs::read(generated).unwrap()

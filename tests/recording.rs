@@ -102,8 +102,8 @@ fn committed_schemas_match_the_message_types() {
 #[test]
 fn every_recorded_message_validates_against_its_schema() {
     let d = tmpdir();
-    let p = record(d.path(), "flc", 16, 1000003);
-    let q = record(d.path(), "potential-field", 16, 1000004);
+    let p = record_cli(d.path(), "flc", 16, 1000003);
+    let q = record_cli(d.path(), "potential-field", 16, 1000004);
     for path in [p, q] {
         let raw = navrec::record::read_mcap_messages(&path, "run").unwrap();
         let mut validators = std::collections::BTreeMap::new();
@@ -254,7 +254,7 @@ fn recorded_obstacles_stay_in_the_field_and_never_overlap() {
 #[test]
 fn the_official_python_reader_accepts_recordings() {
     let d = tmpdir();
-    let p = record(d.path(), "flc", 8, 1000000);
+    let p = record_cli(d.path(), "flc", 8, 1000000);
     let script = root().join("tests").join("official_reader.py");
     let o = std::process::Command::new("python3")
         .arg(&script)

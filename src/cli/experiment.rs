@@ -146,7 +146,26 @@ pub fn run_experiment(
     for &n in &a.obstacles {
         for &ap in &approaches {
             let t = if a.retrain && ap.is_learned() {
-                crate::setup::retrain(ap, n, a.train, a.seed, &a.out)?
+                // Train with the paper's budgets into the output directory, then load it.
+                let kb = a.out.join(format!("{}-n{n}.json", ap.name()));
+                let args = crate::cli::train::Args {
+                    approach: ap,
+                    obstacles: n,
+                    seed: a.seed + 1,
+                    output: Some(kb.clone()),
+                    generations: None,
+                    population: None,
+                    crossover_prob: None,
+                    mutation_prob: None,
+                    epochs: None,
+                    learning_rate: None,
+                    scenarios: a.train as usize,
+                    threads: None,
+                    quiet: true,
+                };
+                eprintln!("training {ap} for N = {n} on {} scenarios ...", a.train);
+                crate::cli::train::run(args)?;
+                ApproachTemplate::load(ap, n, Some(&kb), &robot, &model)?
             } else {
                 ApproachTemplate::load(ap, n, None, &robot, &model)?
             };
@@ -249,6 +268,16 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
     let d = a.out.display();
     let seed = crate::world::test_seed(0);
     let n = a.obstacles;
+    // One scenario under all six approaches, overlaid in one Rerun recording.
+    let rrd = a.out.join(format!("demo-n{n}-s{seed}.rrd"));
+    let recs: Vec<crate::record::Recording> = Approach::ALL
+        .iter()
+        .map(|ap| {
+            crate::record::Recording::read(&a.out.join(experiment::run_file_name(*ap, n, seed)))
+        })
+        .collect::<Result<_, _>>()?;
+    crate::replay::replay(&recs, &crate::replay::Target::Save(rrd.clone()))
+        .context("writing the demo .rrd")?;
     let mut guide = format!(
         "\nnavrec demo finished in {:.1} s. What was written to {d}/:\n",
         started.elapsed().as_secs_f64()
@@ -256,6 +285,11 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
     guide += &format!("  *.mcap         one recording per run ({} runs): open them in Foxglove or `navrec inspect`\n", r.runs.len());
     guide += "  report.md      the paper's Table 2 for these runs, next to the paper's numbers, and runs worth a look\n";
     guide += "  report.json, table2.csv, runs.csv, *.png, *.svg   the same as data and plots\n";
+    guide += &format!(
+        "  {}   scenario {seed} under all six approaches, for the Rerun viewer (`rerun {}`)\n",
+        rrd.display(),
+        rrd.display()
+    );
     guide += "\nWhat to run next:\n";
     guide += &format!("  navrec inspect {d}/flc-n{n}-s{seed}.mcap\n");
     guide += &format!("  navrec explain {d}/default-n{n}-s{seed}.mcap\n");

@@ -1,13 +1,18 @@
 //! The command line: clap types in one place, one `run` per subcommand, exit codes decided
-//! only here (0 success, 1 "different" for diff, 2 error). Data to stdout, diagnostics to
+//! only here (0 success, 1 "different" for diff, 2 error, 130 interrupted). Data to stdout, diagnostics to
 //! stderr; a closed stdout (broken pipe) is a clean exit.
 
+mod diff;
 mod experiment;
+mod explain;
 mod fuzzy;
+mod golden;
 mod inspect;
 pub mod record;
+mod replay;
 mod scenario;
 mod schemas;
+pub mod train;
 
 pub use schemas::all as schema_files;
 
@@ -32,6 +37,8 @@ pub enum Command {
     Fuzzy(fuzzy::Args),
     /// Read a recording back and print its configuration, outcome and events.
     Inspect(inspect::Args),
+    /// Stream recordings to a Rerun viewer (spawned, or at a URL) or save them as an .rrd.
+    Replay(replay::Args),
     /// Print a scenario as JSON (the format `record --scenario` reads).
     Scenario(scenario::Args),
     /// Write the JSON Schemas of every recorded message.
@@ -43,6 +50,14 @@ pub enum Command {
     /// A small experiment on built-in defaults (N = 8, 5 scenarios, all six approaches), its
     /// report and a guide to what to run next.
     Demo(experiment::DemoArgs),
+    /// Compare two recordings of the same scenario decision by decision.
+    Diff(diff::Args),
+    /// Explain one recording step by step and the cause of its outcome.
+    Explain(explain::Args),
+    /// Check or re-record (bless) the golden recordings in recordings/golden/.
+    Golden(golden::Args),
+    /// Train a learned approach (nn-flc, ga-flc, ga-anfis) and write its knowledge base.
+    Train(train::Args),
 }
 
 /// Outcome of a subcommand that succeeded.
@@ -50,6 +65,8 @@ pub enum Status {
     Ok,
     /// A comparison found differences (exit 1).
     Different,
+    /// Stopped by Ctrl-C after saving what it had (exit 130).
+    Interrupted,
 }
 
 /// Writes to stdout, treating a closed pipe as success.
@@ -78,15 +95,21 @@ pub fn main() -> ExitCode {
         Command::Record(a) => record::run(a),
         Command::Fuzzy(a) => fuzzy::run(a),
         Command::Inspect(a) => inspect::run(a),
+        Command::Replay(a) => replay::run(a),
         Command::Scenario(a) => scenario::run(a),
         Command::Schemas(a) => schemas::run(a),
         Command::Experiment(a) => experiment::experiment(a),
         Command::Report(a) => experiment::report(a),
         Command::Demo(a) => experiment::demo(a),
+        Command::Diff(a) => diff::run(a),
+        Command::Explain(a) => explain::run(a),
+        Command::Golden(a) => golden::run(a),
+        Command::Train(a) => train::run(a),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,
         Ok(Status::Different) => ExitCode::from(1),
+        Ok(Status::Interrupted) => ExitCode::from(130),
         Err(e) => {
             if let Some(io) = e.downcast_ref::<std::io::Error>() {
                 if io.kind() == std::io::ErrorKind::BrokenPipe {

@@ -23,10 +23,14 @@ pub fn file_name(topic: &str) -> String {
 
 /// Every schema navrec writes: run topics and any others registered by later layers.
 pub fn all() -> Vec<(String, serde_json::Value)> {
-    crate::frame::schemas()
+    let mut all: Vec<(String, serde_json::Value)> = crate::frame::schemas()
         .into_iter()
+        .chain(crate::train::schemas())
         .map(|(topic, _, s)| (file_name(topic), s))
-        .collect()
+        .chain([("kb.schema.json".to_string(), crate::train::kb_schema())])
+        .collect();
+    all.extend(crate::analysis::schemas());
+    all
 }
 
 pub fn run(a: Args) -> anyhow::Result<Status> {

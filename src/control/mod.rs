@@ -164,6 +164,21 @@ impl Controller {
             Controller::PotentialField(pf) => pf.plan(obs),
         }
     }
+
+    /// The crisp outputs of [`Controller::plan`] without building the trace (training).
+    pub fn outputs(&self, obs: &Observation, accel_max: f64) -> Option<(f64, f64)> {
+        let pair = |o: [f64; 2]| (o[0], o[1]);
+        match self {
+            Controller::Default => Some((0.0, accel_max)),
+            Controller::Flc(flc) => flc.infer(obs.distance_m, obs.angle_deg).outputs.map(pair),
+            Controller::Anfis(anfis) => anfis
+                .net
+                .infer([obs.distance_m, obs.angle_deg])
+                .outputs
+                .map(pair),
+            Controller::PotentialField(pf) => pf.plan(obs).outputs,
+        }
+    }
 }
 
 #[cfg(test)]

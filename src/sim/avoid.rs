@@ -28,6 +28,22 @@ pub fn predicted_clearance(
     best - robot_radius - o.radius
 }
 
+/// A lower bound of [`predicted_clearance`] that needs no samples: the robot stays within
+/// its path length `reach_m` of `start` and the obstacle within `|v| horizon_s` of its
+/// position, so no sampled pair of points comes closer than the start distance minus both.
+pub fn clearance_lower_bound(
+    start: Vec2,
+    reach_m: f64,
+    horizon_s: f64,
+    o: &ObstacleSnapshot,
+    robot_radius: f64,
+) -> f64 {
+    (start - o.pos).norm() - reach_m - o.vel.norm() * horizon_s - robot_radius - o.radius
+}
+
+/// Slack on the lower bounds for round-off, m (positions are O(10) m, errors O(1e-14)).
+pub const BOUND_SLACK_M: f64 = 1e-9;
+
 /// First contact of the robot's executed motion with any obstacle that `counts(t, i)`
 /// accepts, found by conservative advancement (the gap can shrink no faster than the bound
 /// on the relative speed) with a 1 ms floor on the advance. Contacts that do not count are
@@ -42,8 +58,16 @@ pub fn first_contact(
     let t_end = plan.t_end();
     let v_rel = plan.max_speed() + traj.speed_bound();
     let mut hit: Option<(f64, usize)> = None;
+    // An obstacle farther than the robot's path plus its own largest travel cannot touch
+    // the robot during the plan: skipping it changes nothing (the advancement below would
+    // only find positive gaps).
+    let (start, _, _) = plan.at(plan.t0);
+    let reach = plan.length() + traj.speed_bound() * (t_end - plan.t0);
     for i in 0..traj.len() {
         let r = robot_radius + traj.radius(i);
+        if (start - traj.position(i, plan.t0)).norm() - r - reach > BOUND_SLACK_M {
+            continue;
+        }
         let mut t = plan.t0;
         let mut inside = false;
         loop {

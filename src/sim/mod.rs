@@ -754,8 +754,40 @@ impl Sim<'_> {
             let samples = plan.samples(model.prediction_sample_secs);
             let mut conflicts = Vec::new();
             let mut min_clear = f64::INFINITY;
-            for &i in checked {
-                let c = avoid::predicted_clearance(&plan, &samples, &snapshot[i], robot.radius_m);
+            // Exact clearances only where they can matter: an obstacle whose lower bound
+            // exceeds both the margin and the running minimum can neither conflict nor
+            // lower the minimum, so skipping it leaves every result bit-identical. The
+            // obstacle of the smallest bound goes first to set the minimum early.
+            let (reach, horizon) = (plan.length(), plan.duration());
+            let start = state.pos;
+            let bounds: Vec<f64> = checked
+                .iter()
+                .map(|&i| {
+                    avoid::clearance_lower_bound(
+                        start,
+                        reach,
+                        horizon,
+                        &snapshot[i],
+                        robot.radius_m,
+                    ) - avoid::BOUND_SLACK_M
+                })
+                .collect();
+            let first = (0..checked.len()).min_by(|&a, &b| bounds[a].total_cmp(&bounds[b]));
+            let exact = |i: usize| {
+                avoid::predicted_clearance(&plan, &samples, &snapshot[i], robot.radius_m)
+            };
+            let first_clear = first.map(|k| exact(checked[k]));
+            if let Some(c) = first_clear {
+                min_clear = c;
+            }
+            for (k, &i) in checked.iter().enumerate() {
+                let c = if Some(k) == first {
+                    first_clear.unwrap_or(f64::INFINITY)
+                } else if bounds[k] > min_clear && bounds[k] >= margin {
+                    continue;
+                } else {
+                    exact(i)
+                };
                 min_clear = min_clear.min(c);
                 if c < margin {
                     conflicts.push(i);

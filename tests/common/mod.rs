@@ -1,15 +1,82 @@
-//! Shared helpers of the integration tests.
+//! Helpers shared by the analysis tests: record runs in memory, edit frames, write them
+//! with the real MCAP sink, and run the binary.
+
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// Runs the navrec binary with `args`.
+use navrec::control::Approach;
+use navrec::frame::{Frame, FrameSink};
+use navrec::params::ModelParams;
+use navrec::record::McapSink;
+use navrec::setup::builtin_setup;
+use navrec::sim::{self, RunSetup};
+use navrec::world::Scenario;
+
+/// A built-in setup for (approach, N, seed) with CPU timing off.
+pub fn setup(approach: Approach, n: usize, seed: u64) -> RunSetup {
+    let model = ModelParams::default();
+    let scenario = Scenario::generate(n, seed, &model).expect("scenario");
+    let mut s = builtin_setup(approach, scenario, model).expect("setup");
+    s.cpu_timing = false;
+    s
+}
+
+/// Every frame of a run.
+pub fn frames_of(setup: &RunSetup) -> Vec<Frame> {
+    let mut frames = Vec::new();
+    sim::run(setup, None, &mut frames, true).expect("run");
+    frames
+}
+
+/// Writes frames to `path` with the pinned MCAP sink.
+pub fn write(path: &Path, frames: &[Frame]) {
+    let mut sink = McapSink::create(path).expect("create");
+    for f in frames {
+        sink.emit(f.clone()).expect("emit");
+    }
+    sink.finish().expect("finish");
+}
+
+/// Records a setup to `path` through the library.
+pub fn record(setup: &RunSetup, path: &Path) {
+    write(path, &frames_of(setup));
+}
+
+/// Runs the navrec binary.
 pub fn navrec(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_navrec"))
         .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("run navrec")
+}
+
+pub fn code(o: &Output) -> i32 {
+    o.status.code().expect("exit code")
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// `navrec diff A B --json [extra]`: exit code and parsed report (if any).
+pub fn diff_json(a: &Path, b: &Path, extra: &[&str]) -> (i32, Option<serde_json::Value>, String) {
+    let (a, b) = (a.to_string_lossy(), b.to_string_lossy());
+    let mut args = vec!["diff", a.as_ref(), b.as_ref(), "--json"];
+    args.extend_from_slice(extra);
+    let o = navrec(&args);
+    let v = serde_json::from_slice(&o.stdout).ok();
+    (code(&o), v, stderr(&o))
+}
+
+pub fn p(dir: &Path, name: &str) -> PathBuf {
+    dir.join(name)
 }
 
 /// A fresh temporary directory for one test.
@@ -17,18 +84,8 @@ pub fn tmpdir() -> tempfile::TempDir {
     tempfile::tempdir().expect("tempdir")
 }
 
-/// stderr as text.
-pub fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
-
-/// stdout as text.
-pub fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).to_string()
-}
-
 /// Records a run with the binary into `dir` and returns its path.
-pub fn record(dir: &Path, approach: &str, n: u32, seed: u64) -> PathBuf {
+pub fn record_cli(dir: &Path, approach: &str, n: u32, seed: u64) -> PathBuf {
     let p = dir.join(format!("{approach}-n{n}-s{seed}.mcap"));
     let o = navrec(&[
         "record",

@@ -1,0 +1,54 @@
+//! Replay throughput: recorded messages per second into an .rrd, and the time to replay a
+//! 16-obstacle run (read the MCAP, convert, write and close the .rrd).
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use navrec::control::Approach;
+use navrec::params::ModelParams;
+use navrec::record::{McapSink, Recording};
+use navrec::replay::{self, Target};
+use navrec::world::Scenario;
+
+fn record(path: &Path, approach: Approach, n: usize, seed: u64) {
+    let model = ModelParams::default();
+    let scenario = Scenario::generate(n, seed, &model).expect("scenario");
+    let mut setup = navrec::setup::builtin_setup(approach, scenario, model).expect("setup");
+    setup.cpu_timing = false;
+    let mut sink = McapSink::create(path).expect("sink");
+    navrec::sim::run(&setup, None, &mut sink, true).expect("run");
+    sink.finish().expect("finish");
+}
+
+fn bench(c: &mut Criterion) {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mcap = dir.path().join("flc-n16.mcap");
+    record(&mcap, Approach::Flc, 16, 1_000_001);
+    let rec = Recording::read(&mcap).expect("read");
+    let messages = rec.frames.len() as u64;
+    let out = dir.path().join("out.rrd");
+    let mut g = c.benchmark_group("replay");
+    g.sample_size(20);
+    g.throughput(Throughput::Elements(messages));
+    g.bench_function("flc_n16_read_and_save_rrd", |b| {
+        b.iter(|| {
+            let r = Recording::read(&mcap).expect("read");
+            black_box(replay::replay(&[r], &Target::Save(out.clone())).expect("replay"))
+        })
+    });
+    g.bench_function("flc_n16_to_memory", |b| {
+        b.iter(|| {
+            let (stream, storage) = rerun::RecordingStreamBuilder::new("bench")
+                .memory()
+                .expect("memory");
+            let s = replay::log_recordings(&stream, std::slice::from_ref(&rec)).expect("log");
+            stream.flush_blocking().expect("flush");
+            black_box((s, storage.take().len()))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

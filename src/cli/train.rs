@@ -1,0 +1,285 @@
+//! `navrec train`: train a learned approach on the training scenarios of a case and write
+//! its knowledge base (JSON) and training recording (`<KB>.train.mcap`).
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::{bail, Context};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use super::{out, Status};
+use crate::control::Approach;
+use crate::record::{McapWriter, TopicSpec};
+use crate::train::{self, kb, topics, TrainOptions, TrainProgressMsg, TrainResultMsg};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Approach to train: nn-flc, ga-flc or ga-anfis (or a3, a4, a5).
+    #[arg(long, short = 'a')]
+    pub approach: Approach,
+    /// Number of obstacles N of the training scenarios.
+    #[arg(long, short = 'n', default_value_t = 8)]
+    pub obstacles: usize,
+    /// Training seed (the GA's random streams derive from it).
+    #[arg(long, short = 's', default_value_t = 1)]
+    pub seed: u64,
+    /// Knowledge-base file (default: recordings/kb/<approach>-n<N>.json); the training
+    /// recording goes next to it as <name>.train.mcap.
+    #[arg(long, short = 'o')]
+    pub output: Option<PathBuf>,
+    /// GA generations, counting the initial population (default: ga-flc 90, ga-anfis 190).
+    #[arg(long)]
+    pub generations: Option<usize>,
+    /// GA population size (default: ga-flc 60, ga-anfis 180).
+    #[arg(long)]
+    pub population: Option<usize>,
+    /// GA crossover probability (default: ga-flc 0.74, ga-anfis 0.76).
+    #[arg(long)]
+    pub crossover_prob: Option<f64>,
+    /// GA bit-wise mutation probability (default: ga-flc 0.008, ga-anfis 0.001).
+    #[arg(long)]
+    pub mutation_prob: Option<f64>,
+    /// Back-propagation epochs (default: 50).
+    #[arg(long)]
+    pub epochs: Option<usize>,
+    /// Back-propagation learning rate on relative widths (default: 1.0).
+    #[arg(long)]
+    pub learning_rate: Option<f64>,
+    /// Number of training scenarios, the first of the case's 100 (default: 100).
+    #[arg(long, default_value_t = 100)]
+    pub scenarios: usize,
+    /// Worker threads for fitness evaluation (default: all cores); results do not depend
+    /// on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// Set by Ctrl-C; a second Ctrl-C exits at once.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// The training recording's path for a knowledge-base path: `X.json` -> `X.train.mcap`.
+pub fn recording_path(kb: &Path) -> PathBuf {
+    let stem = match kb.extension() {
+        Some(e) if e == "json" => kb.with_extension(""),
+        _ => kb.to_path_buf(),
+    };
+    let mut s = stem.into_os_string();
+    s.push(".train.mcap");
+    PathBuf::from(s)
+}
+
+fn options(a: &Args) -> anyhow::Result<TrainOptions> {
+    if !a.approach.is_learned() {
+        bail!(
+            "approach {} is not trained; train nn-flc, ga-flc or ga-anfis",
+            a.approach
+        );
+    }
+    let ga_flags = [
+        ("--generations", a.generations.is_some()),
+        ("--population", a.population.is_some()),
+        ("--crossover-prob", a.crossover_prob.is_some()),
+        ("--mutation-prob", a.mutation_prob.is_some()),
+    ];
+    let bp_flags = [
+        ("--epochs", a.epochs.is_some()),
+        ("--learning-rate", a.learning_rate.is_some()),
+    ];
+    let (wrong, for_what) = if a.approach == Approach::NnFlc {
+        (&ga_flags[..], "the GA approaches (ga-flc, ga-anfis)")
+    } else {
+        (&bp_flags[..], "nn-flc (back-propagation)")
+    };
+    if let Some((flag, _)) = wrong.iter().find(|f| f.1) {
+        bail!("{flag} is only for {for_what}, not {}", a.approach);
+    }
+    if a.obstacles > crate::world::MAX_OBSTACLES {
+        bail!(
+            "{} obstacles requested; N must be between 0 and {}",
+            a.obstacles,
+            crate::world::MAX_OBSTACLES
+        );
+    }
+    let mut o = TrainOptions::paper(a.approach, a.obstacles, a.seed);
+    o.scenarios = a.scenarios;
+    if let Some(v) = a.generations {
+        o.ga.generations = v;
+    }
+    if let Some(v) = a.population {
+        o.ga.population = v;
+    }
+    if let Some(v) = a.crossover_prob {
+        o.ga.crossover_prob = v;
+    }
+    if let Some(v) = a.mutation_prob {
+        o.ga.mutation_prob = v;
+    }
+    if let Some(v) = a.epochs {
+        o.bp.epochs = v;
+    }
+    if let Some(v) = a.learning_rate {
+        o.bp.learning_rate = v;
+    }
+    o.validate()?;
+    Ok(o)
+}
+
+/// Writes `text` to `path` through a temporary file in the same directory.
+fn write_atomically(path: &Path, text: &[u8]) -> anyhow::Result<()> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_else(|| "kb.json".into());
+    let tmp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
+    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| {
+        let _ = std::fs::remove_file(&tmp);
+        format!("cannot write {}", path.display())
+    })
+}
+
+fn progress_bar(total: usize, quiet: bool) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(
+        Some(total as u64),
+        if quiet {
+            ProgressDrawTarget::hidden()
+        } else {
+            ProgressDrawTarget::stderr()
+        },
+    );
+    if let Ok(style) =
+        ProgressStyle::with_template("{prefix} [{bar:24}] {pos}/{len} {msg} (left {eta})")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+pub fn run(a: Args) -> anyhow::Result<Status> {
+    let opts = options(&a)?;
+    let kb_path = match &a.output {
+        Some(p) => p.clone(),
+        None => {
+            let p = kb::shipped_path(opts.approach, opts.case);
+            if let Some(d) = p.parent() {
+                std::fs::create_dir_all(d)
+                    .with_context(|| format!("cannot create {}", d.display()))?;
+            }
+            p
+        }
+    };
+    if kb_path.is_dir() {
+        bail!("output {} is a directory", kb_path.display());
+    }
+    let rec_path = recording_path(&kb_path);
+    let specs: Vec<TopicSpec> = train::schemas()
+        .into_iter()
+        .map(|(topic, name, schema)| TopicSpec {
+            topic: topic.into(),
+            schema_name: name.into(),
+            schema,
+        })
+        .collect();
+    // Created first, so that an unwritable output fails before any training.
+    let mut writer = McapWriter::create(&rec_path, &specs)
+        .with_context(|| format!("cannot create training recording {}", rec_path.display()))?;
+    let config = opts.config();
+    writer.write(topics::CONFIG, 0.0, &serde_json::to_vec(&config)?)?;
+
+    if let Err(e) = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    }) {
+        eprintln!("warning: Ctrl-C will not stop training cleanly: {e}");
+    }
+    let unit = if opts.approach == Approach::NnFlc {
+        "epoch"
+    } else {
+        "generation"
+    };
+    let bar = progress_bar(opts.iterations(), a.quiet);
+    bar.set_prefix(format!("{} N={}", opts.approach, opts.case));
+    let mut write_error: Option<anyhow::Error> = None;
+    let mut last = 0usize;
+    let mut on_progress = |m: &TrainProgressMsg| -> bool {
+        last = m.iteration;
+        bar.set_position(m.iteration as u64);
+        bar.set_message(format!(
+            "best {:.4} mean {:.4} | T {:.1} s, {} failures",
+            m.best_fitness, m.mean_fitness, m.mean_travel_time_s, m.failures
+        ));
+        let r = serde_json::to_vec(m)
+            .map_err(anyhow::Error::from)
+            .and_then(|b| Ok(writer.write(topics::PROGRESS, m.iteration as f64, &b)?));
+        match r {
+            Ok(()) => true,
+            Err(e) => {
+                write_error = Some(e);
+                false
+            }
+        }
+    };
+    let trained = match a.threads {
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n.max(1))
+                .build()
+                .context("cannot start the worker threads")?;
+            pool.install(|| train::train(&opts, &STOP, &mut on_progress))
+        }
+        None => train::train(&opts, &STOP, &mut on_progress),
+    };
+    bar.finish_and_clear();
+    let trained = trained?;
+    if let Some(e) = write_error {
+        return Err(e.context(format!("cannot write {}", rec_path.display())));
+    }
+    let text = trained.kb.to_json()?;
+    write_atomically(&kb_path, text.as_bytes())?;
+    let digest = kb::digest(text.as_bytes());
+    let result = TrainResultMsg {
+        kb_id: trained.kb.id.clone(),
+        kb_digest: digest.clone(),
+        summary: trained.summary.clone(),
+    };
+    writer.write(
+        topics::RESULT,
+        (last + 1) as f64,
+        &serde_json::to_vec(&result)?,
+    )?;
+    let attach_name = kb_path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_else(|| "kb.json".into());
+    writer.attach(&attach_name, "application/json", text.as_bytes())?;
+    writer.finish()?;
+    let s = &trained.summary;
+    out(&format!(
+        "{} N={} seed={}: {} {unit}s{}, kept {unit} {} (objective {:.6}, Eq. 20 fitness {:.6}), mean training travel time {:.3} s, {} failures of {} runs; {} runs simulated, {} reused -> {} ({}), {}\n",
+        opts.approach,
+        opts.case,
+        opts.seed,
+        s.iterations_run,
+        if s.interrupted { " (interrupted)" } else { "" },
+        s.best_iteration,
+        s.objective,
+        s.fitness,
+        s.mean_travel_time_s,
+        s.failures,
+        opts.scenarios,
+        s.simulated_runs,
+        s.reused_runs,
+        kb_path.display(),
+        &digest[..12],
+        rec_path.display()
+    ))?;
+    if s.interrupted && STOP.load(Ordering::SeqCst) {
+        eprintln!("interrupted: kept the best knowledge base found so far");
+        return Ok(Status::Interrupted);
+    }
+    Ok(Status::Ok)
+}

@@ -1,0 +1,426 @@
+//! Evaluating candidate planners on the training scenarios: the per-run statistics, the
+//! fitness of Eq. 20 (SPEC 9), the effective travel time used to pick the best epoch of
+//! Approach 3 (SPEC 8), and parallel evaluation with an ordered reduction.
+//!
+//! Evaluation of many candidates (a GA population) goes through a per-scenario
+//! *decision tree*: a run is a deterministic function of the planner's outputs at the
+//! decision points where it is consulted, and the first such observation is the same for
+//! every planner. The tree stores, for each sequence of outputs seen so far, the next
+//! observation or the run's final statistics, so that a candidate whose outputs repeat a
+//! known sequence (bit for bit) is evaluated with a few planner calls instead of a
+//! simulation. Results are exactly those of simulating; only the time differs.
+
+use rayon::prelude::*;
+
+use crate::control::{Approach, Controller, Observation};
+use crate::frame::{NullSink, Outcome};
+use crate::params::{ModelParams, RobotParams};
+use crate::sim::{self, RunResult, RunSetup};
+use crate::world::{training_seed, ObstacleTrajectory, Scenario, TRAINING_SCENARIOS};
+
+use super::TrainError;
+
+/// Deviation normaliser of the errors, deg (SPEC 8: deviation / 90 deg).
+pub const DEVIATION_SCALE_DEG: f64 = 90.0;
+/// Eq. 20 penalty per step whose planned motion conflicts with the critical obstacle.
+pub const CONFLICT_PENALTY: f64 = 200.0;
+/// Eq. 20 penalty per kinematically infeasible step.
+pub const INFEASIBLE_PENALTY: f64 = 2000.0;
+/// Travel time added to the 20-step time limit for a failed run (collision or timeout) when
+/// mean training travel times are compared, s (our choice: 100 s, about a third of the
+/// limit, so one failure outweighs any plausible gain on the other runs of a 100-run set).
+pub const FAILURE_PENALTY_S: f64 = 100.0;
+/// Largest decision-tree size per scenario, nodes (about 0.6 MB). A tree that would grow
+/// past it is cleared and restarted with the newest run, so it follows the population as
+/// it converges; memory stays under about 60 MB per 100 scenarios.
+pub const MAX_TREE_NODES: usize = 4096;
+
+/// One training scenario, ready to run.
+pub struct TrainingScenario {
+    pub seed: u64,
+    pub scenario: Scenario,
+    pub trajectory: ObstacleTrajectory,
+}
+
+/// The training scenarios of a case with the model they run under.
+pub struct TrainingSet {
+    pub case: usize,
+    pub approach: Approach,
+    pub robot: RobotParams,
+    pub model: ModelParams,
+    pub scenarios: Vec<TrainingScenario>,
+}
+
+impl TrainingSet {
+    /// The first `count` training scenarios (seeds `world::training_seed(0..count)`) of case
+    /// `case`, with one precomputed obstacle trajectory each.
+    pub fn new(approach: Approach, case: usize, count: usize) -> Result<Self, TrainError> {
+        if count == 0 || count as u64 > TRAINING_SCENARIOS {
+            return Err(TrainError::BadScenarioCount {
+                count,
+                max: TRAINING_SCENARIOS as usize,
+            });
+        }
+        let model = ModelParams::default();
+        let robot = RobotParams::default();
+        let scenarios = (0..count as u64)
+            .into_par_iter()
+            .map(|i| {
+                let seed = training_seed(i);
+                let scenario = Scenario::generate(case, seed, &model)?;
+                let setup = RunSetup::new(approach, Controller::Default, scenario.clone());
+                let trajectory = setup.trajectory();
+                Ok(TrainingScenario {
+                    seed,
+                    scenario,
+                    trajectory,
+                })
+            })
+            .collect::<Result<Vec<_>, crate::world::ScenarioError>>()?;
+        Ok(Self {
+            case,
+            approach,
+            robot,
+            model,
+            scenarios,
+        })
+    }
+
+    /// The setup of one run of `controller` on scenario `i`.
+    pub fn setup(&self, i: usize, controller: Controller) -> RunSetup {
+        let mut s = RunSetup::new(
+            self.approach,
+            controller,
+            self.scenarios[i].scenario.clone(),
+        );
+        s.robot = self.robot.clone();
+        s.model = self.model.clone();
+        s.cpu_timing = false;
+        s
+    }
+
+    /// Simulates `controller` on scenario `i` (no recording).
+    pub fn run(&self, i: usize, controller: &Controller) -> RunResult {
+        let setup = self.setup(i, controller.clone());
+        match sim::run(
+            &setup,
+            Some(&self.scenarios[i].trajectory),
+            &mut NullSink,
+            false,
+        ) {
+            Ok(r) => r,
+            Err(never) => match never {},
+        }
+    }
+
+    /// Simulates `controller` on every scenario in parallel; results in scenario order.
+    pub fn run_all(&self, controller: &Controller) -> Vec<RunResult> {
+        (0..self.scenarios.len())
+            .into_par_iter()
+            .map(|i| self.run(i, controller))
+            .collect()
+    }
+
+    /// The effective travel time of a run (SPEC 8): its travel time if it reached G, else
+    /// the 20-step time limit plus [`FAILURE_PENALTY_S`].
+    pub fn effective_time(&self, stats: &RunStats) -> f64 {
+        if stats.reached {
+            stats.travel_time_s
+        } else {
+            self.model.time_limit(&self.robot) + FAILURE_PENALTY_S
+        }
+    }
+}
+
+/// What one run contributes to the training quantities.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RunStats {
+    pub reached: bool,
+    pub travel_time_s: f64,
+    /// Completed time steps U (Eq. 20).
+    pub steps: u32,
+    /// Steps at which the planner was consulted and answered.
+    pub planned: u32,
+    /// Sums over planned steps of |0 - deviation| / 90 and |a_max - a| / a_max.
+    pub deviation_abs: f64,
+    pub accel_abs: f64,
+    /// Steps whose planned direction conflicted with the critical obstacle.
+    pub conflicts: u32,
+    /// Steps whose planned motion was kinematically infeasible.
+    pub infeasible: u32,
+}
+
+impl RunStats {
+    /// Extracts the statistics from a simulated run.
+    pub fn of(run: &RunResult, robot: &RobotParams) -> Self {
+        let a_max = robot.accel_max_mps2;
+        let mut s = RunStats {
+            reached: run.summary.outcome == Outcome::Reached,
+            travel_time_s: run.summary.travel_time_s,
+            steps: run.summary.steps,
+            ..Default::default()
+        };
+        for st in &run.steps {
+            if let Some((dev, acc)) = st.outputs {
+                s.planned += 1;
+                s.deviation_abs += dev.abs() / DEVIATION_SCALE_DEG;
+                s.accel_abs += (a_max - acc).abs() / a_max;
+            }
+            s.conflicts += u32::from(st.conflict_with_critical);
+            s.infeasible += u32::from(st.infeasible);
+        }
+        s
+    }
+
+    /// The bracket of Eq. 20 for this run: mean over completed steps of the summed absolute
+    /// normalised errors (steps where the planner was not consulted or no rule fired ran
+    /// the targets, error 0), split into (deviation, acceleration).
+    pub fn mean_errors(&self) -> (f64, f64) {
+        if self.steps == 0 {
+            (0.0, 0.0)
+        } else {
+            let u = f64::from(self.steps);
+            (self.deviation_abs / u, self.accel_abs / u)
+        }
+    }
+}
+
+/// A candidate's result over the whole training set.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Aggregate {
+    /// Eq. 20: mean over scenarios of the per-run error, plus 200 per conflicting step and
+    /// 2000 per infeasible step over all runs.
+    pub fitness: f64,
+    /// Mean over scenarios of the per-run mean deviation / acceleration error.
+    pub deviation_error: f64,
+    pub accel_error: f64,
+    /// Mean effective travel time, s.
+    pub mean_travel_time_s: f64,
+    /// Runs that did not reach G.
+    pub failures: u32,
+    pub conflicts: u32,
+    pub infeasible: u32,
+}
+
+impl Aggregate {
+    /// Reduces per-scenario statistics in scenario order.
+    pub fn of(set: &TrainingSet, runs: &[RunStats]) -> Self {
+        let n = runs.len().max(1) as f64;
+        let mut a = Aggregate::default();
+        let mut time = 0.0;
+        for r in runs {
+            let (d, c) = r.mean_errors();
+            a.deviation_error += d;
+            a.accel_error += c;
+            time += set.effective_time(r);
+            a.failures += u32::from(!r.reached);
+            a.conflicts += r.conflicts;
+            a.infeasible += r.infeasible;
+        }
+        a.deviation_error /= n;
+        a.accel_error /= n;
+        a.mean_travel_time_s = time / n;
+        a.fitness = a.deviation_error
+            + a.accel_error
+            + CONFLICT_PENALTY * f64::from(a.conflicts)
+            + INFEASIBLE_PENALTY * f64::from(a.infeasible);
+        a
+    }
+}
+
+type Key = Option<[u64; 2]>;
+
+fn key(outputs: Option<(f64, f64)>) -> Key {
+    outputs.map(|(d, a)| [d.to_bits(), a.to_bits()])
+}
+
+#[derive(Debug, Clone)]
+enum Node {
+    /// The run is waiting for the planner's answer to `obs`.
+    Decision {
+        obs: Observation,
+        children: Vec<(Key, u32)>,
+    },
+    Done(RunStats),
+}
+
+/// The decision tree of one scenario (see the module docs).
+#[derive(Debug, Clone, Default)]
+struct DecisionTree {
+    nodes: Vec<Node>,
+}
+
+impl DecisionTree {
+    /// Follows the planner's answers from the root; the stats if the run is known.
+    fn lookup(&self, controller: &Controller, accel_max: f64) -> Option<RunStats> {
+        let mut i = 0usize;
+        loop {
+            match self.nodes.get(i)? {
+                Node::Done(s) => return Some(*s),
+                Node::Decision { obs, children } => {
+                    let k = key(controller.outputs(obs, accel_max));
+                    i = children.iter().find(|c| c.0 == k)?.1 as usize;
+                }
+            }
+        }
+    }
+
+    /// Adds a simulated run's path (its consultations in order).
+    fn insert(&mut self, run: &RunResult, stats: RunStats) {
+        let path: Vec<(Observation, Key)> = run
+            .steps
+            .iter()
+            .filter_map(|s| s.observation.map(|o| (o, key(s.outputs))))
+            .collect();
+        let node_at = |k: usize| match path.get(k) {
+            Some((obs, _)) => Node::Decision {
+                obs: *obs,
+                children: Vec::new(),
+            },
+            None => Node::Done(stats),
+        };
+        if self.nodes.len() + path.len() + 1 > MAX_TREE_NODES {
+            self.nodes.clear();
+        }
+        if self.nodes.is_empty() {
+            self.nodes.push(node_at(0));
+        }
+        let mut i = 0usize;
+        for (k, (_, kk)) in path.iter().enumerate() {
+            let next = self.nodes.len() as u32;
+            let Node::Decision { children, .. } = &mut self.nodes[i] else {
+                return; // inconsistent with the tree: cannot happen for a deterministic sim
+            };
+            match children.iter().find(|c| c.0 == *kk) {
+                Some(c) => i = c.1 as usize,
+                None => {
+                    children.push((*kk, next));
+                    self.nodes.push(node_at(k + 1));
+                    i = next as usize;
+                }
+            }
+        }
+    }
+}
+
+/// Evaluates populations of candidates, remembering every run in per-scenario trees.
+pub struct Evaluator<'a> {
+    pub set: &'a TrainingSet,
+    trees: Vec<DecisionTree>,
+    /// Runs simulated so far.
+    pub simulated: u64,
+    /// Runs answered from the trees so far.
+    pub reused: u64,
+}
+
+impl<'a> Evaluator<'a> {
+    pub fn new(set: &'a TrainingSet) -> Self {
+        Self {
+            set,
+            trees: vec![DecisionTree::default(); set.scenarios.len()],
+            simulated: 0,
+            reused: 0,
+        }
+    }
+
+    /// Per-scenario statistics of every candidate, `[candidate][scenario]`. Scenarios are
+    /// processed in parallel, candidates in order within a scenario, so the results and the
+    /// trees are the same whatever the number of threads.
+    pub fn evaluate(&mut self, candidates: &[Controller]) -> Vec<Vec<RunStats>> {
+        let set = self.set;
+        let accel_max = set.robot.accel_max_mps2;
+        let per_scenario: Vec<(Vec<RunStats>, u64)> = self
+            .trees
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, tree)| {
+                let mut sims = 0u64;
+                let stats = candidates
+                    .iter()
+                    .map(|c| {
+                        if let Some(s) = tree.lookup(c, accel_max) {
+                            return s;
+                        }
+                        sims += 1;
+                        let run = set.run(i, c);
+                        let s = RunStats::of(&run, &set.robot);
+                        tree.insert(&run, s);
+                        s
+                    })
+                    .collect();
+                (stats, sims)
+            })
+            .collect();
+        let total = (candidates.len() * per_scenario.len()) as u64;
+        let sims: u64 = per_scenario.iter().map(|p| p.1).sum();
+        self.simulated += sims;
+        self.reused += total - sims;
+        (0..candidates.len())
+            .map(|c| per_scenario.iter().map(|p| p.0[c]).collect())
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{FlcParams, ManualFlc};
+
+    fn flc(scale: f64, drop: usize) -> Controller {
+        let mut present = [true; 20];
+        present[drop] = false;
+        Controller::Flc(Box::new(ManualFlc::new(
+            FlcParams {
+                w1_deviation_deg: 40.0 * scale,
+                ..FlcParams::default()
+            },
+            present,
+        )))
+    }
+
+    #[test]
+    fn tree_answers_are_those_of_simulation() {
+        let set = TrainingSet::new(Approach::GaFlc, 12, 6).unwrap();
+        let cands: Vec<Controller> = (0..8)
+            .map(|k| flc(1.0 + 0.1 * (k % 3) as f64, k % 2))
+            .collect();
+        let mut ev = Evaluator::new(&set);
+        let first = ev.evaluate(&cands);
+        let again = ev.evaluate(&cands);
+        assert_eq!(first, again);
+        assert!(ev.reused >= (cands.len() * set.scenarios.len()) as u64);
+        for (c, cand) in cands.iter().enumerate() {
+            for i in 0..set.scenarios.len() {
+                let direct = RunStats::of(&set.run(i, cand), &set.robot);
+                assert_eq!(first[c][i], direct, "candidate {c} scenario {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn fitness_adds_the_penalties_of_eq_20() {
+        let set = TrainingSet::new(Approach::GaFlc, 4, 1).unwrap();
+        let r = RunStats {
+            reached: false,
+            travel_time_s: 100.0,
+            steps: 4,
+            planned: 2,
+            deviation_abs: 0.4,
+            accel_abs: 0.2,
+            conflicts: 1,
+            infeasible: 2,
+        };
+        let ok = RunStats {
+            reached: true,
+            travel_time_s: 150.0,
+            steps: 10,
+            ..Default::default()
+        };
+        let a = Aggregate::of(&set, &[r, ok]);
+        assert!((a.deviation_error - 0.05).abs() < 1e-12);
+        assert!((a.accel_error - 0.025).abs() < 1e-12);
+        assert!((a.fitness - (0.075 + 200.0 + 4000.0)).abs() < 1e-9);
+        assert_eq!(a.failures, 1);
+        assert!((a.mean_travel_time_s - (324.0 + FAILURE_PENALTY_S + 150.0) / 2.0).abs() < 1e-9);
+    }
+}

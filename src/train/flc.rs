@@ -1,0 +1,100 @@
+//! Approach 4's 60-bit string (paper section 3.4, SPEC 9): 20 rule-presence bits (rule
+//! index distance * 5 + angle, 1 = present), then 10 bits each for V1, V2, W1, W2 decoded
+//! linearly onto [0.5, 1.5] x their nominal values.
+
+use super::ga::Genome;
+use crate::control::{Controller, FlcParams, ManualFlc};
+
+/// Rule-presence bits.
+pub const RULE_BITS: usize = 20;
+/// Bits per width.
+pub const WIDTH_BITS: usize = 10;
+/// Length of the string.
+pub const FLC_BITS: usize = RULE_BITS + 4 * WIDTH_BITS;
+/// Range of every tuned width as a multiple of its nominal value (our choice; SPEC 9).
+pub const WIDTH_RANGE: (f64, f64) = (0.5, 1.5);
+
+/// The nominal widths in genome order V1, V2, W1, W2.
+pub fn nominal_widths() -> [f64; 4] {
+    let p = FlcParams::default();
+    [
+        p.v1_distance_m,
+        p.v2_angle_deg,
+        p.w1_deviation_deg,
+        p.w2_accel_mps2,
+    ]
+}
+
+/// Widths from genome order.
+pub fn params_from(w: [f64; 4]) -> FlcParams {
+    FlcParams {
+        v1_distance_m: w[0],
+        v2_angle_deg: w[1],
+        w1_deviation_deg: w[2],
+        w2_accel_mps2: w[3],
+    }
+}
+
+/// Widths in genome order.
+pub fn widths_of(p: &FlcParams) -> [f64; 4] {
+    [
+        p.v1_distance_m,
+        p.v2_angle_deg,
+        p.w1_deviation_deg,
+        p.w2_accel_mps2,
+    ]
+}
+
+/// Decodes a 60-bit string into widths and the rule mask.
+pub fn decode(g: &Genome) -> (FlcParams, [bool; 20]) {
+    debug_assert_eq!(g.len(), FLC_BITS);
+    let mut present = [false; 20];
+    present.copy_from_slice(&g.bits[..RULE_BITS]);
+    let nominal = nominal_widths();
+    let mut w = [0.0; 4];
+    for (k, wk) in w.iter_mut().enumerate() {
+        *wk = nominal[k]
+            * g.decode(
+                RULE_BITS + k * WIDTH_BITS,
+                WIDTH_BITS,
+                WIDTH_RANGE.0,
+                WIDTH_RANGE.1,
+            );
+    }
+    (params_from(w), present)
+}
+
+/// The FLC a string stands for.
+pub fn controller(g: &Genome) -> Controller {
+    let (p, present) = decode(g);
+    Controller::Flc(Box::new(ManualFlc::new(p, present)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decode_ranges_and_rule_bits() {
+        let zeros = Genome {
+            bits: vec![false; FLC_BITS],
+        };
+        let (p, present) = decode(&zeros);
+        assert_eq!(present, [false; 20]);
+        assert_eq!(widths_of(&p), nominal_widths().map(|w| 0.5 * w));
+        let ones = Genome {
+            bits: vec![true; FLC_BITS],
+        };
+        let (p, present) = decode(&ones);
+        assert_eq!(present, [true; 20]);
+        assert_eq!(widths_of(&p), nominal_widths().map(|w| 1.5 * w));
+        // Rule 7 only; V2 field = 1000000000b = 512 -> 0.5 + 512/1023.
+        let mut bits = vec![false; FLC_BITS];
+        bits[7] = true;
+        bits[RULE_BITS + WIDTH_BITS] = true;
+        let (p, present) = decode(&Genome { bits });
+        assert!(present[7] && present.iter().filter(|b| **b).count() == 1);
+        assert!((p.v2_angle_deg - 35.0 * (0.5 + 512.0 / 1023.0)).abs() < 1e-12);
+        assert_eq!(p.v1_distance_m, 0.35);
+    }
+}

@@ -1,0 +1,538 @@
+//! The knowledge-base file (versioned JSON, schema `schemas/kb.schema.json`): the tuned
+//! memberships, the rule base (Mamdani) or the consequents (Takagi-Sugeno), the genome, the
+//! seed, the training parameters and the fitness reached; loading with validation and the
+//! conversion into a ready-to-run planner.
+
+use std::path::{Path, PathBuf};
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use super::anfis::{self as anfis_genome, ANFIS_BITS, COEFF_RANGES};
+use super::flc::{self as flc_genome, nominal_widths, FLC_BITS, WIDTH_RANGE};
+use super::ga::Genome;
+use super::{TrainingParams, TrainingSummary};
+use crate::control::anfis::AnfisController;
+use crate::control::flc::{
+    ACCEL_TABLE, ACCEL_TERMS, ANGLE_TERMS, DEVIATION_TABLE, DEVIATION_TERMS, DISTANCE_TERMS,
+};
+use crate::control::{Approach, Controller, FlcParams, ManualFlc};
+use crate::fuzzy::anfis::Linear;
+
+/// The `format` field of every knowledge base.
+pub const KB_FORMAT: &str = "navrec-kb";
+/// Version of the knowledge-base format this navrec reads and writes.
+pub const KB_VERSION: u32 = 1;
+
+/// A trained knowledge base.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct KnowledgeBase {
+    /// Always `navrec-kb`.
+    pub format: String,
+    /// Format version (1).
+    pub version: u32,
+    /// Identifier, e.g. `ga-anfis-n16-s1`.
+    pub id: String,
+    /// Approach: `nn-flc`, `ga-flc` or `ga-anfis`.
+    pub approach: String,
+    /// Number of obstacles N of the training scenarios.
+    pub case: usize,
+    /// navrec version that trained it.
+    pub navrec_version: String,
+    /// The half base-widths of the membership functions.
+    pub memberships: Memberships,
+    pub planner: PlannerKb,
+    /// The GA string as '0'/'1' characters (null for back-propagation).
+    pub genome: Option<String>,
+    /// Training seed.
+    pub seed: u64,
+    pub training: TrainingParams,
+    pub result: TrainingSummary,
+}
+
+/// Half base-widths; the peaks follow from them (SPEC 7-8): distance peaks 0.1 + i V1 m,
+/// angle peaks (j - 2) V2 deg, deviation centres (m - 2) W1 deg, acceleration centres
+/// 0.005 + m W2 m/s^2.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Memberships {
+    /// V1, m (nominal 0.7).
+    pub distance_width_m: f64,
+    /// V2, deg (nominal 35).
+    pub angle_width_deg: f64,
+    /// W1, deg (nominal 40; null for the ANFIS, whose outputs are linear).
+    pub deviation_width_deg: Option<f64>,
+    /// W2, m/s^2 (nominal 0.015; null for the ANFIS).
+    pub accel_width_mps2: Option<f64>,
+}
+
+/// The rule base.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PlannerKb {
+    /// Mamdani rules over Table 1 and the acceleration table; each is present or not.
+    Mamdani { rules: Vec<MamdaniRuleKb> },
+    /// First-order Takagi-Sugeno rules y = a distance_m + b angle_deg + c per output.
+    TakagiSugeno { rules: Vec<TskRuleKb> },
+}
+
+/// One Mamdani rule.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MamdaniRuleKb {
+    /// Index distance * 5 + angle (0-19).
+    pub rule: usize,
+    /// e.g. `VN&LT->AH,H`.
+    pub label: String,
+    pub present: bool,
+}
+
+/// One linear consequent.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LinearKb {
+    pub a: f64,
+    pub b: f64,
+    pub c: f64,
+}
+
+/// One Takagi-Sugeno rule.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TskRuleKb {
+    /// Index distance * 5 + angle (0-19).
+    pub rule: usize,
+    /// e.g. `VN&LT`.
+    pub label: String,
+    /// Deviation consequent, deg.
+    pub deviation: LinearKb,
+    /// Acceleration consequent, m/s^2.
+    pub acceleration: LinearKb,
+}
+
+/// Why a knowledge base cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum KbError {
+    #[error("cannot read knowledge base {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path} is not a valid knowledge-base JSON file: {source}")]
+    Json {
+        path: PathBuf,
+        source: serde_json::Error,
+    },
+    #[error("{path}: format '{found}' is not a navrec knowledge base (expected '{KB_FORMAT}')")]
+    Format { path: PathBuf, found: String },
+    #[error("{path}: knowledge-base version {found} is not supported (this navrec reads version {KB_VERSION})")]
+    Version { path: PathBuf, found: u32 },
+    #[error("{path}: knowledge base is for approach '{found}', not {expected}")]
+    WrongApproach {
+        path: PathBuf,
+        found: String,
+        expected: Approach,
+    },
+    #[error("{path}: {field} is not a finite number")]
+    NonFinite { path: PathBuf, field: String },
+    #[error("{path}: {field} = {value} is outside its range [{lo}, {hi}]")]
+    OutOfRange {
+        path: PathBuf,
+        field: String,
+        value: f64,
+        lo: f64,
+        hi: f64,
+    },
+    #[error("{path}: {detail}")]
+    Invalid { path: PathBuf, detail: String },
+    #[error(
+        "no knowledge base for {approach} with N = {n}: {path} does not exist (train one with `navrec train --approach {approach} --obstacles {n}` or pass --kb FILE)"
+    )]
+    NotShipped {
+        approach: Approach,
+        n: usize,
+        path: PathBuf,
+    },
+}
+
+/// The label of Mamdani rule `r`.
+pub fn mamdani_label(r: usize) -> String {
+    let (d, a) = (r / 5, r % 5);
+    format!(
+        "{}&{}->{},{}",
+        DISTANCE_TERMS[d],
+        ANGLE_TERMS[a],
+        DEVIATION_TERMS[DEVIATION_TABLE[d][a]],
+        ACCEL_TERMS[ACCEL_TABLE[d][a]]
+    )
+}
+
+/// The label of ANFIS rule `r`.
+pub fn tsk_label(r: usize) -> String {
+    format!("{}&{}", DISTANCE_TERMS[r / 5], ANGLE_TERMS[r % 5])
+}
+
+impl KnowledgeBase {
+    /// The Mamdani knowledge base of `flc` (Approaches 3 and 4).
+    #[allow(clippy::too_many_arguments)]
+    pub fn mamdani(
+        approach: Approach,
+        case: usize,
+        id: String,
+        flc: &ManualFlc,
+        genome: Option<&Genome>,
+        seed: u64,
+        training: TrainingParams,
+        result: TrainingSummary,
+    ) -> Self {
+        let p = flc.params;
+        Self {
+            format: KB_FORMAT.into(),
+            version: KB_VERSION,
+            id,
+            approach: approach.name().into(),
+            case,
+            navrec_version: env!("CARGO_PKG_VERSION").into(),
+            memberships: Memberships {
+                distance_width_m: p.v1_distance_m,
+                angle_width_deg: p.v2_angle_deg,
+                deviation_width_deg: Some(p.w1_deviation_deg),
+                accel_width_mps2: Some(p.w2_accel_mps2),
+            },
+            planner: PlannerKb::Mamdani {
+                rules: (0..20)
+                    .map(|r| MamdaniRuleKb {
+                        rule: r,
+                        label: mamdani_label(r),
+                        present: flc.present[r],
+                    })
+                    .collect(),
+            },
+            genome: genome.map(|g| g.to_string()),
+            seed,
+            training,
+            result,
+        }
+    }
+
+    /// The Takagi-Sugeno knowledge base of a decoded 610-bit string (Approach 5).
+    pub fn takagi_sugeno(
+        case: usize,
+        id: String,
+        genome: &Genome,
+        seed: u64,
+        training: TrainingParams,
+        result: TrainingSummary,
+    ) -> Self {
+        let (v1, v2, cons) = anfis_genome::decode(genome);
+        let lin = |l: Linear| LinearKb {
+            a: l.a,
+            b: l.b,
+            c: l.c,
+        };
+        Self {
+            format: KB_FORMAT.into(),
+            version: KB_VERSION,
+            id,
+            approach: Approach::GaAnfis.name().into(),
+            case,
+            navrec_version: env!("CARGO_PKG_VERSION").into(),
+            memberships: Memberships {
+                distance_width_m: v1,
+                angle_width_deg: v2,
+                deviation_width_deg: None,
+                accel_width_mps2: None,
+            },
+            planner: PlannerKb::TakagiSugeno {
+                rules: (0..20)
+                    .map(|r| TskRuleKb {
+                        rule: r,
+                        label: tsk_label(r),
+                        deviation: lin(cons[r][0]),
+                        acceleration: lin(cons[r][1]),
+                    })
+                    .collect(),
+            },
+            genome: Some(genome.to_string()),
+            seed,
+            training,
+            result,
+        }
+    }
+
+    /// The file's JSON text.
+    pub fn to_json(&self) -> serde_json::Result<String> {
+        serde_json::to_string_pretty(self).map(|s| s + "\n")
+    }
+
+    /// Checks the knowledge base for `expected` and builds its planner.
+    pub fn controller(&self, expected: Approach, path: &Path) -> Result<Controller, KbError> {
+        let p = || path.to_path_buf();
+        if self.format != KB_FORMAT {
+            return Err(KbError::Format {
+                path: p(),
+                found: self.format.clone(),
+            });
+        }
+        if self.version != KB_VERSION {
+            return Err(KbError::Version {
+                path: p(),
+                found: self.version,
+            });
+        }
+        if Approach::parse(&self.approach) != Some(expected) {
+            return Err(KbError::WrongApproach {
+                path: p(),
+                found: self.approach.clone(),
+                expected,
+            });
+        }
+        let check = |field: &str, value: f64, lo: f64, hi: f64| -> Result<f64, KbError> {
+            if !value.is_finite() {
+                return Err(KbError::NonFinite {
+                    path: p(),
+                    field: field.into(),
+                });
+            }
+            let slack = 1e-9 * (hi - lo).abs().max(1.0);
+            if value < lo - slack || value > hi + slack {
+                return Err(KbError::OutOfRange {
+                    path: p(),
+                    field: field.into(),
+                    value,
+                    lo,
+                    hi,
+                });
+            }
+            Ok(value)
+        };
+        let invalid = |detail: String| KbError::Invalid { path: p(), detail };
+        let nominal = nominal_widths();
+        let width = |field: &str, value: Option<f64>, k: usize| -> Result<f64, KbError> {
+            let v = value.ok_or_else(|| invalid(format!("memberships.{field} is missing")))?;
+            check(
+                &format!("memberships.{field}"),
+                v,
+                WIDTH_RANGE.0 * nominal[k],
+                WIDTH_RANGE.1 * nominal[k],
+            )
+        };
+        let m = &self.memberships;
+        let v1 = width("distance_width_m", Some(m.distance_width_m), 0)?;
+        let v2 = width("angle_width_deg", Some(m.angle_width_deg), 1)?;
+        let genome = match &self.genome {
+            None => None,
+            Some(s) => Some(
+                Genome::parse(s)
+                    .ok_or_else(|| invalid("genome must contain only '0' and '1'".into()))?,
+            ),
+        };
+        let controller = match (&self.planner, expected) {
+            (PlannerKb::Mamdani { rules }, Approach::NnFlc | Approach::GaFlc) => {
+                let w1 = width("deviation_width_deg", m.deviation_width_deg, 2)?;
+                let w2 = width("accel_width_mps2", m.accel_width_mps2, 3)?;
+                let mut present = [false; 20];
+                indexed(rules.iter().map(|r| r.rule), &invalid)?;
+                for r in rules {
+                    if r.label != mamdani_label(r.rule) {
+                        return Err(invalid(format!(
+                            "rule {} is labelled '{}' but the rule tables give '{}' (only presence can be tuned)",
+                            r.rule,
+                            r.label,
+                            mamdani_label(r.rule)
+                        )));
+                    }
+                    present[r.rule] = r.present;
+                }
+                if expected == Approach::NnFlc && present.iter().any(|p| !p) {
+                    return Err(invalid(
+                        "back-propagation tunes widths only: every rule of nn-flc must be present"
+                            .into(),
+                    ));
+                }
+                let params = FlcParams {
+                    v1_distance_m: v1,
+                    v2_angle_deg: v2,
+                    w1_deviation_deg: w1,
+                    w2_accel_mps2: w2,
+                };
+                if let Some(g) = &genome {
+                    if g.len() != FLC_BITS {
+                        return Err(invalid(format!(
+                            "genome has {} bits; a ga-flc string has {FLC_BITS}",
+                            g.len()
+                        )));
+                    }
+                    let (gp, gpresent) = flc_genome::decode(g);
+                    if !close4(&flc_genome::widths_of(&gp), &flc_genome::widths_of(&params))
+                        || gpresent != present
+                    {
+                        return Err(invalid(
+                            "genome does not decode to the stored memberships and rules".into(),
+                        ));
+                    }
+                    // The genome is exact; decimal widths may be a bit off after parsing.
+                    return Ok(flc_genome::controller(g));
+                }
+                Controller::Flc(Box::new(ManualFlc::new(params, present)))
+            }
+            (PlannerKb::TakagiSugeno { rules }, Approach::GaAnfis) => {
+                if m.deviation_width_deg.is_some() || m.accel_width_mps2.is_some() {
+                    return Err(invalid(
+                        "a Takagi-Sugeno knowledge base has no output memberships".into(),
+                    ));
+                }
+                indexed(rules.iter().map(|r| r.rule), &invalid)?;
+                let zero = Linear {
+                    a: 0.0,
+                    b: 0.0,
+                    c: 0.0,
+                };
+                let mut cons = [[zero; 2]; 20];
+                for r in rules {
+                    for (k, (name, l)) in
+                        [("deviation", r.deviation), ("acceleration", r.acceleration)]
+                            .into_iter()
+                            .enumerate()
+                    {
+                        let [ra, rb, rc] = COEFF_RANGES[k];
+                        let f = |c: &str| format!("planner.rules[{}].{name}.{c}", r.rule);
+                        cons[r.rule][k] = Linear {
+                            a: check(&f("a"), l.a, ra.0, ra.1)?,
+                            b: check(&f("b"), l.b, rb.0, rb.1)?,
+                            c: check(&f("c"), l.c, rc.0, rc.1)?,
+                        };
+                    }
+                }
+                if let Some(g) = &genome {
+                    if g.len() != ANFIS_BITS {
+                        return Err(invalid(format!(
+                            "genome has {} bits; a ga-anfis string has {ANFIS_BITS}",
+                            g.len()
+                        )));
+                    }
+                    let (gv1, gv2, gcons) = anfis_genome::decode(g);
+                    let same = close4(&[gv1, gv2, 0.0, 0.0], &[v1, v2, 0.0, 0.0])
+                        && (0..20).all(|r| {
+                            (0..2).all(|k| {
+                                let (x, y) = (gcons[r][k], cons[r][k]);
+                                close4(&[x.a, x.b, x.c, 0.0], &[y.a, y.b, y.c, 0.0])
+                            })
+                        });
+                    if !same {
+                        return Err(invalid(
+                            "genome does not decode to the stored memberships and consequents"
+                                .into(),
+                        ));
+                    }
+                    return Ok(anfis_genome::controller(g));
+                }
+                Controller::Anfis(Box::new(AnfisController {
+                    net: anfis_genome::network(v1, v2, &cons),
+                }))
+            }
+            (PlannerKb::Mamdani { .. }, _) => {
+                return Err(invalid(format!(
+                    "a Mamdani rule base cannot drive {expected}"
+                )))
+            }
+            (PlannerKb::TakagiSugeno { .. }, _) => {
+                return Err(invalid(format!(
+                    "a Takagi-Sugeno rule base cannot drive {expected}"
+                )))
+            }
+        };
+        Ok(controller)
+    }
+}
+
+fn close4(a: &[f64; 4], b: &[f64; 4]) -> bool {
+    a.iter()
+        .zip(b)
+        .all(|(x, y)| (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1e-12))
+}
+
+/// Checks that rule indices are exactly 0..20, each once.
+fn indexed(
+    rules: impl Iterator<Item = usize>,
+    invalid: &dyn Fn(String) -> KbError,
+) -> Result<(), KbError> {
+    let mut seen = [false; 20];
+    let mut count = 0;
+    for r in rules {
+        count += 1;
+        if r >= 20 {
+            return Err(invalid(format!("rule index {r} is outside 0-19")));
+        }
+        if std::mem::replace(&mut seen[r], true) {
+            return Err(invalid(format!("rule {r} appears twice")));
+        }
+    }
+    if count != 20 {
+        return Err(invalid(format!("{count} rules listed; 20 are needed")));
+    }
+    Ok(())
+}
+
+/// A loaded and validated knowledge base.
+pub struct Loaded {
+    pub kb: KnowledgeBase,
+    pub controller: Controller,
+    /// SHA-256 of the file, hex.
+    pub digest: String,
+    pub path: PathBuf,
+}
+
+/// SHA-256 of bytes, lowercase hex.
+pub fn digest(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// Reads and validates a knowledge-base file for `approach`.
+pub fn load(path: &Path, approach: Approach) -> Result<Loaded, KbError> {
+    let bytes = std::fs::read(path).map_err(|source| KbError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let kb: KnowledgeBase = serde_json::from_slice(&bytes).map_err(|source| KbError::Json {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let controller = kb.controller(approach, path)?;
+    Ok(Loaded {
+        kb,
+        controller,
+        digest: digest(&bytes),
+        path: path.to_path_buf(),
+    })
+}
+
+/// Relative path of the shipped knowledge base of an approach and case.
+pub fn shipped_path(approach: Approach, n: usize) -> PathBuf {
+    PathBuf::from("recordings")
+        .join("kb")
+        .join(format!("{}-n{n}.json", approach.name()))
+}
+
+/// Finds the shipped knowledge base: under the current directory, else under the source
+/// tree navrec was built from.
+pub fn find_shipped(approach: Approach, n: usize) -> Result<PathBuf, KbError> {
+    let rel = shipped_path(approach, n);
+    if rel.is_file() {
+        return Ok(rel);
+    }
+    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join(&rel);
+    if built.is_file() {
+        return Ok(built);
+    }
+    Err(KbError::NotShipped {
+        approach,
+        n,
+        path: rel,
+    })
+}

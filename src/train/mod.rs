@@ -1,0 +1,741 @@
+//! Training the three learning approaches on the 100 training scenarios of a case (paper
+//! sections 3.3-3.5 and 4, SPEC 8-10): back-propagation of the FLC's widths (Approach 3),
+//! the 60-bit GA over the FLC's rules and widths (Approach 4) and the 610-bit GA over the
+//! ANFIS (Approach 5); the messages of the training recording; the knowledge-base file.
+//!
+//! Training is deterministic for a seed whatever the number of threads: randomness comes
+//! only from ChaCha8 streams derived from the seed, fitness evaluation is parallel over
+//! scenarios with results collected in order, and every reduction runs in a fixed order.
+
+pub mod anfis;
+pub mod bp;
+pub mod fitness;
+pub mod flc;
+pub mod ga;
+pub mod kb;
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use crate::control::{Approach, Controller, ManualFlc};
+use crate::frame::FORMAT_VERSION;
+use crate::params::{ModelParams, RobotParams};
+use fitness::{
+    Aggregate, Evaluator, TrainingSet, CONFLICT_PENALTY, DEVIATION_SCALE_DEG, FAILURE_PENALTY_S,
+    INFEASIBLE_PENALTY,
+};
+use ga::{GaParams, Genome};
+use kb::{KnowledgeBase, Memberships};
+
+/// Topics of a training recording.
+pub mod topics {
+    pub const CONFIG: &str = "/train/config";
+    pub const PROGRESS: &str = "/train/progress";
+    pub const RESULT: &str = "/train/result";
+}
+
+/// Why training cannot start.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    #[error("approach {approach} is not trained (only nn-flc, ga-flc and ga-anfis are)")]
+    NotLearned { approach: Approach },
+    #[error("{what} must be at least 1 (a zero training budget trains nothing)")]
+    ZeroBudget { what: &'static str },
+    #[error("{count} training scenarios requested; between 1 and {max} are available")]
+    BadScenarioCount { count: usize, max: usize },
+    #[error("{what} = {value} must be a probability in [0, 1]")]
+    BadProbability { what: &'static str, value: f64 },
+    #[error("learning rate {value} must be a positive finite number")]
+    BadLearningRate { value: f64 },
+    #[error("cannot build the training scenarios: {0}")]
+    Scenario(#[from] crate::world::ScenarioError),
+}
+
+/// A sub-seed: SplitMix64 of the seed mixed with a tag (per purpose, per generation).
+pub fn derive_seed(seed: u64, tag: u64) -> u64 {
+    fn mix(mut z: u64) -> u64 {
+        z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    mix(seed ^ mix(tag))
+}
+
+/// How a knowledge base was trained.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Method {
+    /// Batch gradient descent on relative widths (Approach 3).
+    BackPropagation { epochs: usize, learning_rate: f64 },
+    /// Binary GA: tournament of two, single-point crossover, bit-wise mutation, best string
+    /// ever kept (Approaches 4 and 5).
+    GeneticAlgorithm {
+        population: usize,
+        generations: usize,
+        crossover_prob: f64,
+        mutation_prob: f64,
+        genome_bits: usize,
+    },
+}
+
+/// The training parameters, as stored in the knowledge base and `/train/config`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TrainingParams {
+    pub method: Method,
+    /// Number of training scenarios (seeds `world::training_seed(0..scenarios)`).
+    pub scenarios: usize,
+    /// Eq. 20 penalty per step conflicting with the critical obstacle.
+    pub conflict_penalty: f64,
+    /// Eq. 20 penalty per infeasible step.
+    pub infeasible_penalty: f64,
+    /// Seconds added to the time limit for a failed run in mean travel times.
+    pub failure_penalty_s: f64,
+    /// Normaliser of the deviation error, deg.
+    pub deviation_scale_deg: f64,
+}
+
+/// What the kept knowledge base reached on the training scenarios.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TrainingSummary {
+    /// Epochs or generations run.
+    pub iterations_run: usize,
+    /// Stopped early by Ctrl-C.
+    pub interrupted: bool,
+    /// The epoch or generation (1-based) the kept knowledge base comes from.
+    pub best_iteration: usize,
+    /// The method's objective: Eq. 18 error (nn-flc) or Eq. 20 fitness (GA).
+    pub objective: f64,
+    /// Eq. 20 fitness of the kept knowledge base.
+    pub fitness: f64,
+    /// Mean deviation / acceleration error per completed step (Eq. 20's parts).
+    pub deviation_error: f64,
+    pub accel_error: f64,
+    /// Mean effective training travel time, s.
+    pub mean_travel_time_s: f64,
+    /// Training runs that did not reach G.
+    pub failures: u32,
+    /// Steps conflicting with the critical obstacle / infeasible, over all runs.
+    pub conflicts: u32,
+    pub infeasible: u32,
+    /// Training runs simulated, and answered from the decision trees.
+    pub simulated_runs: u64,
+    pub reused_runs: u64,
+}
+
+/// `/train/config`: what the training run was asked to do.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct TrainConfigMsg {
+    pub format_version: u32,
+    pub navrec_version: String,
+    pub approach: String,
+    pub approach_number: u8,
+    /// Number of obstacles N.
+    pub case: usize,
+    pub seed: u64,
+    pub kb_id: String,
+    pub training: TrainingParams,
+    pub robot: RobotParams,
+    pub model: ModelParams,
+}
+
+/// `/train/progress`: one epoch or generation (the quantities of the paper's Figs. 16-18).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct TrainProgressMsg {
+    /// Epoch or generation, 1-based.
+    pub iteration: usize,
+    /// Best, mean and worst objective of the iteration (equal for back-propagation, which
+    /// has one candidate: its Eq. 18 error).
+    pub best_fitness: f64,
+    pub mean_fitness: f64,
+    pub worst_fitness: f64,
+    /// Best objective so far (GA) or of the epoch kept so far (back-propagation).
+    pub best_ever_fitness: f64,
+    /// Of the iteration's best candidate: average deviation and acceleration error (GA:
+    /// Eq. 20's mean absolute errors; nn-flc: Eq. 14's mean halved squared errors).
+    pub deviation_error: f64,
+    pub accel_error: f64,
+    /// Of the iteration's best candidate: mean effective training travel time, s.
+    pub mean_travel_time_s: f64,
+    pub failures: u32,
+    pub conflicts: u32,
+    pub infeasible: u32,
+    /// Memberships of the iteration's best candidate.
+    pub memberships: Memberships,
+    /// Cumulative runs simulated and answered from the decision trees.
+    pub simulated_runs: u64,
+    pub reused_runs: u64,
+}
+
+/// `/train/result`: the kept knowledge base.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct TrainResultMsg {
+    pub kb_id: String,
+    /// SHA-256 of the knowledge-base file.
+    pub kb_digest: String,
+    pub summary: TrainingSummary,
+}
+
+/// JSON Schemas of the training topics and the knowledge base, `(file name, schema)`.
+pub fn schemas() -> Vec<(&'static str, &'static str, serde_json::Value)> {
+    let v = |s: schemars::Schema| serde_json::to_value(s).unwrap_or_default();
+    vec![
+        (
+            topics::CONFIG,
+            "navrec.TrainConfig",
+            v(schemars::schema_for!(TrainConfigMsg)),
+        ),
+        (
+            topics::PROGRESS,
+            "navrec.TrainProgress",
+            v(schemars::schema_for!(TrainProgressMsg)),
+        ),
+        (
+            topics::RESULT,
+            "navrec.TrainResult",
+            v(schemars::schema_for!(TrainResultMsg)),
+        ),
+    ]
+}
+
+/// The knowledge base's JSON Schema.
+pub fn kb_schema() -> serde_json::Value {
+    serde_json::to_value(schemars::schema_for!(KnowledgeBase)).unwrap_or_default()
+}
+
+/// What to train.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainOptions {
+    pub approach: Approach,
+    /// Number of obstacles N.
+    pub case: usize,
+    /// Seed of the GA (default: 1; back-propagation is deterministic and records it only).
+    pub seed: u64,
+    /// Training scenarios (default: 100, the paper's).
+    pub scenarios: usize,
+    pub bp: bp::BpParams,
+    pub ga: GaParams,
+}
+
+impl TrainOptions {
+    /// The paper's budgets for an approach (SPEC 8-10).
+    pub fn paper(approach: Approach, case: usize, seed: u64) -> Self {
+        let ga = match approach {
+            Approach::GaAnfis => GaParams {
+                population: 180,
+                generations: 190,
+                crossover_prob: 0.76,
+                mutation_prob: 0.001,
+                seed,
+            },
+            _ => GaParams {
+                seed,
+                ..GaParams::default()
+            },
+        };
+        Self {
+            approach,
+            case,
+            seed,
+            scenarios: crate::world::TRAINING_SCENARIOS as usize,
+            bp: bp::BpParams::default(),
+            ga,
+        }
+    }
+
+    /// Checks the budgets and probabilities.
+    pub fn validate(&self) -> Result<(), TrainError> {
+        match self.approach {
+            Approach::NnFlc => {
+                if self.bp.epochs == 0 {
+                    return Err(TrainError::ZeroBudget { what: "epochs" });
+                }
+                let lr = self.bp.learning_rate;
+                if !(lr.is_finite() && lr > 0.0) {
+                    return Err(TrainError::BadLearningRate { value: lr });
+                }
+            }
+            Approach::GaFlc | Approach::GaAnfis => {
+                if self.ga.population == 0 {
+                    return Err(TrainError::ZeroBudget { what: "population" });
+                }
+                if self.ga.generations == 0 {
+                    return Err(TrainError::ZeroBudget {
+                        what: "generations",
+                    });
+                }
+                for (what, value) in [
+                    ("crossover probability", self.ga.crossover_prob),
+                    ("mutation probability", self.ga.mutation_prob),
+                ] {
+                    if !(0.0..=1.0).contains(&value) {
+                        return Err(TrainError::BadProbability { what, value });
+                    }
+                }
+            }
+            a => return Err(TrainError::NotLearned { approach: a }),
+        }
+        if self.scenarios == 0 {
+            return Err(TrainError::ZeroBudget {
+                what: "training scenarios",
+            });
+        }
+        if self.scenarios > crate::world::TRAINING_SCENARIOS as usize {
+            return Err(TrainError::BadScenarioCount {
+                count: self.scenarios,
+                max: crate::world::TRAINING_SCENARIOS as usize,
+            });
+        }
+        Ok(())
+    }
+
+    /// The knowledge base's id, e.g. `ga-anfis-n16-s1-p180g190`.
+    pub fn kb_id(&self) -> String {
+        let budget = match self.approach {
+            Approach::NnFlc => format!("e{}", self.bp.epochs),
+            _ => format!("p{}g{}", self.ga.population, self.ga.generations),
+        };
+        let scen = if self.scenarios == crate::world::TRAINING_SCENARIOS as usize {
+            String::new()
+        } else {
+            format!("-c{}", self.scenarios)
+        };
+        format!(
+            "{}-n{}-s{}-{budget}{scen}",
+            self.approach, self.case, self.seed
+        )
+    }
+
+    /// The training parameters as recorded.
+    pub fn params(&self) -> TrainingParams {
+        let method = match self.approach {
+            Approach::NnFlc => Method::BackPropagation {
+                epochs: self.bp.epochs,
+                learning_rate: self.bp.learning_rate,
+            },
+            a => Method::GeneticAlgorithm {
+                population: self.ga.population,
+                generations: self.ga.generations,
+                crossover_prob: self.ga.crossover_prob,
+                mutation_prob: self.ga.mutation_prob,
+                genome_bits: if a == Approach::GaAnfis {
+                    anfis::ANFIS_BITS
+                } else {
+                    flc::FLC_BITS
+                },
+            },
+        };
+        TrainingParams {
+            method,
+            scenarios: self.scenarios,
+            conflict_penalty: CONFLICT_PENALTY,
+            infeasible_penalty: INFEASIBLE_PENALTY,
+            failure_penalty_s: FAILURE_PENALTY_S,
+            deviation_scale_deg: DEVIATION_SCALE_DEG,
+        }
+    }
+
+    /// The `/train/config` message.
+    pub fn config(&self) -> TrainConfigMsg {
+        TrainConfigMsg {
+            format_version: FORMAT_VERSION,
+            navrec_version: env!("CARGO_PKG_VERSION").into(),
+            approach: self.approach.name().into(),
+            approach_number: self.approach.number(),
+            case: self.case,
+            seed: self.seed,
+            kb_id: self.kb_id(),
+            training: self.params(),
+            robot: RobotParams::default(),
+            model: ModelParams::default(),
+        }
+    }
+
+    /// Iterations the run will take (for progress bars).
+    pub fn iterations(&self) -> usize {
+        match self.approach {
+            Approach::NnFlc => self.bp.epochs,
+            _ => self.ga.generations,
+        }
+    }
+}
+
+/// A finished (or interrupted) training run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trained {
+    pub kb: KnowledgeBase,
+    pub summary: TrainingSummary,
+}
+
+/// Trains an approach. `on_progress` sees every epoch or generation and returns false to
+/// stop; `stop` (set by Ctrl-C) is checked between iterations. Either way the best
+/// knowledge base so far is returned, marked interrupted.
+pub fn train(
+    opts: &TrainOptions,
+    stop: &AtomicBool,
+    mut on_progress: impl FnMut(&TrainProgressMsg) -> bool,
+) -> Result<Trained, TrainError> {
+    opts.validate()?;
+    let set = TrainingSet::new(opts.approach, opts.case, opts.scenarios)?;
+    let mut interrupted = false;
+    let mut keep_going = |msg: &TrainProgressMsg| {
+        let go = on_progress(msg) && !stop.load(Ordering::Relaxed);
+        interrupted |= !go;
+        go
+    };
+    let (kb, summary) = match opts.approach {
+        Approach::NnFlc => train_bp(opts, &set, stop, &mut keep_going)?,
+        Approach::GaFlc => train_ga(opts, &set, flc::FLC_BITS, &mut keep_going, |g| {
+            let (p, _) = flc::decode(g);
+            (flc::controller(g), mamdani_memberships(&p))
+        })?,
+        _ => train_ga(opts, &set, anfis::ANFIS_BITS, &mut keep_going, |g| {
+            let (v1, v2, _) = anfis::decode(g);
+            (
+                anfis::controller(g),
+                Memberships {
+                    distance_width_m: v1,
+                    angle_width_deg: v2,
+                    deviation_width_deg: None,
+                    accel_width_mps2: None,
+                },
+            )
+        })?,
+    };
+    let mut summary = summary;
+    summary.interrupted = interrupted || summary.iterations_run < opts.iterations();
+    let mut kb = kb;
+    kb.result = summary.clone();
+    Ok(Trained { kb, summary })
+}
+
+fn mamdani_memberships(p: &crate::control::FlcParams) -> Memberships {
+    Memberships {
+        distance_width_m: p.v1_distance_m,
+        angle_width_deg: p.v2_angle_deg,
+        deviation_width_deg: Some(p.w1_deviation_deg),
+        accel_width_mps2: Some(p.w2_accel_mps2),
+    }
+}
+
+fn summary_of(
+    a: &Aggregate,
+    objective: f64,
+    iterations_run: usize,
+    best_iteration: usize,
+    runs: (u64, u64),
+) -> TrainingSummary {
+    TrainingSummary {
+        iterations_run,
+        interrupted: false,
+        best_iteration,
+        objective,
+        fitness: a.fitness,
+        deviation_error: a.deviation_error,
+        accel_error: a.accel_error,
+        mean_travel_time_s: a.mean_travel_time_s,
+        failures: a.failures,
+        conflicts: a.conflicts,
+        infeasible: a.infeasible,
+        simulated_runs: runs.0,
+        reused_runs: runs.1,
+    }
+}
+
+fn train_bp(
+    opts: &TrainOptions,
+    set: &TrainingSet,
+    stop: &AtomicBool,
+    keep_going: &mut dyn FnMut(&TrainProgressMsg) -> bool,
+) -> Result<(KnowledgeBase, TrainingSummary), TrainError> {
+    let mut best_time = f64::INFINITY;
+    let mut best_error = f64::INFINITY;
+    let result = bp::train(set, &opts.bp, stop, |e| {
+        if e.aggregate.mean_travel_time_s < best_time {
+            best_time = e.aggregate.mean_travel_time_s;
+            best_error = e.error.error;
+        }
+        let runs = (e.number * set.scenarios.len()) as u64;
+        keep_going(&TrainProgressMsg {
+            iteration: e.number,
+            best_fitness: e.error.error,
+            mean_fitness: e.error.error,
+            worst_fitness: e.error.error,
+            best_ever_fitness: best_error,
+            deviation_error: e.error.deviation_error,
+            accel_error: e.error.accel_error,
+            mean_travel_time_s: e.aggregate.mean_travel_time_s,
+            failures: e.aggregate.failures,
+            conflicts: e.aggregate.conflicts,
+            infeasible: e.aggregate.infeasible,
+            memberships: mamdani_memberships(&e.params),
+            simulated_runs: runs,
+            reused_runs: 0,
+        })
+    })
+    .ok_or(TrainError::ZeroBudget { what: "epochs" })?;
+    let best = &result.best;
+    let runs = (result.epochs_run * set.scenarios.len()) as u64;
+    let summary = summary_of(
+        &best.aggregate,
+        best.error.error,
+        result.epochs_run,
+        best.number,
+        (runs, 0),
+    );
+    let flc = ManualFlc::new(best.params, [true; 20]);
+    let kb = KnowledgeBase::mamdani(
+        Approach::NnFlc,
+        opts.case,
+        opts.kb_id(),
+        &flc,
+        None,
+        opts.seed,
+        opts.params(),
+        summary.clone(),
+    );
+    Ok((kb, summary))
+}
+
+fn train_ga(
+    opts: &TrainOptions,
+    set: &TrainingSet,
+    bits: usize,
+    keep_going: &mut dyn FnMut(&TrainProgressMsg) -> bool,
+    decode: impl Fn(&Genome) -> (Controller, Memberships),
+) -> Result<(KnowledgeBase, TrainingSummary), TrainError> {
+    let mut evaluator = Evaluator::new(set);
+    // Exact duplicates (frequent once the population converges) are not even re-walked.
+    let mut known: HashMap<Genome, Aggregate> = HashMap::new();
+    let mut reused_total = 0u64;
+    let counts = std::cell::Cell::new((0u64, 0u64));
+    let result = ga::run(
+        &opts.ga,
+        bits,
+        |population| {
+            let fresh: Vec<&Genome> = {
+                let mut seen = std::collections::BTreeSet::new();
+                population
+                    .iter()
+                    .filter(|g| !known.contains_key(*g) && seen.insert(*g))
+                    .collect()
+            };
+            let controllers: Vec<Controller> = fresh.iter().map(|g| decode(g).0).collect();
+            let stats = evaluator.evaluate(&controllers);
+            for (g, s) in fresh.iter().zip(&stats) {
+                known.insert((*g).clone(), Aggregate::of(set, s));
+            }
+            let duplicates = (population.len() - fresh.len()) * set.scenarios.len();
+            reused_total += duplicates as u64;
+            counts.set((evaluator.simulated, evaluator.reused + reused_total));
+            population
+                .iter()
+                .map(|g| {
+                    let a = known[g];
+                    (a.fitness, a)
+                })
+                .collect()
+        },
+        |gen| {
+            let best = &gen.evaluations[gen.best];
+            let n = gen.fitness.len() as f64;
+            let msg = TrainProgressMsg {
+                iteration: gen.number,
+                best_fitness: gen.fitness[gen.best],
+                mean_fitness: gen.fitness.iter().sum::<f64>() / n,
+                worst_fitness: gen.fitness.iter().copied().fold(f64::MIN, f64::max),
+                best_ever_fitness: gen.best_ever.1,
+                deviation_error: best.deviation_error,
+                accel_error: best.accel_error,
+                mean_travel_time_s: best.mean_travel_time_s,
+                failures: best.failures,
+                conflicts: best.conflicts,
+                infeasible: best.infeasible,
+                memberships: decode(&gen.population[gen.best]).1,
+                simulated_runs: counts.get().0,
+                reused_runs: counts.get().1,
+            };
+            keep_going(&msg)
+        },
+    )
+    .ok_or(TrainError::ZeroBudget {
+        what: "generations",
+    })?;
+    let best = result.best_evaluation;
+    let summary = summary_of(
+        &best,
+        best.fitness,
+        result.generations_run,
+        result.best_generation,
+        counts.get(),
+    );
+    let kb = if opts.approach == Approach::GaAnfis {
+        KnowledgeBase::takagi_sugeno(
+            opts.case,
+            opts.kb_id(),
+            &result.best,
+            opts.seed,
+            opts.params(),
+            summary.clone(),
+        )
+    } else {
+        let (p, present) = flc::decode(&result.best);
+        KnowledgeBase::mamdani(
+            Approach::GaFlc,
+            opts.case,
+            opts.kb_id(),
+            &ManualFlc::new(p, present),
+            Some(&result.best),
+            opts.seed,
+            opts.params(),
+            summary.clone(),
+        )
+    };
+    Ok((kb, summary))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tiny(approach: Approach) -> TrainOptions {
+        let mut o = TrainOptions::paper(approach, 12, 3);
+        o.scenarios = 4;
+        o.ga.population = 8;
+        o.ga.generations = 4;
+        o.bp.epochs = 3;
+        o
+    }
+
+    fn train_in_pool(opts: &TrainOptions, threads: usize) -> (Trained, Vec<TrainProgressMsg>) {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut progress = Vec::new();
+        let stop = AtomicBool::new(false);
+        let t = pool
+            .install(|| {
+                train(opts, &stop, |m| {
+                    progress.push(m.clone());
+                    true
+                })
+            })
+            .unwrap();
+        (t, progress)
+    }
+
+    #[test]
+    fn training_is_identical_on_one_and_two_threads() {
+        for approach in [Approach::GaFlc, Approach::GaAnfis, Approach::NnFlc] {
+            let opts = tiny(approach);
+            let (a, pa) = train_in_pool(&opts, 1);
+            let (b, pb) = train_in_pool(&opts, 2);
+            assert_eq!(
+                a.kb.to_json().unwrap(),
+                b.kb.to_json().unwrap(),
+                "{approach}"
+            );
+            assert_eq!(pa, pb, "{approach}");
+            assert_eq!(pa.len(), opts.iterations());
+        }
+    }
+
+    #[test]
+    fn a_different_seed_gives_a_different_ga_run() {
+        let a = train_in_pool(&tiny(Approach::GaFlc), 2).0;
+        let mut o = tiny(Approach::GaFlc);
+        o.seed = 4;
+        o.ga.seed = 4;
+        let b = train_in_pool(&o, 2).0;
+        assert_ne!(a.kb.genome, b.kb.genome);
+    }
+
+    #[test]
+    fn knowledge_base_round_trips_through_json() {
+        for approach in [Approach::GaFlc, Approach::GaAnfis, Approach::NnFlc] {
+            let (t, _) = train_in_pool(&tiny(approach), 2);
+            let text = t.kb.to_json().unwrap();
+            let back: KnowledgeBase = serde_json::from_str(&text).unwrap();
+            assert_eq!(back, t.kb);
+            let path = std::path::Path::new("kb.json");
+            let c1 = t.kb.controller(approach, path).unwrap();
+            let c2 = back.controller(approach, path).unwrap();
+            let obs = crate::control::Observation {
+                distance_m: 0.9,
+                angle_deg: -12.0,
+                robot: crate::math::Vec2::new(1.0, 1.0),
+                goal: crate::math::Vec2::new(19.0, 19.0),
+                obstacle: crate::math::Vec2::new(2.0, 2.0),
+                obstacle_radius: 0.3,
+                robot_radius: 0.05,
+            };
+            assert_eq!(c1.outputs(&obs, 0.05), c2.outputs(&obs, 0.05));
+            // The knowledge base's controller is the one that was trained and evaluated.
+            let set = TrainingSet::new(approach, 12, 4).unwrap();
+            let stats: Vec<_> = (0..4)
+                .map(|i| fitness::RunStats::of(&set.run(i, &c2), &set.robot))
+                .collect();
+            let agg = Aggregate::of(&set, &stats);
+            assert!((agg.mean_travel_time_s - t.summary.mean_travel_time_s).abs() < 1e-9);
+            assert!((agg.fitness - t.summary.fitness).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn non_finite_and_out_of_range_values_are_refused() {
+        let (t, _) = train_in_pool(&tiny(Approach::GaAnfis), 2);
+        let path = std::path::Path::new("kb.json");
+        let mut kb = t.kb.clone();
+        kb.genome = None;
+        if let kb::PlannerKb::TakagiSugeno { rules } = &mut kb.planner {
+            rules[3].acceleration.b = f64::NAN;
+        }
+        let e = kb
+            .controller(Approach::GaAnfis, path)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("planner.rules[3].acceleration.b is not a finite number"),
+            "{e}"
+        );
+        let mut kb = t.kb.clone();
+        kb.genome = None;
+        if let kb::PlannerKb::TakagiSugeno { rules } = &mut kb.planner {
+            rules[0].deviation.c = 500.0;
+        }
+        let e = kb
+            .controller(Approach::GaAnfis, path)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("deviation.c = 500 is outside its range"), "{e}");
+        let mut kb = t.kb.clone();
+        kb.memberships.angle_width_deg = f64::INFINITY;
+        let e = kb
+            .controller(Approach::GaAnfis, path)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a finite number"), "{e}");
+    }
+
+    #[test]
+    fn zero_budgets_are_rejected() {
+        let mut o = tiny(Approach::GaFlc);
+        o.ga.generations = 0;
+        assert!(matches!(o.validate(), Err(TrainError::ZeroBudget { .. })));
+        let mut o = tiny(Approach::NnFlc);
+        o.bp.epochs = 0;
+        let stop = AtomicBool::new(false);
+        assert!(matches!(
+            train(&o, &stop, |_| true),
+            Err(TrainError::ZeroBudget { what: "epochs" })
+        ));
+        let o = tiny(Approach::Flc);
+        assert!(matches!(o.validate(), Err(TrainError::NotLearned { .. })));
+    }
+}

@@ -1,0 +1,383 @@
+//! `navrec train` and knowledge-base loading through the binary: tiny training runs write a
+//! readable training recording and a knowledge base that `navrec record --kb` uses; bad
+//! knowledge bases, zero budgets and unwritable outputs give a clear error and exit 2.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use navrec::record::{read_mcap_messages, Recording};
+use navrec::train::{TrainProgressMsg, TrainResultMsg};
+
+fn navrec(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_navrec"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run navrec")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Trains tiny ga-flc, nn-flc and ga-anfis knowledge bases once per test binary.
+fn tiny(dir: &Path, approach: &str, extra: &[&str]) -> PathBuf {
+    let kb = dir.join(format!("{approach}.json"));
+    let mut args = vec![
+        "train",
+        "--approach",
+        approach,
+        "-n",
+        "12",
+        "--scenarios",
+        "3",
+        "-q",
+        "-o",
+        kb.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = navrec(&args, dir);
+    assert!(o.status.success(), "train {approach}: {}", stderr(&o));
+    kb
+}
+
+fn progress_and_result(rec: &Path) -> (Vec<TrainProgressMsg>, TrainResultMsg, usize) {
+    let raw = read_mcap_messages(rec, "training").expect("readable training recording");
+    let progress: Vec<TrainProgressMsg> = raw
+        .messages
+        .iter()
+        .filter(|m| m.topic == "/train/progress")
+        .map(|m| serde_json::from_slice(&m.data).unwrap())
+        .collect();
+    let results: Vec<TrainResultMsg> = raw
+        .messages
+        .iter()
+        .filter(|m| m.topic == "/train/result")
+        .map(|m| serde_json::from_slice(&m.data).unwrap())
+        .collect();
+    assert_eq!(results.len(), 1);
+    assert_eq!(
+        raw.messages
+            .iter()
+            .filter(|m| m.topic == "/train/config")
+            .count(),
+        1
+    );
+    (progress, results[0].clone(), raw.attachments.len())
+}
+
+#[test]
+fn tiny_ga_flc_run_records_every_generation_and_drives_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let kb = tiny(
+        dir.path(),
+        "ga-flc",
+        &["--generations", "3", "--population", "6"],
+    );
+    let rec = dir.path().join("ga-flc.train.mcap");
+    let (progress, result, attachments) = progress_and_result(&rec);
+    assert_eq!(progress.len(), 3);
+    assert_eq!(
+        progress.iter().map(|p| p.iteration).collect::<Vec<_>>(),
+        [1, 2, 3]
+    );
+    assert!(progress
+        .windows(2)
+        .all(|w| w[1].best_ever_fitness <= w[0].best_ever_fitness));
+    assert_eq!(attachments, 1);
+    assert!(!result.summary.interrupted);
+    let bytes = std::fs::read(&kb).unwrap();
+    assert_eq!(result.kb_digest, navrec::train::kb::digest(&bytes));
+
+    let out = dir.path().join("run.mcap");
+    let o = navrec(
+        &[
+            "record",
+            "--approach",
+            "ga-flc",
+            "-n",
+            "12",
+            "--kb",
+            kb.to_str().unwrap(),
+            "--no-cpu-time",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = Recording::read(&out).unwrap();
+    assert_eq!(r.config.kb_id.as_deref(), Some(result.kb_id.as_str()));
+    assert_eq!(r.config.kb_digest, Some(result.kb_digest));
+}
+
+#[test]
+fn tiny_anfis_and_bp_runs_write_usable_knowledge_bases() {
+    let dir = tempfile::tempdir().unwrap();
+    let anfis = tiny(
+        dir.path(),
+        "ga-anfis",
+        &["--generations", "2", "--population", "4"],
+    );
+    let (progress, _, _) = progress_and_result(&dir.path().join("ga-anfis.train.mcap"));
+    assert_eq!(progress.len(), 2);
+    let bp = tiny(dir.path(), "nn-flc", &["--epochs", "2"]);
+    let (progress, result, _) = progress_and_result(&dir.path().join("nn-flc.train.mcap"));
+    assert_eq!(progress.len(), 2);
+    assert!(result.summary.best_iteration >= 1 && result.summary.best_iteration <= 2);
+
+    // The ANFIS recording traces each fired rule's normalised strength and consequents.
+    let out = dir.path().join("anfis.mcap");
+    let mut found = false;
+    for seed in 1..6 {
+        let o = navrec(
+            &[
+                "record",
+                "-a",
+                "a5",
+                "-n",
+                "16",
+                "-s",
+                &seed.to_string(),
+                "--kb",
+                anfis.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+            ],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let r = Recording::read(&out).unwrap();
+        for d in r.decisions.iter().filter(|d| !d.fired_rules.is_empty()) {
+            found = true;
+            let s: f64 = d.fired_rules.iter().map(|f| f.normalized.unwrap()).sum();
+            assert!((s - 1.0).abs() < 1e-9);
+            assert!(d.fired_rules.iter().all(|f| f.consequent_values.is_some()));
+        }
+    }
+    assert!(found, "no ANFIS decision in five N = 16 scenarios");
+    let o = navrec(
+        &[
+            "record",
+            "-a",
+            "nn-flc",
+            "-n",
+            "4",
+            "--kb",
+            bp.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+fn bad_kb(dir: &Path, name: &str, text: &str, approach: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    let o = navrec(
+        &[
+            "record",
+            "-a",
+            approach,
+            "--kb",
+            p.to_str().unwrap(),
+            "-o",
+            dir.join("x.mcap").to_str().unwrap(),
+        ],
+        dir,
+    );
+    assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+    assert!(!dir.join("x.mcap").exists());
+    stderr(&o)
+}
+
+#[test]
+fn bad_knowledge_bases_are_refused_with_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let kb = tiny(
+        dir.path(),
+        "ga-flc",
+        &["--generations", "1", "--population", "2"],
+    );
+    let good = std::fs::read_to_string(&kb).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&good).unwrap();
+    let with = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut x = v.clone();
+        f(&mut x);
+        serde_json::to_string(&x).unwrap()
+    };
+    let d = dir.path();
+    let e = bad_kb(d, "garbage.json", "{ not json", "ga-flc");
+    assert!(e.contains("not a valid knowledge-base JSON file"), "{e}");
+    let e = bad_kb(
+        d,
+        "nan.json",
+        &good.replace(
+            "\"distance_width_m\": ",
+            "\"distance_width_m\": NaN, \"x\": ",
+        ),
+        "ga-flc",
+    );
+    assert!(e.contains("not a valid knowledge-base JSON file"), "{e}");
+    let e = bad_kb(
+        d,
+        "version.json",
+        &with(&|x| x["version"] = 7.into()),
+        "ga-flc",
+    );
+    assert!(e.contains("version 7 is not supported"), "{e}");
+    let e = bad_kb(d, "approach.json", &good, "nn-flc");
+    assert!(e.contains("for approach 'ga-flc', not nn-flc"), "{e}");
+    let e = bad_kb(d, "anfis.json", &good, "ga-anfis");
+    assert!(e.contains("for approach 'ga-flc', not ga-anfis"), "{e}");
+    let e = bad_kb(
+        d,
+        "range.json",
+        &with(&|x| x["memberships"]["distance_width_m"] = 5.0.into()),
+        "ga-flc",
+    );
+    assert!(
+        e.contains("memberships.distance_width_m = 5 is outside its range"),
+        "{e}"
+    );
+    let e = bad_kb(
+        d,
+        "huge.json",
+        &good.replace(
+            "\"angle_width_deg\": ",
+            "\"angle_width_deg\": 1e999, \"y\": ",
+        ),
+        "ga-flc",
+    );
+    assert!(e.contains("not a valid knowledge-base JSON file"), "{e}");
+    let e = bad_kb(
+        d,
+        "genome.json",
+        &with(&|x| x["memberships"]["angle_width_deg"] = 20.0.into()),
+        "ga-flc",
+    );
+    assert!(e.contains("genome does not decode"), "{e}");
+    let e = bad_kb(
+        d,
+        "format.json",
+        &with(&|x| x["format"] = "something".into()),
+        "ga-flc",
+    );
+    assert!(e.contains("not a navrec knowledge base"), "{e}");
+    let e = bad_kb(d, "missing.json", "", "ga-flc");
+    assert!(e.contains("not a valid knowledge-base JSON file"), "{e}");
+    let o = navrec(
+        &["record", "-a", "ga-flc", "--kb", "/nonexistent/kb.json"],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("cannot read knowledge base"));
+}
+
+#[test]
+fn zero_budgets_and_unwritable_outputs_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (args, msg) in [
+        (
+            vec!["train", "-a", "ga-flc", "--generations", "0"],
+            "generations must be at least 1",
+        ),
+        (
+            vec!["train", "-a", "ga-anfis", "--population", "0"],
+            "population must be at least 1",
+        ),
+        (
+            vec!["train", "-a", "nn-flc", "--epochs", "0"],
+            "epochs must be at least 1",
+        ),
+        (
+            vec!["train", "-a", "nn-flc", "--scenarios", "0"],
+            "training scenarios must be at least 1",
+        ),
+        (
+            vec!["train", "-a", "ga-flc", "--scenarios", "101"],
+            "between 1 and 100",
+        ),
+        (
+            vec!["train", "-a", "ga-flc", "--mutation-prob", "1.5"],
+            "must be a probability",
+        ),
+        (
+            vec!["train", "-a", "nn-flc", "--generations", "3"],
+            "--generations is only for",
+        ),
+        (vec!["train", "-a", "flc"], "is not trained"),
+        (
+            vec!["train", "-a", "ga-flc", "-o", "/nonexistent/dir/kb.json"],
+            "cannot create training recording",
+        ),
+    ] {
+        let o = navrec(&args, d);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(msg), "{args:?}: {}", stderr(&o));
+    }
+    assert_eq!(std::fs::read_dir(d).unwrap().count(), 0, "nothing written");
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_keeps_the_best_knowledge_base_and_a_readable_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let kb = d.join("kb.json");
+    let child = Command::new(env!("CARGO_BIN_EXE_navrec"))
+        .args([
+            "train",
+            "-a",
+            "ga-flc",
+            "-n",
+            "16",
+            "--generations",
+            "100000",
+            "--population",
+            "20",
+            "--scenarios",
+            "5",
+            "-q",
+            "-o",
+            kb.to_str().unwrap(),
+        ])
+        .current_dir(d)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The partial recording appears once the handler is about to be installed; give the
+    // run a moment to get into its generations.
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_dir(d).unwrap().any(|e| {
+        e.unwrap()
+            .file_name()
+            .to_string_lossy()
+            .ends_with(".partial")
+    }) {
+        assert!(t0.elapsed().as_secs() < 60, "training never started");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let ok = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (progress, result, _) = progress_and_result(&d.join("kb.train.mcap"));
+    assert!(result.summary.interrupted);
+    assert!(!progress.is_empty() && progress.len() < 100000);
+    assert_eq!(result.summary.iterations_run, progress.len());
+    navrec::train::kb::load(&kb, navrec::control::Approach::GaFlc).expect("usable KB");
+}
