@@ -80,6 +80,23 @@ pub struct RobotStateMsg {
     pub phase: Phase,
 }
 
+impl RobotStateMsg {
+    /// The exact motion segment that starts at this state and lasts `duration` seconds
+    /// (the next recorded state is where it ends).
+    pub fn segment(&self, duration: f64) -> crate::robot::Segment {
+        crate::robot::Segment {
+            phase: self.phase,
+            t0: self.t,
+            duration,
+            p0: crate::math::Vec2::new(self.x, self.y),
+            heading0_rad: self.theta,
+            v0_mps: self.speed,
+            accel_mps2: self.accel,
+            turn_rate_rps: self.turn_rate,
+        }
+    }
+}
+
 /// Why an obstacle is not a candidate for the critical obstacle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]

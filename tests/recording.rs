@@ -152,16 +152,7 @@ fn positions_are_the_integral_of_the_recorded_speed_profile() {
         assert!(states.len() > 5);
         for w in states.windows(2) {
             let (s, e) = (w[0], w[1]);
-            let seg = Segment {
-                phase: s.phase,
-                t0: s.t,
-                duration: e.t - s.t,
-                p0: Vec2::new(s.x, s.y),
-                heading0_rad: s.theta,
-                v0_mps: s.speed,
-                accel_mps2: s.accel,
-                turn_rate_rps: s.turn_rate,
-            };
+            let seg = s.segment(e.t - s.t);
             let (p, th, v) = seg.end();
             assert!(
                 (p - Vec2::new(e.x, e.y)).norm() < 1e-9,

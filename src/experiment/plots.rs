@@ -12,9 +12,7 @@ use plotters::prelude::*;
 
 use super::report::Report;
 use crate::frame::Outcome;
-use crate::math::Vec2;
 use crate::record::Recording;
-use crate::robot::Segment;
 
 static FONT: Once = Once::new();
 
@@ -232,16 +230,7 @@ pub fn robot_path(r: &Recording) -> Vec<(f64, f64)> {
     let mut pts = Vec::new();
     for w in r.states.windows(2) {
         let (s, e) = (&w[0], &w[1]);
-        let seg = Segment {
-            phase: s.phase,
-            t0: s.t,
-            duration: e.t - s.t,
-            p0: Vec2::new(s.x, s.y),
-            heading0_rad: s.theta,
-            v0_mps: s.speed,
-            accel_mps2: s.accel,
-            turn_rate_rps: s.turn_rate,
-        };
+        let seg = s.segment(e.t - s.t);
         let k = ((seg.duration / 0.5).ceil() as usize).max(1);
         for i in 0..k {
             let p = seg.at(seg.duration * i as f64 / k as f64).0;

@@ -29,16 +29,7 @@ pub fn segments(states: &[RobotStateMsg], t_end: f64) -> Vec<Segment> {
         .filter_map(|w| {
             let (s, next) = (&w[0], &w[1]);
             let duration = next.t.min(t_end) - s.t;
-            (duration > 0.0 && s.phase != Phase::Stopped).then(|| Segment {
-                phase: s.phase,
-                t0: s.t,
-                duration,
-                p0: Vec2::new(s.x, s.y),
-                heading0_rad: s.theta,
-                v0_mps: s.speed,
-                accel_mps2: s.accel,
-                turn_rate_rps: s.turn_rate,
-            })
+            (duration > 0.0 && s.phase != Phase::Stopped).then(|| s.segment(duration))
         })
         .collect()
 }

@@ -131,16 +131,7 @@ fn no_undetected_collision_on_many_scenarios() {
             .collect();
         for w in states.windows(2) {
             let (a, b) = (w[0], w[1]);
-            let seg = crate::robot::Segment {
-                phase: a.phase,
-                t0: a.t,
-                duration: b.t - a.t,
-                p0: Vec2::new(a.x, a.y),
-                heading0_rad: a.theta,
-                v0_mps: a.speed,
-                accel_mps2: a.accel,
-                turn_rate_rps: a.turn_rate,
-            };
+            let seg = a.segment(b.t - a.t);
             let n = ((b.t - a.t) / 0.01).ceil() as usize;
             for k in 0..n {
                 let t = a.t + (b.t - a.t) * k as f64 / n as f64;
