@@ -61,7 +61,14 @@ fn report_numbers_equal_those_recomputed_from_the_recordings() {
         assert!(cell["paper_mean_s"].as_f64().is_some());
     }
     // Plots exist and are valid PNG / SVG.
-    for stem in ["travel_time_n4", "travel_time_n8", "cpu_per_decision"] {
+    // Training curves (Figs. 16-18) come from the shipped training recordings.
+    for stem in [
+        "travel_time_n4",
+        "travel_time_n8",
+        "cpu_per_decision",
+        "training_nn-flc_n4",
+        "training_ga-anfis_n8",
+    ] {
         let png = std::fs::read(dir.join(format!("{stem}.png"))).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png");
         let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();

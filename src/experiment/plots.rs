@@ -11,8 +11,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::report::Report;
+use crate::control::Approach;
 use crate::frame::Outcome;
 use crate::record::Recording;
+use crate::train::TrainProgressMsg;
 
 static FONT: Once = Once::new();
 
@@ -104,6 +106,17 @@ pub fn write_all(dir: &Path, report: &Report, recs: &[Recording]) -> anyhow::Res
         (760, 520),
         |root| cpu(root, report)
     )?);
+    for &n in &ns {
+        for a in [Approach::NnFlc, Approach::GaFlc, Approach::GaAnfis] {
+            if let Some((path, progress)) = training_progress(dir, a, n) {
+                let stem = format!("training_{}_n{n}", a.name());
+                let source = path.display().to_string();
+                out.push(plot_both!(dir, &stem, (820, 760), |root| training(
+                    root, a, n, &source, &progress
+                ))?);
+            }
+        }
+    }
     Ok(out)
 }
 
@@ -409,5 +422,97 @@ fn cpu<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, report: &Report) -> PRe
         .border_style(BLACK)
         .draw()
         .map_err(err)?;
+    root.present().map_err(err)
+}
+
+/// The `/train/progress` messages of the training recording of (approach, N): the one
+/// written by `experiment --retrain` into `dir`, else the shipped one.
+fn training_progress(
+    dir: &Path,
+    a: Approach,
+    n: usize,
+) -> Option<(std::path::PathBuf, Vec<TrainProgressMsg>)> {
+    let local = dir.join(format!("{}-n{n}.train.mcap", a.name()));
+    let shipped = crate::train::kb::find_shipped(a, n)
+        .ok()
+        .map(|p| p.with_extension("train.mcap"));
+    let path = if local.is_file() {
+        local
+    } else {
+        shipped.filter(|p| p.is_file())?
+    };
+    let raw = crate::record::read_mcap_messages(&path, "training").ok()?;
+    let progress: Vec<TrainProgressMsg> = raw
+        .messages
+        .iter()
+        .filter(|m| m.topic == crate::train::topics::PROGRESS)
+        .filter_map(|m| serde_json::from_slice(&m.data).ok())
+        .collect();
+    (!progress.is_empty()).then_some((path, progress))
+}
+
+/// The paper's Figs. 16-18 for one training run: deviation error, acceleration error and
+/// mean training travel time against the epoch or generation.
+fn training<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    a: Approach,
+    n: usize,
+    source: &str,
+    p: &[TrainProgressMsg],
+) -> PResult {
+    root.fill(&WHITE).map_err(err)?;
+    let panels = root.split_evenly((3, 1));
+    let unit = if a == Approach::NnFlc {
+        "epoch"
+    } else {
+        "generation"
+    };
+    let series: [(&str, Box<dyn Fn(&TrainProgressMsg) -> f64>); 3] = [
+        (
+            "average deviation error",
+            Box::new(|m: &TrainProgressMsg| m.deviation_error),
+        ),
+        (
+            "average acceleration error",
+            Box::new(|m: &TrainProgressMsg| m.accel_error),
+        ),
+        (
+            "mean training travel time (s)",
+            Box::new(|m: &TrainProgressMsg| m.mean_travel_time_s),
+        ),
+    ];
+    let xmax = p.iter().map(|m| m.iteration).max().unwrap_or(1) as f64;
+    for (k, (panel, (name, f))) in panels.iter().zip(series.iter()).enumerate() {
+        let ys: Vec<f64> = p.iter().map(|m| f(m)).collect();
+        let lo = ys.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let pad = ((hi - lo) * 0.1).max(1e-9);
+        let caption = if k == 0 {
+            format!("Training of {a} for N = {n} (best candidate per {unit}; {source})")
+        } else {
+            String::new()
+        };
+        let mut chart = ChartBuilder::on(panel)
+            .caption(caption, ("sans-serif", 15))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0f64..xmax + 1.0, (lo - pad)..(hi + pad))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(unit)
+            .y_desc(*name)
+            .light_line_style(RGBColor(240, 240, 240))
+            .draw()
+            .map_err(err)?;
+        let c = color(a.number());
+        chart
+            .draw_series(LineSeries::new(
+                p.iter().map(|m| (m.iteration as f64, f(m))),
+                c.stroke_width(2),
+            ))
+            .map_err(err)?;
+    }
     root.present().map_err(err)
 }
