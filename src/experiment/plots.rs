@@ -238,22 +238,13 @@ fn travel_time<DB: DrawingBackend>(
     root.present().map_err(err)
 }
 
-/// Robot path of a recording, sampled along its exact segments every 0.5 s.
+/// Robot path of a recording, sampled along its exact segments (the replay's sampling).
 pub fn robot_path(r: &Recording) -> Vec<(f64, f64)> {
-    let mut pts = Vec::new();
-    for w in r.states.windows(2) {
-        let (s, e) = (&w[0], &w[1]);
-        let seg = s.segment(e.t - s.t);
-        let k = ((seg.duration / 0.5).ceil() as usize).max(1);
-        for i in 0..k {
-            let p = seg.at(seg.duration * i as f64 / k as f64).0;
-            pts.push((p.x, p.y));
-        }
-    }
-    if let Some(l) = r.states.last() {
-        pts.push((l.x, l.y));
-    }
-    pts
+    let segments = crate::replay::path::segments(&r.states, r.summary.travel_time_s);
+    crate::replay::path::sample_path(&segments, crate::replay::path::MAX_SAMPLE_SECS)
+        .iter()
+        .map(|p| (p.pos.x, p.pos.y))
+        .collect()
 }
 
 fn paths<DB: DrawingBackend>(

@@ -3,7 +3,7 @@
 //! viewer or saved as an .rrd together with a blueprint.
 
 mod blueprint;
-mod path;
+pub mod path;
 mod plots;
 pub mod rrd;
 mod scene;

@@ -233,7 +233,7 @@ impl StepPlan {
         self.checks.iter().find(|c| !c.ok)
     }
 
-    /// Samples of (t, position) along the plan, `per_segment` per segment plus the ends.
+    /// Samples of (t, position) along the plan, at most `max_dt` apart, plus the end.
     pub fn samples(&self, max_dt: f64) -> Vec<(f64, Vec2)> {
         let mut out = Vec::new();
         for s in &self.segments {
@@ -293,10 +293,10 @@ pub fn plan_step(
             e0 = e1;
             h1 = h2;
         }
-        finish(plan, state, req, robot, model)
+        finish(plan, req, robot, model)
     } else {
         let plan = build(state, req, req.heading_rad, robot, model);
-        finish(plan, state, req, robot, model)
+        finish(plan, req, robot, model)
     }
 }
 
@@ -425,13 +425,7 @@ fn build(
 }
 
 /// Appends the straight part and the remaining checks.
-fn finish(
-    p: Partial,
-    state: &RobotState,
-    req: &StepRequest,
-    robot: &RobotParams,
-    model: &ModelParams,
-) -> StepPlan {
+fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParams) -> StepPlan {
     let dt = robot.dt_secs;
     let a = req.accel_mps2;
     let v_k = robot.cruise_speed(a);
@@ -646,7 +640,6 @@ fn finish(
         .fold(f64::INFINITY, f64::min);
     plan.checks
         .push(ConstraintCheck::lower(FIELD_CHECK, clearance, 0.0));
-    let _ = state;
     plan
 }
 
