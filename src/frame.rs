@@ -246,6 +246,35 @@ pub enum StepKind {
     StallInfeasible,
 }
 
+/// Where a decision's outputs came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum DecisionSource {
+    /// The approach's planner answered.
+    Planner,
+    /// No critical obstacle: the default rule (deviation 0, maximum acceleration).
+    NoCriticalObstacle,
+    /// The planner was consulted but no rule fired: the default rule.
+    NoRuleFired,
+}
+
+impl DecisionSource {
+    /// The recorded name.
+    pub fn name(self) -> &'static str {
+        match self {
+            DecisionSource::Planner => "planner",
+            DecisionSource::NoCriticalObstacle => "no_critical_obstacle",
+            DecisionSource::NoRuleFired => "no_rule_fired",
+        }
+    }
+}
+
+impl std::fmt::Display for DecisionSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// `/planner/decision`: one decision with its full trace.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -269,7 +298,8 @@ pub struct DecisionMsg {
     /// Planner outputs (the default rule when there is no critical obstacle).
     pub outputs: OutputsMsg,
     /// Where the outputs came from: `planner`, `no_critical_obstacle`, `no_rule_fired`.
-    pub source: String,
+    #[schemars(with = "String")]
+    pub source: DecisionSource,
     pub avoidance: AvoidanceMsg,
     /// Final direction, rad, and as deviation from the goal line, deg.
     pub final_heading: f64,
@@ -321,6 +351,81 @@ pub struct EventMsg {
     /// Obstacle involved, if any.
     pub obstacle: Option<u32>,
     pub detail: String,
+}
+
+/// What an event says, as data; [`crate::words::event_detail`] renders the recorded
+/// `detail` sentence from it, so the simulator emits data and the words live in one place.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EventData {
+    /// The planner was consulted and no rule fired.
+    NoRuleFired {
+        distance_m: f64,
+        angle_deg: f64,
+    },
+    /// The planned step violates a constraint; the robot stays for the step.
+    InfeasiblePlan {
+        deviation_deg: f64,
+        accel_mps2: f64,
+        violation: Option<ConstraintCheck>,
+    },
+    /// A stationary step because the plan was infeasible.
+    StallInfeasible {
+        constraint: Option<String>,
+    },
+    /// A stationary step because no direction within the search was free.
+    StallNoFreeDirection {
+        max_correction_deg: f64,
+        deviation_deg: f64,
+        blocked_by: Vec<u32>,
+        field: bool,
+    },
+    /// The avoidance scheme corrected the planned direction.
+    AvoidanceCorrection {
+        correction_deg: f64,
+        from_deg: f64,
+        to_deg: f64,
+        conflicts: Vec<u32>,
+    },
+    /// A contact of the robot with an obstacle: the collision that ends the run, or one the
+    /// contact policy ignores.
+    Contact {
+        contact: CollisionMsg,
+        ignored: bool,
+    },
+    GoalReached {
+        t: f64,
+        steps: u32,
+    },
+    Deadlock {
+        steps: u32,
+        first_step: u32,
+        last_step: u32,
+        progress_m: f64,
+        critical: Vec<Option<u32>>,
+    },
+    Timeout {
+        max_steps: u32,
+        remaining_m: f64,
+    },
+}
+
+impl EventData {
+    /// The recorded kind.
+    pub fn kind(&self) -> EventKind {
+        match self {
+            EventData::NoRuleFired { .. } => EventKind::NoRuleFired,
+            EventData::InfeasiblePlan { .. } => EventKind::InfeasiblePlan,
+            EventData::StallInfeasible { .. } | EventData::StallNoFreeDirection { .. } => {
+                EventKind::Stall
+            }
+            EventData::AvoidanceCorrection { .. } => EventKind::AvoidanceCorrection,
+            EventData::Contact { ignored: false, .. } => EventKind::Collision,
+            EventData::Contact { ignored: true, .. } => EventKind::IgnoredContact,
+            EventData::GoalReached { .. } => EventKind::GoalReached,
+            EventData::Deadlock { .. } => EventKind::Deadlock,
+            EventData::Timeout { .. } => EventKind::Timeout,
+        }
+    }
 }
 
 /// How a run ended.

@@ -18,4 +18,5 @@ pub mod robot;
 pub mod setup;
 pub mod sim;
 pub mod train;
+pub mod words;
 pub mod world;

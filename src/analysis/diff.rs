@@ -713,7 +713,7 @@ fn action_words(r: &Recording, d: &DecisionMsg) -> String {
             p.repulsive[0].hypot(p.repulsive[1]),
             p.total[0].hypot(p.total[1])
         ));
-    } else if d.source == "no_rule_fired" {
+    } else if d.source == crate::frame::DecisionSource::NoRuleFired {
         parts.push("fired no rule".into());
     }
     let a_max = r.config.robot.accel_max_mps2;

@@ -437,7 +437,7 @@ impl<'a> Ctx<'a> {
                 })
                 .collect(),
             potential: d.potential,
-            source: d.source.clone(),
+            source: d.source.to_string(),
             outputs: d.outputs,
             correction_deg: a.correction_deg,
             conflicts: a.conflicts.clone(),

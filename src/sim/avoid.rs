@@ -1,9 +1,143 @@
 //! The collision-avoidance scheme (paper section 2.3.2, SPEC 6) and the simulator's
 //! ground-truth collision check over continuous time.
 
+use crate::frame::{AvoidanceMsg, BlockedDirection};
 use crate::math::{min_distance_linear, Vec2};
+use crate::params::ModelParams;
 use crate::robot::StepPlan;
 use crate::world::{ObstacleSnapshot, ObstacleTrajectory};
+
+/// A direction the avoidance scheme accepted.
+#[derive(Debug, Clone)]
+pub struct Choice {
+    /// Correction of the planned direction, deg (negative = left).
+    pub correction_deg: f64,
+    pub plan: StepPlan,
+    /// Smallest predicted clearance of the checked obstacles, m (infinite if none).
+    pub min_clearance: f64,
+}
+
+/// The predicted conflicts of one direction with the `checked` obstacles and the smallest
+/// clearance among them.
+fn conflicts_of(
+    plan: &StepPlan,
+    start: Vec2,
+    snapshot: &[ObstacleSnapshot],
+    checked: &[usize],
+    robot_radius: f64,
+    model: &ModelParams,
+) -> (Vec<usize>, f64) {
+    let margin = model.avoidance_clearance_m;
+    let samples = plan.samples(model.prediction_sample_secs);
+    let mut conflicts = Vec::new();
+    let mut min_clear = f64::INFINITY;
+    // Exact clearances only where they can matter: an obstacle whose lower bound exceeds
+    // both the margin and the running minimum can neither conflict nor lower the minimum, so
+    // skipping it leaves every result bit-identical. The obstacle of the smallest bound goes
+    // first to set the minimum early.
+    let (reach, horizon) = (plan.length(), plan.duration());
+    let bounds: Vec<f64> = checked
+        .iter()
+        .map(|&i| {
+            clearance_lower_bound(start, reach, horizon, &snapshot[i], robot_radius) - BOUND_SLACK_M
+        })
+        .collect();
+    let first = (0..checked.len()).min_by(|&a, &b| bounds[a].total_cmp(&bounds[b]));
+    let exact = |i: usize| predicted_clearance(plan, &samples, &snapshot[i], robot_radius);
+    let first_clear = first.map(|k| exact(checked[k]));
+    if let Some(c) = first_clear {
+        min_clear = c;
+    }
+    for (k, &i) in checked.iter().enumerate() {
+        let c = if Some(k) == first {
+            first_clear.unwrap_or(f64::INFINITY)
+        } else if bounds[k] > min_clear && bounds[k] >= margin {
+            continue;
+        } else {
+            exact(i)
+        };
+        min_clear = min_clear.min(c);
+        if c < margin {
+            conflicts.push(i);
+        }
+    }
+    (conflicts, min_clear)
+}
+
+/// The avoidance search: the smallest correction (in `avoidance_step_deg` steps, either
+/// side, up to `avoidance_max_deg`) whose plan (`plan_for(correction_deg)`) is free of
+/// predicted conflicts with the `checked` obstacles, keeps the robot in the field and is
+/// feasible. Every rejected direction is recorded in `msg.blocked`. Returns the choice (None:
+/// no free direction) and the conflicts of the uncorrected direction.
+pub fn search(
+    plan_for: impl Fn(f64) -> StepPlan,
+    start: Vec2,
+    snapshot: &[ObstacleSnapshot],
+    checked: &[usize],
+    robot_radius: f64,
+    model: &ModelParams,
+    msg: &mut AvoidanceMsg,
+) -> (Option<Choice>, Vec<usize>) {
+    let evaluate = |corr: f64| {
+        let plan = plan_for(corr);
+        let (conflicts, min_clear) =
+            conflicts_of(&plan, start, snapshot, checked, robot_radius, model);
+        (plan, conflicts, min_clear)
+    };
+    let (plan0, conflicts0, clear0) = evaluate(0.0);
+    if conflicts0.is_empty() && plan0.inside_field() {
+        return (
+            Some(Choice {
+                correction_deg: 0.0,
+                plan: plan0,
+                min_clearance: clear0,
+            }),
+            conflicts0,
+        );
+    }
+    msg.blocked.push(BlockedDirection {
+        correction_deg: 0.0,
+        obstacles: conflicts0.iter().map(|&i| snapshot[i].id).collect(),
+        field: !plan0.inside_field(),
+        infeasible: false,
+    });
+    let n = (model.avoidance_max_deg / model.avoidance_step_deg).floor() as usize;
+    for k in 1..=n {
+        let mag = k as f64 * model.avoidance_step_deg;
+        let mut pair: Vec<(f64, StepPlan, Vec<usize>, f64)> = [-mag, mag]
+            .into_iter()
+            .map(|c| {
+                let (p, cf, mc) = evaluate(c);
+                (c, p, cf, mc)
+            })
+            .collect();
+        // At equal magnitude, prefer the side with the larger predicted clearance.
+        pair.sort_by(|a, b| {
+            b.3.partial_cmp(&a.3)
+                .unwrap_or(std::cmp::Ordering::Equal)
+                .then(a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal))
+        });
+        for (c, p, cf, mc) in pair {
+            if cf.is_empty() && p.inside_field() && p.kinematically_feasible() {
+                return (
+                    Some(Choice {
+                        correction_deg: c,
+                        plan: p,
+                        min_clearance: mc,
+                    }),
+                    conflicts0,
+                );
+            }
+            msg.blocked.push(BlockedDirection {
+                correction_deg: c,
+                obstacles: cf.iter().map(|&i| snapshot[i].id).collect(),
+                field: !p.inside_field(),
+                infeasible: !p.kinematically_feasible(),
+            });
+        }
+    }
+    (None, conflicts0)
+}
 
 /// Smallest predicted centre-distance margin between the planned motion and an obstacle
 /// moving straight at its current velocity: `min |p_R(t) - p_O(t)| - r_R - r_O`.

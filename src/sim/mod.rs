@@ -1,18 +1,21 @@
-//! One run of one approach on one scenario: the decision loop of the paper's Fig. 8 (sense,
-//! pick the critical obstacle, plan, avoid, check the constraints, move), the ground-truth
-//! collision check, events and the outcome. Emits every frame into a [`FrameSink`].
+//! One run of one approach on one scenario: the decision loop of the paper's Fig. 8, one
+//! time step a pipeline of named stages (`stages`: sense -> plan -> avoid -> execute ->
+//! verify -> emit), the ground-truth collision check, events (as data, put into words by
+//! `crate::words`) and the outcome. Emits every frame into a [`FrameSink`].
 
 pub mod avoid;
 pub mod critical;
+pub mod stages;
 
 use std::time::Instant;
 
-use crate::control::{Approach, Controller, Observation, PlannerOutput};
+use crate::control::{Approach, Controller, Observation};
 use crate::frame::*;
-use crate::math::{apply_deviation, bearing, controller_angle_deg, unit, wrap_pi, Vec2};
-use crate::params::{AvoidanceMode, ContactPolicy, ModelParams, RobotParams};
-use crate::robot::{alignment, plan_step, Phase, RobotState, StepPlan, StepRequest};
+use crate::math::Vec2;
+use crate::params::{ModelParams, RobotParams};
+use crate::robot::{alignment, Phase, RobotState, StepPlan};
 use crate::world::{ObstacleSnapshot, ObstacleTrajectory, Scenario};
+use stages::Contacts;
 
 /// Everything that defines a run.
 #[derive(Debug, Clone)]
@@ -114,445 +117,306 @@ pub fn run<S: FrameSink>(
             &owned
         }
     };
-    Sim {
-        setup,
-        traj,
-        record,
-    }
-    .run(sink)
+    Sim::new(setup, traj, record).run(sink)
 }
 
-struct Sim<'a> {
+/// One run in progress: the setup, the obstacles' motion and the search parameters.
+pub(crate) struct Sim<'a> {
     setup: &'a RunSetup,
     traj: &'a ObstacleTrajectory,
     record: bool,
+    goal: Vec2,
+    search: critical::SearchParams,
 }
 
-/// Candidate direction evaluated by the avoidance scheme.
-struct Choice {
-    correction_deg: f64,
-    plan: StepPlan,
-    min_clearance: f64,
+/// An event of the run, as data (its sentence is rendered only when it is recorded).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    pub step: u32,
+    pub t: f64,
+    pub pos: Vec2,
+    pub obstacle: Option<u32>,
+    pub data: EventData,
 }
 
-impl Sim<'_> {
+impl Event {
+    /// The recorded `/events` message.
+    pub fn to_msg(&self) -> EventMsg {
+        EventMsg {
+            kind: self.data.kind(),
+            step: self.step,
+            t: self.t,
+            x: self.pos.x,
+            y: self.pos.y,
+            obstacle: self.obstacle,
+            detail: crate::words::event_detail(&self.data),
+        }
+    }
+
+    /// The event of a contact (at the contact point).
+    fn contact(step: u32, c: &CollisionMsg, ignored: bool) -> Self {
+        Event {
+            step,
+            t: c.t,
+            pos: Vec2::new(c.x, c.y),
+            obstacle: Some(c.obstacle),
+            data: EventData::Contact {
+                contact: c.clone(),
+                ignored,
+            },
+        }
+    }
+}
+
+/// The mutable state of a run between two steps.
+#[derive(Debug, Clone)]
+struct RunState {
+    robot: RobotState,
+    t: f64,
+    step: u32,
+    stats: Vec<StepStat>,
+    cpu: Vec<u64>,
+    path: f64,
+    stalls: u32,
+    deadlocks: u32,
+    /// The current streak of low-progress steps: (step, critical obstacle).
+    low_progress: Vec<(u32, Option<u32>)>,
+    outcome: Option<Outcome>,
+    collision: Option<CollisionMsg>,
+    steps_done: u32,
+    ignored_contacts: u32,
+}
+
+impl<'a> Sim<'a> {
+    fn new(setup: &'a RunSetup, traj: &'a ObstacleTrajectory, record: bool) -> Self {
+        let (robot, model) = (&setup.robot, &setup.model);
+        Self {
+            setup,
+            traj,
+            record,
+            goal: Vec2::new(model.goal[0], model.goal[1]),
+            search: critical::SearchParams {
+                extended_radius_m: model.extended_radius(robot),
+                cone_half_angle_deg: model.cone_half_angle_deg,
+                robot_radius_m: robot.radius_m,
+            },
+        }
+    }
+
     fn run<S: FrameSink>(&self, sink: &mut S) -> Result<RunResult, S::Error> {
-        let (robot, model) = (&self.setup.robot, &self.setup.model);
-        let goal = Vec2::new(model.goal[0], model.goal[1]);
-        let mut state = RobotState {
+        let model = &self.setup.model;
+        if self.record {
+            sink.emit(Frame::Config(Box::new(self.setup.config())))?;
+        }
+        let mut st = self.align(sink)?;
+        while st.outcome.is_none() && st.step < model.max_steps {
+            self.step(sink, &mut st)?;
+        }
+        self.finish(sink, st)
+    }
+
+    /// The alignment: rotate in place toward G.
+    fn align<S: FrameSink>(&self, sink: &mut S) -> Result<RunState, S::Error> {
+        let model = &self.setup.model;
+        let start = RobotState {
             pos: Vec2::new(model.start[0], model.start[1]),
             heading_rad: model.initial_heading_rad,
             speed_mps: 0.0,
         };
-        if self.record {
-            sink.emit(Frame::Config(Box::new(self.setup.config())))?;
-        }
-        let mut events: Vec<EventMsg> = Vec::new();
-        let mut stats = Vec::new();
-        let mut cpu: Vec<u64> = Vec::new();
-        let mut path = 0.0;
-        let mut stalls = 0;
-        let mut deadlocks = 0;
-        let mut low_progress: Vec<(u32, Option<u32>)> = Vec::new();
-        let mut outcome = None;
-        let mut collision = None;
-        let mut steps_done = 0;
-        let mut ignored_contacts = 0u32;
-
-        // Alignment: rotate in place toward G.
-        let align = alignment(&state, goal, robot);
-        let mut t = align.t_end();
-        let (hit, ignored) = self.contact(&align, 0);
-        ignored_contacts += ignored.len() as u32;
-        self.emit_plan_states(sink, &align, 0, hit.as_ref().map(|h| h.0.t))?;
-        for e in ignored {
-            self.emit_event(sink, &mut events, e)?;
-        }
-        if let Some((c, e)) = hit {
-            self.emit_event(sink, &mut events, e)?;
-            t = c.t;
-            collision = Some(c);
-            outcome = Some(Outcome::Collision);
-        }
-        state = align.end_state();
-
-        let search = critical::SearchParams {
-            extended_radius_m: model.extended_radius(robot),
-            cone_half_angle_deg: model.cone_half_angle_deg,
-            robot_radius_m: robot.radius_m,
+        let align = alignment(&start, self.goal, &self.setup.robot);
+        let mut st = RunState {
+            robot: align.end_state(),
+            t: align.t_end(),
+            step: 0,
+            stats: Vec::new(),
+            cpu: Vec::new(),
+            path: 0.0,
+            stalls: 0,
+            deadlocks: 0,
+            low_progress: Vec::new(),
+            outcome: None,
+            collision: None,
+            steps_done: 0,
+            ignored_contacts: 0,
         };
-        let mut step = 0u32;
-        while outcome.is_none() && step < model.max_steps {
-            let snapshot = self.traj.snapshot(t);
-            if self.record {
-                sink.emit(Frame::Obstacles(ObstaclesMsg {
-                    step,
-                    t,
-                    obstacles: snapshot
-                        .iter()
-                        .map(|o| ObstacleState {
-                            id: o.id,
-                            x: o.pos.x,
-                            y: o.pos.y,
-                            vx: o.vel.x,
-                            vy: o.vel.y,
-                            radius: o.radius,
-                        })
-                        .collect(),
-                }))?;
-            }
-            let started = Instant::now();
-            let vel = unit(state.heading_rad) * state.speed_mps;
-            let sel = critical::select(state.pos, state.heading_rad, vel, &snapshot, &search);
-            let goal_bearing = bearing(goal - state.pos);
-            let d_goal = (goal - state.pos).norm();
-            let crit = sel.critical.map(|i| snapshot[i]);
-            let observation = crit.map(|o| Observation {
-                distance_m: (o.pos - state.pos).norm() - o.radius - robot.radius_m,
-                angle_deg: controller_angle_deg(goal_bearing, bearing(o.pos - state.pos)),
-                robot: state.pos,
-                goal,
-                obstacle: o.pos,
-                obstacle_radius: o.radius,
-                robot_radius: robot.radius_m,
-            });
-            let planned: PlannerOutput = match &observation {
-                Some(obs) => self.setup.controller.plan(obs, robot.accel_max_mps2),
-                None => PlannerOutput::default(),
-            };
-            let (source, (dev, accel)) = match (&observation, planned.outputs) {
-                (None, _) => ("no_critical_obstacle", (0.0, robot.accel_max_mps2)),
-                (Some(_), None) => ("no_rule_fired", (0.0, robot.accel_max_mps2)),
-                (Some(_), Some(o)) => ("planner", o),
-            };
-            let no_rule = source == "no_rule_fired";
-            let heading = apply_deviation(goal_bearing, dev);
-            let base = self.make_plan(&state, t, heading, accel, goal);
-            let mut avoidance = AvoidanceMsg {
-                checked: Vec::new(),
-                conflicts: Vec::new(),
-                conflict_found: false,
-                correction_deg: 0.0,
-                correction_applied: false,
-                no_free_direction: false,
-                blocked: Vec::new(),
-                min_clearance_m: None,
-            };
-            let checked: Vec<usize> = match model.avoidance {
-                AvoidanceMode::All => (0..snapshot.len()).collect(),
-                AvoidanceMode::Critical => sel.critical.into_iter().collect(),
-            };
-            avoidance.checked = checked.iter().map(|&i| snapshot[i].id).collect();
-            let mut conflict_with_critical = false;
-            let (kind, executed, constraints_of, rejected) = if !base.kinematically_feasible() {
-                (
-                    "infeasible",
-                    StepPlan::stationary(&state, t, robot.dt_secs),
-                    base.clone(),
-                    true,
-                )
-            } else {
-                let (choice, conflicts0) = self.avoid(
-                    &state,
-                    t,
-                    heading,
-                    accel,
-                    goal,
-                    &snapshot,
-                    &checked,
-                    &mut avoidance,
-                );
-                conflict_with_critical = sel.critical.is_some_and(|c| conflicts0.contains(&c));
-                avoidance.conflicts = conflicts0.iter().map(|&i| snapshot[i].id).collect();
-                avoidance.conflict_found = !conflicts0.is_empty();
-                match choice {
-                    Some(c) => {
-                        avoidance.correction_deg = c.correction_deg;
-                        avoidance.correction_applied = c.correction_deg != 0.0;
-                        avoidance.min_clearance_m =
-                            c.min_clearance.is_finite().then_some(c.min_clearance);
-                        let k = if c.plan.final_approach {
-                            "final"
-                        } else {
-                            "move"
-                        };
-                        let p = c.plan;
-                        (k, p.clone(), p, false)
-                    }
-                    None => {
-                        avoidance.no_free_direction = true;
-                        (
-                            "stall",
-                            StepPlan::stationary(&state, t, robot.dt_secs),
-                            base.clone(),
-                            false,
-                        )
-                    }
-                }
-            };
-            let cpu_ns = if self.setup.cpu_timing {
-                started.elapsed().as_nanos() as u64
-            } else {
-                0
-            };
-            cpu.push(cpu_ns);
-            let final_heading = match kind {
-                "move" | "final" => executed.end_state().heading_rad,
-                _ => heading,
-            };
-            let step_kind = match kind {
-                "move" => StepKind::Move,
-                "final" => StepKind::FinalApproach,
-                "stall" => StepKind::StallNoFreeDirection,
-                _ => StepKind::StallInfeasible,
-            };
-            let stalled = matches!(
-                step_kind,
-                StepKind::StallInfeasible | StepKind::StallNoFreeDirection
-            );
-            stats.push(StepStat {
-                step,
-                observation,
-                outputs: if source == "planner" {
-                    Some((dev, accel))
-                } else {
-                    None
-                },
-                infeasible: step_kind == StepKind::StallInfeasible,
-                conflict_with_critical,
-                stalled,
-            });
-            // Events of the decision.
-            let ev = |kind: EventKind, obstacle: Option<u32>, detail: String| EventMsg {
-                kind,
-                step,
-                t,
-                x: state.pos.x,
-                y: state.pos.y,
-                obstacle,
-                detail,
-            };
-            let crit_id = crit.map(|o| o.id);
-            let mut new_events = Vec::new();
-            if no_rule {
-                let o = observation
-                    .as_ref()
-                    .map(|o| (o.distance_m, o.angle_deg))
-                    .unwrap_or_default();
-                new_events.push(ev(EventKind::NoRuleFired, crit_id, format!("no rule fired for distance {:.3} m, angle {:.1} deg; default: deviation 0, maximum acceleration", o.0, o.1)));
-            }
-            match step_kind {
-                StepKind::StallInfeasible => {
-                    stalls += 1;
-                    let v = base
-                        .first_violation()
-                        .map(|c| {
-                            format!("{} = {:.4} against limit {:.4}", c.name, c.value, c.limit)
-                        })
-                        .unwrap_or_default();
-                    new_events.push(ev(EventKind::InfeasiblePlan, crit_id, format!("planned deviation {dev:.1} deg, acceleration {accel:.4} m/s^2 violates {v}; robot stopped for the step")));
-                    new_events.push(ev(
-                        EventKind::Stall,
-                        crit_id,
-                        format!(
-                            "stationary: infeasible plan ({})",
-                            base.first_violation()
-                                .map(|c| c.name.as_str())
-                                .unwrap_or("?")
-                        ),
-                    ));
-                }
-                StepKind::StallNoFreeDirection => {
-                    stalls += 1;
-                    let ids: Vec<u32> = avoidance
-                        .blocked
-                        .iter()
-                        .flat_map(|b| b.obstacles.iter().copied())
-                        .collect::<std::collections::BTreeSet<_>>()
-                        .into_iter()
-                        .collect();
-                    let field = avoidance.blocked.iter().any(|b| b.field);
-                    new_events.push(ev(EventKind::Stall, ids.first().copied().or(crit_id), format!(
-                        "stationary: no free direction within +-{:.0} deg of the planned {:.1} deg; blocked by obstacles {:?}{}",
-                        model.avoidance_max_deg, dev, ids, if field { " and the field boundary" } else { "" }
-                    )));
-                }
-                _ => {}
-            }
-            if avoidance.correction_applied {
-                let from = dev;
-                let to = controller_angle_deg(goal_bearing, final_heading);
-                let forced = avoidance.conflicts.first().copied();
-                new_events.push(ev(EventKind::AvoidanceCorrection, forced, format!(
-                    "direction corrected by {:+.0} deg (deviation {from:.1} -> {to:.1} deg) to clear obstacles {:?}",
-                    avoidance.correction_deg, avoidance.conflicts
-                )));
-            }
-            if self.record {
-                let dec = DecisionMsg {
-                    step,
-                    t,
-                    x: state.pos.x,
-                    y: state.pos.y,
-                    heading: state.heading_rad,
-                    goal_bearing,
-                    distance_to_goal_m: d_goal,
-                    candidates: sel.candidates.clone(),
-                    critical: crit_id,
-                    inputs: observation.as_ref().map(|o| InputsMsg {
-                        distance_m: o.distance_m,
-                        angle_deg: o.angle_deg,
-                    }),
-                    memberships: planned.memberships.clone(),
-                    fired_rules: planned.fired_rules.clone(),
-                    no_rule_fired: no_rule,
-                    potential: planned.potential,
-                    outputs: OutputsMsg {
-                        deviation_deg: dev,
-                        accel,
-                    },
-                    source: source.to_string(),
-                    avoidance,
-                    final_heading,
-                    final_deviation_deg: controller_angle_deg(goal_bearing, final_heading),
-                    final_accel: if stalled { 0.0 } else { accel },
-                    kind: step_kind,
-                    cpu_time_ns: cpu_ns,
-                };
-                sink.emit(Frame::Decision(Box::new(dec)))?;
-                sink.emit(Frame::Constraints(ConstraintsMsg {
-                    step,
-                    t,
-                    plan_rejected: rejected,
-                    checks: constraints_of.checks.clone(),
-                }))?;
-                for e in &new_events {
-                    sink.emit(Frame::Event(e.clone()))?;
-                }
-            }
-            events.extend(new_events);
-            // Move.
-            steps_done = step + 1;
-            let (hit, ignored) = self.contact(&executed, step);
-            ignored_contacts += ignored.len() as u32;
-            self.emit_plan_states(sink, &executed, step, hit.as_ref().map(|h| h.0.t))?;
-            for e in ignored {
-                self.emit_event(sink, &mut events, e)?;
-            }
-            if let Some((c, e)) = hit {
-                self.emit_event(sink, &mut events, e)?;
-                let (p, _, _) = executed.at(c.t);
-                path += executed
-                    .segments
-                    .iter()
-                    .filter(|s| s.t0 < c.t)
-                    .map(|s| {
-                        let tau = (c.t - s.t0).min(s.duration);
-                        let mut s2 = *s;
-                        s2.duration = tau;
-                        s2.length()
-                    })
-                    .sum::<f64>();
-                state.pos = p;
-                t = c.t;
-                collision = Some(c);
-                outcome = Some(Outcome::Collision);
-                break;
-            }
-            path += executed.length();
-            let next = executed.end_state();
-            let progress = d_goal - (goal - next.pos).norm();
-            state = next;
-            t = executed.t_end();
-            if executed.final_approach
-                && (goal - state.pos).norm() <= model.goal_tolerance_m
-                && state.speed_mps < 1e-6
-            {
-                let e = EventMsg {
-                    kind: EventKind::GoalReached,
-                    step,
-                    t,
-                    x: state.pos.x,
-                    y: state.pos.y,
-                    obstacle: None,
-                    detail: format!("goal reached at t = {t:.3} s after {} steps", step + 1),
-                };
-                self.emit_event(sink, &mut events, e)?;
-                outcome = Some(Outcome::Reached);
-                break;
-            }
-            if progress < model.deadlock_progress_m {
-                low_progress.push((step, crit_id));
-                if low_progress.len() == model.deadlock_steps as usize {
-                    deadlocks += 1;
-                    let first = low_progress[0].0;
-                    let crits: Vec<Option<u32>> = low_progress.iter().map(|l| l.1).collect();
-                    let e = EventMsg {
-                        kind: EventKind::Deadlock,
-                        step,
-                        t,
-                        x: state.pos.x,
-                        y: state.pos.y,
-                        obstacle: crits.iter().flatten().next().copied(),
-                        detail: format!(
-                            "{} consecutive steps ({first}-{step}) with less than {:.2} m progress toward G; critical obstacles {:?}",
-                            model.deadlock_steps, model.deadlock_progress_m, crits
-                        ),
-                    };
-                    self.emit_event(sink, &mut events, e)?;
-                }
-            } else {
-                low_progress.clear();
-            }
-            step += 1;
+        let contacts = self.verify(&align);
+        self.emit_motion(sink, &mut st, &align, 0, &contacts)?;
+        if let Some(c) = contacts.hit {
+            st.t = c.t;
+            st.collision = Some(c);
+            st.outcome = Some(Outcome::Collision);
         }
-        let outcome = outcome.unwrap_or(Outcome::Timeout);
-        if outcome == Outcome::Timeout {
-            let e = EventMsg {
-                kind: EventKind::Timeout,
-                step: steps_done.saturating_sub(1),
-                t,
-                x: state.pos.x,
-                y: state.pos.y,
+        Ok(st)
+    }
+
+    /// One time step: sense -> plan -> avoid -> execute -> emit -> verify -> move.
+    fn step<S: FrameSink>(&self, sink: &mut S, st: &mut RunState) -> Result<(), S::Error> {
+        let model = &self.setup.model;
+        let step = st.step;
+        let sensed = self.sense(step, st.t, &st.robot);
+        if self.record {
+            sink.emit(Frame::Obstacles(obstacles_msg(
+                step,
+                st.t,
+                &sensed.snapshot,
+            )))?;
+        }
+        let started = Instant::now();
+        let planned = self.plan(&sensed);
+        let avoided = self.avoid(&sensed, &planned);
+        let executed = self.execute(&sensed, &planned, &avoided);
+        let cpu_ns = if self.setup.cpu_timing {
+            started.elapsed().as_nanos() as u64
+        } else {
+            0
+        };
+        st.cpu.push(cpu_ns);
+        st.stats.push(StepStat {
+            step,
+            observation: sensed.observation,
+            outputs: (planned.source == DecisionSource::Planner)
+                .then_some((planned.deviation_deg, planned.accel_mps2)),
+            infeasible: executed.kind == StepKind::StallInfeasible,
+            conflict_with_critical: avoided.conflict_with_critical,
+            stalled: executed.stalled(),
+        });
+        st.stalls += u32::from(executed.stalled());
+        self.emit(sink, &sensed, &planned, &avoided, &executed, cpu_ns)?;
+        // Move.
+        st.steps_done = step + 1;
+        let plan = &executed.plan;
+        let contacts = self.verify(plan);
+        self.emit_motion(sink, st, plan, step, &contacts)?;
+        if let Some(c) = contacts.hit {
+            let (p, _, _) = plan.at(c.t);
+            st.path += plan
+                .segments
+                .iter()
+                .filter(|s| s.t0 < c.t)
+                .map(|s| {
+                    let mut s2 = *s;
+                    s2.duration = (c.t - s.t0).min(s.duration);
+                    s2.length()
+                })
+                .sum::<f64>();
+            st.robot.pos = p;
+            st.t = c.t;
+            st.collision = Some(c);
+            st.outcome = Some(Outcome::Collision);
+            return Ok(());
+        }
+        st.path += plan.length();
+        let next = plan.end_state();
+        let progress = sensed.distance_to_goal_m - (self.goal - next.pos).norm();
+        st.robot = next;
+        st.t = plan.t_end();
+        if plan.final_approach
+            && (self.goal - st.robot.pos).norm() <= model.goal_tolerance_m
+            && st.robot.speed_mps < 1e-6
+        {
+            let e = Event {
+                step,
+                t: st.t,
+                pos: st.robot.pos,
                 obstacle: None,
-                detail: format!(
-                    "goal not reached in {} time steps; {:.3} m to go",
-                    model.max_steps,
-                    (goal - state.pos).norm()
-                ),
+                data: EventData::GoalReached {
+                    t: st.t,
+                    steps: step + 1,
+                },
             };
-            self.emit_event(sink, &mut events, e)?;
+            self.emit_event(sink, &e)?;
+            st.outcome = Some(Outcome::Reached);
+            return Ok(());
+        }
+        self.track_progress(sink, st, progress, sensed.critical_id())?;
+        st.step += 1;
+        Ok(())
+    }
+
+    /// Deadlock detection: `deadlock_steps` consecutive steps with too little progress.
+    fn track_progress<S: FrameSink>(
+        &self,
+        sink: &mut S,
+        st: &mut RunState,
+        progress: f64,
+        critical: Option<u32>,
+    ) -> Result<(), S::Error> {
+        let model = &self.setup.model;
+        if progress >= model.deadlock_progress_m {
+            st.low_progress.clear();
+            return Ok(());
+        }
+        st.low_progress.push((st.step, critical));
+        if st.low_progress.len() == model.deadlock_steps as usize {
+            st.deadlocks += 1;
+            let crits: Vec<Option<u32>> = st.low_progress.iter().map(|l| l.1).collect();
+            let e = Event {
+                step: st.step,
+                t: st.t,
+                pos: st.robot.pos,
+                obstacle: crits.iter().flatten().next().copied(),
+                data: EventData::Deadlock {
+                    steps: model.deadlock_steps,
+                    first_step: st.low_progress[0].0,
+                    last_step: st.step,
+                    progress_m: model.deadlock_progress_m,
+                    critical: crits,
+                },
+            };
+            self.emit_event(sink, &e)?;
+        }
+        Ok(())
+    }
+
+    /// The end of the run: the timeout event, the final state and the summary.
+    fn finish<S: FrameSink>(&self, sink: &mut S, st: RunState) -> Result<RunResult, S::Error> {
+        let model = &self.setup.model;
+        let outcome = st.outcome.unwrap_or(Outcome::Timeout);
+        let remaining_m = (self.goal - st.robot.pos).norm();
+        if outcome == Outcome::Timeout {
+            let e = Event {
+                step: st.steps_done.saturating_sub(1),
+                t: st.t,
+                pos: st.robot.pos,
+                obstacle: None,
+                data: EventData::Timeout {
+                    max_steps: model.max_steps,
+                    remaining_m,
+                },
+            };
+            self.emit_event(sink, &e)?;
         }
         if self.record {
             sink.emit(Frame::RobotState(RobotStateMsg {
-                step: steps_done.saturating_sub(1),
-                t,
-                x: state.pos.x,
-                y: state.pos.y,
-                theta: state.heading_rad,
+                step: st.steps_done.saturating_sub(1),
+                t: st.t,
+                x: st.robot.pos.x,
+                y: st.robot.pos.y,
+                theta: st.robot.heading_rad,
                 speed: if outcome == Outcome::Reached {
                     0.0
                 } else {
-                    state.speed_mps
+                    st.robot.speed_mps
                 },
                 accel: 0.0,
                 turn_rate: 0.0,
                 phase: Phase::Stopped,
             }))?;
         }
+        let cpu = &st.cpu;
         let summary = SummaryMsg {
             outcome,
-            travel_time_s: t,
-            steps: steps_done,
-            stalls,
-            deadlocks,
-            collisions: u32::from(collision.is_some()),
-            ignored_contacts,
-            collision,
-            path_length_m: path,
-            final_x: state.pos.x,
-            final_y: state.pos.y,
-            distance_to_goal_m: (goal - state.pos).norm(),
+            travel_time_s: st.t,
+            steps: st.steps_done,
+            stalls: st.stalls,
+            deadlocks: st.deadlocks,
+            collisions: u32::from(st.collision.is_some()),
+            ignored_contacts: st.ignored_contacts,
+            collision: st.collision,
+            path_length_m: st.path,
+            final_x: st.robot.pos.x,
+            final_y: st.robot.pos.y,
+            distance_to_goal_m: remaining_m,
             cpu_time_ns_mean: if cpu.is_empty() {
                 0.0
             } else {
@@ -565,34 +429,32 @@ impl Sim<'_> {
         }
         Ok(RunResult {
             summary,
-            steps: stats,
+            steps: st.stats,
         })
     }
 
-    fn emit_event<S: FrameSink>(
-        &self,
-        sink: &mut S,
-        events: &mut Vec<EventMsg>,
-        e: EventMsg,
-    ) -> Result<(), S::Error> {
+    fn emit_event<S: FrameSink>(&self, sink: &mut S, e: &Event) -> Result<(), S::Error> {
         if self.record {
-            sink.emit(Frame::Event(e.clone()))?;
+            sink.emit(Frame::Event(e.to_msg()))?;
         }
-        events.push(e);
         Ok(())
     }
 
-    /// Emits the state at the start of every segment (that starts before `until`).
-    fn emit_plan_states<S: FrameSink>(
+    /// Emits a motion: the state at the start of every segment (that starts before the
+    /// contact that ends the run, if any), the ignored contacts and the collision.
+    fn emit_motion<S: FrameSink>(
         &self,
         sink: &mut S,
+        st: &mut RunState,
         plan: &StepPlan,
         step: u32,
-        until: Option<f64>,
+        contacts: &Contacts,
     ) -> Result<(), S::Error> {
+        st.ignored_contacts += contacts.ignored.len() as u32;
         if !self.record {
             return Ok(());
         }
+        let until = contacts.hit.as_ref().map(|h| h.t);
         for s in plan
             .segments
             .iter()
@@ -610,245 +472,32 @@ impl Sim<'_> {
                 phase: s.phase,
             }))?;
         }
+        for c in &contacts.ignored {
+            self.emit_event(sink, &Event::contact(step, c, true))?;
+        }
+        if let Some(c) = &contacts.hit {
+            self.emit_event(sink, &Event::contact(step, c, false))?;
+        }
         Ok(())
     }
+}
 
-    /// Classifies a contact of the plan with obstacle `i` at `tc`.
-    fn classify(&self, plan: &StepPlan, tc: f64, i: usize) -> CollisionMsg {
-        let (p, heading, speed) = plan.at(tc);
-        let op = self.traj.position(i, tc);
-        let angle = controller_angle_deg(heading, bearing(op - p));
-        CollisionMsg {
-            obstacle: self.traj.id(i),
-            t: tc,
-            x: p.x,
-            y: p.y,
-            robot_moving: speed > 1e-9,
-            contact_angle_deg: angle,
-            from_behind: angle.abs() > 90.0,
-        }
-    }
-
-    /// Ground-truth check of an executed plan: the collision that ends the run (with its
-    /// event), and the events of contacts the contact policy ignores.
-    fn contact(
-        &self,
-        plan: &StepPlan,
-        step: u32,
-    ) -> (Option<(CollisionMsg, EventMsg)>, Vec<EventMsg>) {
-        let policy = self.setup.model.contacts;
-        let counts = |t: f64, i: usize| match policy {
-            ContactPolicy::All => true,
-            ContactPolicy::Paper => {
-                let c = self.classify(plan, t, i);
-                c.robot_moving && !c.from_behind
-            }
-        };
-        let mut ignored = Vec::new();
-        let hit = avoid::first_contact(
-            plan,
-            self.traj,
-            self.setup.robot.radius_m,
-            counts,
-            &mut ignored,
-        );
-        let event = |c: &CollisionMsg, kind: EventKind| {
-            let what = if kind == EventKind::Collision {
-                "collision"
-            } else {
-                "contact ignored by the paper's contact policy"
-            };
-            EventMsg {
-                kind,
-                step,
-                t: c.t,
-                x: c.x,
-                y: c.y,
-                obstacle: Some(c.obstacle),
-                detail: format!(
-                    "{what}: obstacle {} at t = {:.3} s, contact {:.0} deg {} of the heading ({}), robot {}",
-                    c.obstacle,
-                    c.t,
-                    c.contact_angle_deg.abs(),
-                    if c.contact_angle_deg < 0.0 { "left" } else { "right" },
-                    if c.from_behind { "from behind" } else { "frontal" },
-                    if c.robot_moving { "moving" } else { "stationary" }
-                ),
-            }
-        };
-        let hit = hit.map(|(t, i)| {
-            let c = self.classify(plan, t, i);
-            let e = event(&c, EventKind::Collision);
-            (c, e)
-        });
-        let end = hit.as_ref().map(|h| h.0.t).unwrap_or(f64::INFINITY);
-        let mut ignored: Vec<EventMsg> = ignored
-            .into_iter()
-            .filter(|(t, _)| *t < end)
-            .map(|(t, i)| event(&self.classify(plan, t, i), EventKind::IgnoredContact))
-            .collect();
-        ignored.sort_by(|a, b| a.t.total_cmp(&b.t));
-        (hit, ignored)
-    }
-
-    /// The step for a direction: the final approach when the direction aims at G and G is
-    /// within reach this step, else a normal step.
-    fn make_plan(
-        &self,
-        state: &RobotState,
-        t: f64,
-        heading: f64,
-        accel: f64,
-        goal: Vec2,
-    ) -> StepPlan {
-        let (robot, model) = (&self.setup.robot, &self.setup.model);
-        let req = StepRequest {
-            t0: t,
-            heading_rad: heading,
-            accel_mps2: accel,
-            stop_at: None,
-        };
-        let plan = plan_step(state, &req, robot, model);
-        let aims = wrap_pi(heading - bearing(goal - state.pos)).abs()
-            < model.turn_threshold_deg.to_radians();
-        if !aims {
-            return plan;
-        }
-        let v_k = robot.cruise_speed(accel);
-        let reach = plan.length() + v_k * v_k / (2.0 * accel.max(1e-9));
-        if (goal - state.pos).norm() <= reach {
-            plan_step(
-                state,
-                &StepRequest {
-                    stop_at: Some(goal),
-                    ..req
-                },
-                robot,
-                model,
-            )
-        } else {
-            plan
-        }
-    }
-
-    /// The avoidance scheme: the smallest correction (in steps, either side) that is free of
-    /// predicted conflicts with the checked obstacles, keeps the robot in the field and is
-    /// feasible. Returns the choice and the conflicts of the uncorrected direction.
-    #[allow(clippy::too_many_arguments)]
-    fn avoid(
-        &self,
-        state: &RobotState,
-        t: f64,
-        heading: f64,
-        accel: f64,
-        goal: Vec2,
-        snapshot: &[ObstacleSnapshot],
-        checked: &[usize],
-        msg: &mut AvoidanceMsg,
-    ) -> (Option<Choice>, Vec<usize>) {
-        let (robot, model) = (&self.setup.robot, &self.setup.model);
-        let margin = model.avoidance_clearance_m;
-        let evaluate = |corr: f64| {
-            let h = apply_deviation(heading, corr);
-            let plan = self.make_plan(state, t, h, accel, goal);
-            let samples = plan.samples(model.prediction_sample_secs);
-            let mut conflicts = Vec::new();
-            let mut min_clear = f64::INFINITY;
-            // Exact clearances only where they can matter: an obstacle whose lower bound
-            // exceeds both the margin and the running minimum can neither conflict nor
-            // lower the minimum, so skipping it leaves every result bit-identical. The
-            // obstacle of the smallest bound goes first to set the minimum early.
-            let (reach, horizon) = (plan.length(), plan.duration());
-            let start = state.pos;
-            let bounds: Vec<f64> = checked
-                .iter()
-                .map(|&i| {
-                    avoid::clearance_lower_bound(
-                        start,
-                        reach,
-                        horizon,
-                        &snapshot[i],
-                        robot.radius_m,
-                    ) - avoid::BOUND_SLACK_M
-                })
-                .collect();
-            let first = (0..checked.len()).min_by(|&a, &b| bounds[a].total_cmp(&bounds[b]));
-            let exact = |i: usize| {
-                avoid::predicted_clearance(&plan, &samples, &snapshot[i], robot.radius_m)
-            };
-            let first_clear = first.map(|k| exact(checked[k]));
-            if let Some(c) = first_clear {
-                min_clear = c;
-            }
-            for (k, &i) in checked.iter().enumerate() {
-                let c = if Some(k) == first {
-                    first_clear.unwrap_or(f64::INFINITY)
-                } else if bounds[k] > min_clear && bounds[k] >= margin {
-                    continue;
-                } else {
-                    exact(i)
-                };
-                min_clear = min_clear.min(c);
-                if c < margin {
-                    conflicts.push(i);
-                }
-            }
-            (plan, conflicts, min_clear)
-        };
-        let (plan0, conflicts0, clear0) = evaluate(0.0);
-        if conflicts0.is_empty() && plan0.inside_field() {
-            return (
-                Some(Choice {
-                    correction_deg: 0.0,
-                    plan: plan0,
-                    min_clearance: clear0,
-                }),
-                conflicts0,
-            );
-        }
-        msg.blocked.push(BlockedDirection {
-            correction_deg: 0.0,
-            obstacles: conflicts0.iter().map(|&i| snapshot[i].id).collect(),
-            field: !plan0.inside_field(),
-            infeasible: false,
-        });
-        let n = (model.avoidance_max_deg / model.avoidance_step_deg).floor() as usize;
-        for k in 1..=n {
-            let mag = k as f64 * model.avoidance_step_deg;
-            let mut pair: Vec<(f64, StepPlan, Vec<usize>, f64)> = [-mag, mag]
-                .into_iter()
-                .map(|c| {
-                    let (p, cf, mc) = evaluate(c);
-                    (c, p, cf, mc)
-                })
-                .collect();
-            // At equal magnitude, prefer the side with the larger predicted clearance.
-            pair.sort_by(|a, b| {
-                b.3.partial_cmp(&a.3)
-                    .unwrap_or(std::cmp::Ordering::Equal)
-                    .then(a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal))
-            });
-            for (c, p, cf, mc) in pair {
-                let ok = cf.is_empty() && p.inside_field() && p.kinematically_feasible();
-                if ok {
-                    return (
-                        Some(Choice {
-                            correction_deg: c,
-                            plan: p,
-                            min_clearance: mc,
-                        }),
-                        conflicts0,
-                    );
-                }
-                msg.blocked.push(BlockedDirection {
-                    correction_deg: c,
-                    obstacles: cf.iter().map(|&i| snapshot[i].id).collect(),
-                    field: !p.inside_field(),
-                    infeasible: !p.kinematically_feasible(),
-                });
-            }
-        }
-        (None, conflicts0)
+/// The `/world/obstacles` message of a snapshot.
+fn obstacles_msg(step: u32, t: f64, snapshot: &[ObstacleSnapshot]) -> ObstaclesMsg {
+    ObstaclesMsg {
+        step,
+        t,
+        obstacles: snapshot
+            .iter()
+            .map(|o| ObstacleState {
+                id: o.id,
+                x: o.pos.x,
+                y: o.pos.y,
+                vx: o.vel.x,
+                vy: o.vel.y,
+                radius: o.radius,
+            })
+            .collect(),
     }
 }
 

@@ -1,0 +1,497 @@
+//! The stages of one time step, each a function with a typed input and output (the layout of
+//! rapier's `PhysicsPipeline::step`): [`Sim::sense`] (obstacles, candidates, critical
+//! obstacle) -> [`Sim::plan`] (the approach's planner, with its trace) -> [`Sim::avoid`]
+//! (prediction and correction) -> [`Sim::execute`] (the step that runs, its constraint
+//! checks and events) -> [`Sim::verify`] (ground-truth contacts) -> [`Sim::emit`] (frames).
+
+use std::collections::BTreeSet;
+
+use super::avoid::{self, Choice};
+use super::critical::{self, Selection};
+use super::{Event, Sim};
+use crate::control::{Observation, PlannerOutput};
+use crate::frame::*;
+use crate::math::{apply_deviation, bearing, controller_angle_deg, unit, Vec2};
+use crate::params::ContactPolicy;
+use crate::robot::{RobotState, StepPlan};
+use crate::world::ObstacleSnapshot;
+
+/// What the robot senses at a decision point.
+#[derive(Debug, Clone)]
+pub struct Sensed {
+    pub step: u32,
+    pub t: f64,
+    pub state: RobotState,
+    pub snapshot: Vec<ObstacleSnapshot>,
+    pub selection: Selection,
+    /// The planner's view of the critical obstacle, if there is one.
+    pub observation: Option<Observation>,
+    pub goal_bearing: f64,
+    pub distance_to_goal_m: f64,
+}
+
+impl Sensed {
+    /// The critical obstacle's snapshot.
+    pub fn critical(&self) -> Option<&ObstacleSnapshot> {
+        self.selection.critical.map(|i| &self.snapshot[i])
+    }
+
+    /// The critical obstacle's id.
+    pub fn critical_id(&self) -> Option<u32> {
+        self.critical().map(|o| o.id)
+    }
+}
+
+/// The planner's answer (or the default rule) for the step.
+#[derive(Debug, Clone)]
+pub struct Planned {
+    /// The planner's trace (empty when not recording).
+    pub trace: PlannerOutput,
+    pub source: DecisionSource,
+    pub deviation_deg: f64,
+    pub accel_mps2: f64,
+    /// The planned direction of motion, rad.
+    pub heading_rad: f64,
+}
+
+/// What the avoidance scheme decided for the planned direction.
+#[derive(Debug, Clone)]
+pub struct Avoided {
+    /// The uncorrected plan (the planner's direction).
+    pub base: StepPlan,
+    /// The chosen direction, or None: the step is a stall (or the base plan is infeasible).
+    pub choice: Option<Choice>,
+    pub msg: AvoidanceMsg,
+    /// The planner's own direction conflicted with the critical obstacle.
+    pub conflict_with_critical: bool,
+}
+
+/// The step as it runs.
+#[derive(Debug, Clone)]
+pub struct Executed {
+    pub kind: StepKind,
+    /// The motion that runs (stationary for a stall).
+    pub plan: StepPlan,
+    /// The checks recorded for the step (of the executed plan, or of the rejected one).
+    pub checks: Vec<crate::robot::ConstraintCheck>,
+    pub plan_rejected: bool,
+    pub final_heading: f64,
+    pub events: Vec<Event>,
+}
+
+impl Executed {
+    /// A stationary step.
+    pub fn stalled(&self) -> bool {
+        matches!(
+            self.kind,
+            StepKind::StallInfeasible | StepKind::StallNoFreeDirection
+        )
+    }
+}
+
+/// Ground-truth contacts of an executed motion.
+#[derive(Debug, Clone, Default)]
+pub struct Contacts {
+    /// The contact that ends the run.
+    pub hit: Option<CollisionMsg>,
+    /// Contacts the policy ignores, before the hit, in time order.
+    pub ignored: Vec<CollisionMsg>,
+}
+
+impl Sim<'_> {
+    /// Sense: the obstacles at `t`, the candidates and the critical obstacle.
+    pub(super) fn sense(&self, step: u32, t: f64, state: &RobotState) -> Sensed {
+        let snapshot = self.traj.snapshot(t);
+        let vel = unit(state.heading_rad) * state.speed_mps;
+        let selection =
+            critical::select(state.pos, state.heading_rad, vel, &snapshot, &self.search);
+        let goal_bearing = bearing(self.goal - state.pos);
+        let robot_radius = self.setup.robot.radius_m;
+        let observation = selection.critical.map(|i| {
+            let o = &snapshot[i];
+            Observation {
+                distance_m: (o.pos - state.pos).norm() - o.radius - robot_radius,
+                angle_deg: controller_angle_deg(goal_bearing, bearing(o.pos - state.pos)),
+                robot: state.pos,
+                goal: self.goal,
+                obstacle: o.pos,
+                obstacle_radius: o.radius,
+                robot_radius,
+            }
+        });
+        Sensed {
+            step,
+            t,
+            state: *state,
+            distance_to_goal_m: (self.goal - state.pos).norm(),
+            snapshot,
+            selection,
+            observation,
+            goal_bearing,
+        }
+    }
+
+    /// Plan: the approach's deviation and acceleration, or the default rule (deviation 0,
+    /// maximum acceleration) when there is no critical obstacle or no rule fired. The trace
+    /// is built only when recording; the outputs are the same either way.
+    pub(super) fn plan(&self, sensed: &Sensed) -> Planned {
+        let a_max = self.setup.robot.accel_max_mps2;
+        let controller = &self.setup.controller;
+        let trace = match (&sensed.observation, self.record) {
+            (Some(obs), true) => controller.plan(obs, a_max),
+            (Some(obs), false) => PlannerOutput {
+                outputs: controller.outputs(obs, a_max),
+                ..Default::default()
+            },
+            (None, _) => PlannerOutput::default(),
+        };
+        let (source, (dev, accel)) = match (&sensed.observation, trace.outputs) {
+            (None, _) => (DecisionSource::NoCriticalObstacle, (0.0, a_max)),
+            (Some(_), None) => (DecisionSource::NoRuleFired, (0.0, a_max)),
+            (Some(_), Some(o)) => (DecisionSource::Planner, o),
+        };
+        Planned {
+            trace,
+            source,
+            deviation_deg: dev,
+            accel_mps2: accel,
+            heading_rad: apply_deviation(sensed.goal_bearing, dev),
+        }
+    }
+
+    /// Avoid: predict the planned motion against the obstacles and correct its direction.
+    pub(super) fn avoid(&self, sensed: &Sensed, planned: &Planned) -> Avoided {
+        let base = self.make_plan(
+            &sensed.state,
+            sensed.t,
+            planned.heading_rad,
+            planned.accel_mps2,
+        );
+        let checked: Vec<usize> = match self.setup.model.avoidance {
+            crate::params::AvoidanceMode::All => (0..sensed.snapshot.len()).collect(),
+            crate::params::AvoidanceMode::Critical => {
+                sensed.selection.critical.into_iter().collect()
+            }
+        };
+        let mut msg = AvoidanceMsg {
+            checked: checked.iter().map(|&i| sensed.snapshot[i].id).collect(),
+            conflicts: Vec::new(),
+            conflict_found: false,
+            correction_deg: 0.0,
+            correction_applied: false,
+            no_free_direction: false,
+            blocked: Vec::new(),
+            min_clearance_m: None,
+        };
+        if !base.kinematically_feasible() {
+            return Avoided {
+                base,
+                choice: None,
+                msg,
+                conflict_with_critical: false,
+            };
+        }
+        let (choice, conflicts0) = avoid::search(
+            |corr| {
+                let h = apply_deviation(planned.heading_rad, corr);
+                self.make_plan(&sensed.state, sensed.t, h, planned.accel_mps2)
+            },
+            sensed.state.pos,
+            &sensed.snapshot,
+            &checked,
+            self.setup.robot.radius_m,
+            &self.setup.model,
+            &mut msg,
+        );
+        let conflict_with_critical = sensed
+            .selection
+            .critical
+            .is_some_and(|c| conflicts0.contains(&c));
+        msg.conflicts = conflicts0.iter().map(|&i| sensed.snapshot[i].id).collect();
+        msg.conflict_found = !conflicts0.is_empty();
+        match &choice {
+            Some(c) => {
+                msg.correction_deg = c.correction_deg;
+                msg.correction_applied = c.correction_deg != 0.0;
+                msg.min_clearance_m = c.min_clearance.is_finite().then_some(c.min_clearance);
+            }
+            None => msg.no_free_direction = true,
+        }
+        Avoided {
+            base,
+            choice,
+            msg,
+            conflict_with_critical,
+        }
+    }
+
+    /// Execute: the step that runs (the chosen direction, or standing still), the checks
+    /// recorded for it and the events of the decision.
+    pub(super) fn execute(
+        &self,
+        sensed: &Sensed,
+        planned: &Planned,
+        avoided: &Avoided,
+    ) -> Executed {
+        let (t, state) = (sensed.t, &sensed.state);
+        let dt = self.setup.robot.dt_secs;
+        let feasible = avoided.base.kinematically_feasible();
+        let (kind, plan, checks, plan_rejected) = match (&avoided.choice, feasible) {
+            (_, false) => (
+                StepKind::StallInfeasible,
+                StepPlan::stationary(state, t, dt),
+                avoided.base.checks.clone(),
+                true,
+            ),
+            (Some(c), true) => (
+                if c.plan.final_approach {
+                    StepKind::FinalApproach
+                } else {
+                    StepKind::Move
+                },
+                c.plan.clone(),
+                c.plan.checks.clone(),
+                false,
+            ),
+            (None, true) => (
+                StepKind::StallNoFreeDirection,
+                StepPlan::stationary(state, t, dt),
+                avoided.base.checks.clone(),
+                false,
+            ),
+        };
+        let final_heading = match kind {
+            StepKind::Move | StepKind::FinalApproach => plan.end_state().heading_rad,
+            _ => planned.heading_rad,
+        };
+        let crit_id = sensed.critical_id();
+        let ev = |obstacle: Option<u32>, data: EventData| Event {
+            step: sensed.step,
+            t,
+            pos: state.pos,
+            obstacle,
+            data,
+        };
+        let mut events = Vec::new();
+        if planned.source == DecisionSource::NoRuleFired {
+            let (distance_m, angle_deg) = sensed
+                .observation
+                .as_ref()
+                .map(|o| (o.distance_m, o.angle_deg))
+                .unwrap_or_default();
+            events.push(ev(
+                crit_id,
+                EventData::NoRuleFired {
+                    distance_m,
+                    angle_deg,
+                },
+            ));
+        }
+        match kind {
+            StepKind::StallInfeasible => {
+                let violation = avoided.base.first_violation().cloned();
+                events.push(ev(
+                    crit_id,
+                    EventData::InfeasiblePlan {
+                        deviation_deg: planned.deviation_deg,
+                        accel_mps2: planned.accel_mps2,
+                        violation: violation.clone(),
+                    },
+                ));
+                events.push(ev(
+                    crit_id,
+                    EventData::StallInfeasible {
+                        constraint: violation.map(|c| c.name),
+                    },
+                ));
+            }
+            StepKind::StallNoFreeDirection => {
+                let ids: Vec<u32> = avoided
+                    .msg
+                    .blocked
+                    .iter()
+                    .flat_map(|b| b.obstacles.iter().copied())
+                    .collect::<BTreeSet<_>>()
+                    .into_iter()
+                    .collect();
+                let field = avoided.msg.blocked.iter().any(|b| b.field);
+                events.push(ev(
+                    ids.first().copied().or(crit_id),
+                    EventData::StallNoFreeDirection {
+                        max_correction_deg: self.setup.model.avoidance_max_deg,
+                        deviation_deg: planned.deviation_deg,
+                        blocked_by: ids,
+                        field,
+                    },
+                ));
+            }
+            _ => {}
+        }
+        if avoided.msg.correction_applied {
+            events.push(ev(
+                avoided.msg.conflicts.first().copied(),
+                EventData::AvoidanceCorrection {
+                    correction_deg: avoided.msg.correction_deg,
+                    from_deg: planned.deviation_deg,
+                    to_deg: controller_angle_deg(sensed.goal_bearing, final_heading),
+                    conflicts: avoided.msg.conflicts.clone(),
+                },
+            ));
+        }
+        Executed {
+            kind,
+            plan,
+            checks,
+            plan_rejected,
+            final_heading,
+            events,
+        }
+    }
+
+    /// Verify: the ground-truth contacts of a motion over continuous time, under the
+    /// contact policy.
+    pub(super) fn verify(&self, plan: &StepPlan) -> Contacts {
+        let policy = self.setup.model.contacts;
+        let counts = |t: f64, i: usize| match policy {
+            ContactPolicy::All => true,
+            ContactPolicy::Paper => {
+                let c = self.classify(plan, t, i);
+                c.robot_moving && !c.from_behind
+            }
+        };
+        let mut ignored = Vec::new();
+        let hit = avoid::first_contact(
+            plan,
+            self.traj,
+            self.setup.robot.radius_m,
+            counts,
+            &mut ignored,
+        )
+        .map(|(t, i)| self.classify(plan, t, i));
+        let end = hit.as_ref().map(|h| h.t).unwrap_or(f64::INFINITY);
+        let mut ignored: Vec<CollisionMsg> = ignored
+            .into_iter()
+            .filter(|(t, _)| *t < end)
+            .map(|(t, i)| self.classify(plan, t, i))
+            .collect();
+        ignored.sort_by(|a, b| a.t.total_cmp(&b.t));
+        Contacts { hit, ignored }
+    }
+
+    /// Emit: the decision, its constraint checks and its events.
+    pub(super) fn emit<S: FrameSink>(
+        &self,
+        sink: &mut S,
+        sensed: &Sensed,
+        planned: &Planned,
+        avoided: &Avoided,
+        executed: &Executed,
+        cpu_time_ns: u64,
+    ) -> Result<(), S::Error> {
+        if !self.record {
+            return Ok(());
+        }
+        let (state, t) = (&sensed.state, sensed.t);
+        let dec = DecisionMsg {
+            step: sensed.step,
+            t,
+            x: state.pos.x,
+            y: state.pos.y,
+            heading: state.heading_rad,
+            goal_bearing: sensed.goal_bearing,
+            distance_to_goal_m: sensed.distance_to_goal_m,
+            candidates: sensed.selection.candidates.clone(),
+            critical: sensed.critical_id(),
+            inputs: sensed.observation.as_ref().map(|o| InputsMsg {
+                distance_m: o.distance_m,
+                angle_deg: o.angle_deg,
+            }),
+            memberships: planned.trace.memberships.clone(),
+            fired_rules: planned.trace.fired_rules.clone(),
+            no_rule_fired: planned.source == DecisionSource::NoRuleFired,
+            potential: planned.trace.potential,
+            outputs: OutputsMsg {
+                deviation_deg: planned.deviation_deg,
+                accel: planned.accel_mps2,
+            },
+            source: planned.source,
+            avoidance: avoided.msg.clone(),
+            final_heading: executed.final_heading,
+            final_deviation_deg: controller_angle_deg(sensed.goal_bearing, executed.final_heading),
+            final_accel: if executed.stalled() {
+                0.0
+            } else {
+                planned.accel_mps2
+            },
+            kind: executed.kind,
+            cpu_time_ns,
+        };
+        sink.emit(Frame::Decision(Box::new(dec)))?;
+        sink.emit(Frame::Constraints(ConstraintsMsg {
+            step: sensed.step,
+            t,
+            plan_rejected: executed.plan_rejected,
+            checks: executed.checks.clone(),
+        }))?;
+        for e in &executed.events {
+            self.emit_event(sink, e)?;
+        }
+        Ok(())
+    }
+
+    /// Classifies a contact of the plan with obstacle `i` at `tc`.
+    fn classify(&self, plan: &StepPlan, tc: f64, i: usize) -> CollisionMsg {
+        let (p, heading, speed) = plan.at(tc);
+        let op = self.traj.position(i, tc);
+        let angle = controller_angle_deg(heading, bearing(op - p));
+        CollisionMsg {
+            obstacle: self.traj.id(i),
+            t: tc,
+            x: p.x,
+            y: p.y,
+            robot_moving: speed > 1e-9,
+            contact_angle_deg: angle,
+            from_behind: angle.abs() > 90.0,
+        }
+    }
+
+    /// The step for a direction: the final approach when the direction aims at G and G is
+    /// within reach this step, else a normal step.
+    pub(super) fn make_plan(
+        &self,
+        state: &RobotState,
+        t: f64,
+        heading: f64,
+        accel: f64,
+    ) -> StepPlan {
+        let (robot, model) = (&self.setup.robot, &self.setup.model);
+        let goal: Vec2 = self.goal;
+        let req = crate::robot::StepRequest {
+            t0: t,
+            heading_rad: heading,
+            accel_mps2: accel,
+            stop_at: None,
+        };
+        let plan = crate::robot::plan_step(state, &req, robot, model);
+        let aims = crate::math::wrap_pi(heading - bearing(goal - state.pos)).abs()
+            < model.turn_threshold_deg.to_radians();
+        if !aims {
+            return plan;
+        }
+        let v_k = robot.cruise_speed(accel);
+        let reach = plan.length() + v_k * v_k / (2.0 * accel.max(1e-9));
+        if (goal - state.pos).norm() <= reach {
+            crate::robot::plan_step(
+                state,
+                &crate::robot::StepRequest {
+                    stop_at: Some(goal),
+                    ..req
+                },
+                robot,
+                model,
+            )
+        } else {
+            plan
+        }
+    }
+}
