@@ -9,7 +9,7 @@ use crate::robot::{ConstraintCheck, Phase};
 use crate::world::Scenario;
 
 /// Version of the recording format; readers refuse newer ones.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// `/run/config`: everything needed to re-run the recording.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -25,11 +25,22 @@ pub struct RunConfig {
     pub kb_id: Option<String>,
     /// SHA-256 of the knowledge-base file, or null.
     pub kb_digest: Option<String>,
+    /// The knowledge base's training options this run differs from, e.g. `avoidance:
+    /// trained single, run all` (empty when they agree; missing in format 1).
+    #[serde(default)]
+    pub kb_mismatch: Vec<String>,
+    /// The knowledge base's fitness (`eq20`, `travel-time`), null for the approaches without
+    /// one (missing in format 1).
+    #[serde(default)]
+    pub kb_fitness: Option<String>,
     /// Scenario seed (null for a hand-made scenario).
     pub seed: Option<u64>,
     /// Number of obstacles N.
     pub obstacles: usize,
     pub avoidance: AvoidanceMode,
+    /// How the avoidance predicted obstacles (missing in format 1: straight).
+    #[serde(default = "crate::params::Prediction::revision1")]
+    pub prediction: crate::params::Prediction,
     /// Which contacts end the run.
     pub contacts: crate::params::ContactPolicy,
     /// Whether decision CPU times were measured (false: recorded as 0 for identical files).
@@ -222,6 +233,17 @@ pub struct AvoidanceMsg {
     pub blocked: Vec<BlockedDirection>,
     /// Smallest predicted clearance over the step for the chosen direction, m.
     pub min_clearance_m: Option<f64>,
+    /// The scheme that ran (missing in format 1: revision 1's `all` or `critical`, as in
+    /// `/run/config`).
+    #[serde(default)]
+    pub scheme: Option<crate::params::AvoidanceMode>,
+    /// `single`: the obstacles the corrected (or uncorrected) direction was checked against
+    /// after the correction (every sensed obstacle), and those it still conflicted with
+    /// (a stall). Empty for the other schemes.
+    #[serde(default)]
+    pub verified: Vec<u32>,
+    #[serde(default)]
+    pub verify_conflicts: Vec<u32>,
 }
 
 /// A direction the avoidance scheme rejected.
@@ -460,6 +482,11 @@ pub struct CollisionMsg {
     pub contact_angle_deg: f64,
     /// Hit from behind (contact more than 90 deg off the heading).
     pub from_behind: bool,
+    /// The obstacle was not where the avoidance predicted it at contact: it had bounced
+    /// (off another obstacle, or off a wall the prediction ignored) after the decision.
+    /// Missing in format 1 (not determined there).
+    #[serde(default)]
+    pub unforeseen_bounce: bool,
 }
 
 /// `/run/summary`.

@@ -83,22 +83,102 @@ impl RobotParams {
     }
 }
 
-/// Which obstacles the collision-avoidance scheme checks (SPEC 6).
+/// The collision-avoidance scheme (SPEC 6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum AvoidanceMode {
-    /// Every obstacle (default).
+    /// The paper's scheme (default, revision 2): one correction against the critical
+    /// obstacle, then the result checked against every sensed obstacle; a remaining
+    /// conflict (or an infeasible plan) stops the robot for the step.
     #[default]
-    All,
-    /// Only the critical obstacle, as in the paper.
+    Single,
+    /// The correction against the critical obstacle only, no check of the others.
     Critical,
+    /// The smallest correction that clears every obstacle (revision 1's default).
+    All,
+}
+
+impl AvoidanceMode {
+    /// Every value, in the order of the CLI's choices.
+    pub const ALL: [AvoidanceMode; 3] = [
+        AvoidanceMode::Single,
+        AvoidanceMode::Critical,
+        AvoidanceMode::All,
+    ];
+
+    /// The recorded name.
+    pub fn name(self) -> &'static str {
+        match self {
+            AvoidanceMode::Single => "single",
+            AvoidanceMode::Critical => "critical",
+            AvoidanceMode::All => "all",
+        }
+    }
 }
 
 impl std::fmt::Display for AvoidanceMode {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// How the avoidance predicts an obstacle's motion over the step (SPEC 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Prediction {
+    /// Straight at the sensed velocity, reflected off the field walls (default, revision 2).
+    #[default]
+    Walls,
+    /// Straight at the sensed velocity, walls ignored (revision 1).
+    Straight,
+}
+
+impl Prediction {
+    /// The prediction of recordings made before revision 2 (the field is missing).
+    pub fn revision1() -> Self {
+        Prediction::Straight
+    }
+
+    /// The recorded name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Prediction::Walls => "walls",
+            Prediction::Straight => "straight",
+        }
+    }
+}
+
+impl std::fmt::Display for Prediction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Where the acceleration terms are anchored when W2 changes (SPEC 7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum AccelAnchor {
+    /// Revision 2 (default): VH at a_max, the others a_max - m W2 below it, so tuning W2
+    /// never moves VH past a_max; outputs clamped to [a_min, a_max].
+    #[default]
+    Top,
+    /// Revision 1: VL at a_min, the others a_min + m W2 above it (a W2 above nominal puts
+    /// VH above a_max, an infeasible plan).
+    Bottom,
+}
+
+impl AccelAnchor {
+    /// The anchoring of knowledge bases written before revision 2 (the field is missing).
+    pub fn revision1() -> Self {
+        AccelAnchor::Bottom
+    }
+}
+
+impl std::fmt::Display for AccelAnchor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
-            AvoidanceMode::All => "all",
-            AvoidanceMode::Critical => "critical",
+            AccelAnchor::Top => "top",
+            AccelAnchor::Bottom => "bottom",
         })
     }
 }
@@ -131,8 +211,16 @@ pub struct ModelParams {
     pub avoidance_step_deg: f64,
     /// Largest avoidance correction in deg (default: 90).
     pub avoidance_max_deg: f64,
-    /// Which obstacles the avoidance checks (default: all).
+    /// The avoidance scheme (default: single, the paper's).
     pub avoidance: AvoidanceMode,
+    /// How the avoidance predicts obstacles (default: walls; recordings of format 1, which
+    /// lack the field, ran `straight`).
+    #[serde(default = "Prediction::revision1")]
+    pub prediction: Prediction,
+    /// Anchoring of the FLC's acceleration terms when W2 is tuned (default: top; format 1
+    /// recordings, which lack the field, ran `bottom`).
+    #[serde(default = "AccelAnchor::revision1")]
+    pub accel_anchor: AccelAnchor,
     /// Heading change above which a step turns, in deg (default: 0.5).
     pub turn_threshold_deg: f64,
     /// Progress toward G below which a step counts toward a deadlock, in m (default: 0.05).
@@ -147,7 +235,7 @@ pub struct ModelParams {
     pub pf_xi_rep: f64,
     /// Potential field: acceleration per unit force k (default: 0.002).
     pub pf_accel_gain: f64,
-    /// Which contacts end a run (default: all).
+    /// Which contacts end a run (default: paper).
     pub contacts: ContactPolicy,
 }
 
@@ -155,12 +243,13 @@ pub struct ModelParams {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum ContactPolicy {
-    /// Every contact is a collision and ends the run (default).
+    /// The paper's view (default, revision 2): only the robot running into an obstacle
+    /// counts; an obstacle hitting a stationary robot or hitting it from behind is
+    /// recorded and ignored.
     #[default]
-    All,
-    /// The paper's view: only the robot running into an obstacle counts; an obstacle
-    /// hitting a stationary robot or hitting it from behind is recorded and ignored.
     Paper,
+    /// Every contact is a collision and ends the run (revision 1's default).
+    All,
 }
 
 impl std::fmt::Display for ContactPolicy {
@@ -187,7 +276,9 @@ impl Default for ModelParams {
             avoidance_clearance_m: 0.05,
             avoidance_step_deg: 5.0,
             avoidance_max_deg: 90.0,
-            avoidance: AvoidanceMode::All,
+            avoidance: AvoidanceMode::Single,
+            prediction: Prediction::Walls,
+            accel_anchor: AccelAnchor::Top,
             turn_threshold_deg: 0.5,
             deadlock_progress_m: 0.05,
             deadlock_steps: 3,
@@ -195,12 +286,24 @@ impl Default for ModelParams {
             pf_xi_att: 1.0,
             pf_xi_rep: 5.0,
             pf_accel_gain: 0.002,
-            contacts: ContactPolicy::All,
+            contacts: ContactPolicy::Paper,
         }
     }
 }
 
 impl ModelParams {
+    /// Revision 1's model (every default before the second issue round): avoidance `all`,
+    /// prediction `straight`, contacts `all`, acceleration terms anchored at the bottom.
+    pub fn revision1() -> Self {
+        Self {
+            avoidance: AvoidanceMode::All,
+            prediction: Prediction::Straight,
+            accel_anchor: AccelAnchor::Bottom,
+            contacts: ContactPolicy::All,
+            ..Self::default()
+        }
+    }
+
     /// Extended-circle radius R_ext: distance covered in one step at maximum acceleration
     /// from rest to cruise, a_max dT^2 / 4 = 3.2 m (SPEC 6).
     pub fn extended_radius(&self, robot: &RobotParams) -> f64 {

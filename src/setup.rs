@@ -56,11 +56,41 @@ pub fn builtin_setup(
     Ok(s)
 }
 
-/// A loaded knowledge base: its controller, id and digest.
+/// A loaded knowledge base: its controller, id and digest, and the options it was trained
+/// under.
 pub struct LoadedKb {
     pub controller: Controller,
     pub id: String,
     pub digest: String,
+    pub model: ModelParams,
+    pub fitness: crate::train::FitnessKind,
+}
+
+/// The model options of a run that differ from those a knowledge base was trained under,
+/// as `option: trained X, run Y`.
+pub fn kb_mismatch(trained: &ModelParams, run: &ModelParams) -> Vec<String> {
+    let mut v = Vec::new();
+    let mut check = |name: &str, a: String, b: String| {
+        if a != b {
+            v.push(format!("{name}: trained {a}, run {b}"));
+        }
+    };
+    check(
+        "avoidance",
+        trained.avoidance.to_string(),
+        run.avoidance.to_string(),
+    );
+    check(
+        "prediction",
+        trained.prediction.to_string(),
+        run.prediction.to_string(),
+    );
+    check(
+        "contacts",
+        trained.contacts.to_string(),
+        run.contacts.to_string(),
+    );
+    v
 }
 
 /// Loads and validates the knowledge base of a learned approach from `path`, or the one
@@ -80,6 +110,8 @@ pub fn load_kb(
     let loaded = crate::train::kb::load(&path, approach)?;
     Ok(LoadedKb {
         controller: loaded.controller,
+        model: loaded.kb.training.model.clone(),
+        fitness: loaded.kb.training.fitness,
         id: loaded.kb.id,
         digest: loaded.digest,
     })
@@ -93,6 +125,9 @@ pub struct ApproachTemplate {
     pub controller: Controller,
     pub kb_id: Option<String>,
     pub kb_digest: Option<String>,
+    /// The run's model options that differ from the knowledge base's training.
+    pub kb_mismatch: Vec<String>,
+    pub kb_fitness: Option<String>,
 }
 
 impl ApproachTemplate {
@@ -114,6 +149,8 @@ impl ApproachTemplate {
                 controller: l.controller,
                 kb_id: Some(l.id),
                 kb_digest: Some(l.digest),
+                kb_mismatch: kb_mismatch(&l.model, model),
+                kb_fitness: Some(l.fitness.to_string()),
             })
         } else {
             Ok(Self {
@@ -121,8 +158,22 @@ impl ApproachTemplate {
                 controller: builtin_controller(approach, robot, model)?,
                 kb_id: None,
                 kb_digest: None,
+                kb_mismatch: Vec::new(),
+                kb_fitness: None,
             })
         }
+    }
+
+    /// The warning to print when the run's options differ from the knowledge base's.
+    pub fn mismatch_warning(&self) -> Option<String> {
+        (!self.kb_mismatch.is_empty()).then(|| {
+            format!(
+                "warning: {} knowledge base {} was trained under other options than this run ({}); recorded in /run/config as kb_mismatch",
+                self.approach,
+                self.kb_id.as_deref().unwrap_or("?"),
+                self.kb_mismatch.join("; ")
+            )
+        })
     }
 
     /// The setup of one run of this template.
@@ -132,6 +183,8 @@ impl ApproachTemplate {
         s.model = model.clone();
         s.kb_id = self.kb_id.clone();
         s.kb_digest = self.kb_digest.clone();
+        s.kb_mismatch = self.kb_mismatch.clone();
+        s.kb_fitness = self.kb_fitness.clone();
         s
     }
 }

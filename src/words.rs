@@ -56,13 +56,18 @@ pub fn event_detail(e: &EventData) -> String {
                 "collision"
             };
             format!(
-                "{what}: obstacle {} at t = {:.3} s, contact {:.0} deg {} of the heading ({}), robot {}",
+                "{what}: obstacle {} at t = {:.3} s, contact {:.0} deg {} of the heading ({}), robot {}{}",
                 c.obstacle,
                 c.t,
                 c.contact_angle_deg.abs(),
                 side(c.contact_angle_deg),
                 if c.from_behind { "from behind" } else { "frontal" },
-                if c.robot_moving { "moving" } else { "stationary" }
+                if c.robot_moving { "moving" } else { "stationary" },
+                if c.unforeseen_bounce {
+                    ", after a bounce the avoidance did not foresee"
+                } else {
+                    ""
+                }
             )
         }
         EventData::GoalReached { t, steps } => {
@@ -112,6 +117,7 @@ mod tests {
             robot_moving: true,
             contact_angle_deg: -20.4,
             from_behind: false,
+            unforeseen_bounce: false,
         };
         assert_eq!(
             event_detail(&EventData::Contact {

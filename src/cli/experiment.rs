@@ -7,11 +7,12 @@ use std::sync::Arc;
 
 use anyhow::{bail, Context};
 
+use super::options::ModelArgs;
+use super::train::FitnessArg;
 use super::{out, Status};
-use crate::cli::record::ContactsArg;
 use crate::control::Approach;
 use crate::experiment::{self, report, Plan};
-use crate::params::{ModelParams, RobotParams};
+use crate::params::RobotParams;
 use crate::setup::ApproachTemplate;
 
 #[derive(Debug, clap::Args)]
@@ -34,9 +35,15 @@ pub struct ExperimentArgs {
     /// Approaches to run, comma-separated (default: all six).
     #[arg(long, value_delimiter = ',')]
     pub approaches: Option<Vec<Approach>>,
-    /// Which contacts end a run (see `navrec record --help`).
-    #[arg(long, value_enum, default_value_t = ContactsArg::All)]
-    pub contacts: ContactsArg,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Fitness of the GA-tuned approaches when retraining (see `navrec train --help`).
+    #[arg(long, value_enum, default_value_t = FitnessArg::Eq20)]
+    pub fitness: FitnessArg,
+    /// Directory of the knowledge bases to use (`<approach>-n<N>.json`; default: the shipped
+    /// ones in recordings/kb/).
+    #[arg(long)]
+    pub kb_dir: Option<PathBuf>,
     /// Output directory.
     #[arg(long, short = 'o', default_value = "out/experiment")]
     pub out: PathBuf,
@@ -133,10 +140,7 @@ pub fn run_experiment(
         bail!("--train must be at least 1");
     }
     prepare_dir(&a.out, a.force, replace_own)?;
-    let model = ModelParams {
-        contacts: a.contacts.into(),
-        ..Default::default()
-    };
+    let model = a.model.model();
     let robot = RobotParams::default();
     let approaches = a
         .approaches
@@ -162,13 +166,23 @@ pub fn run_experiment(
                     scenarios: a.train as usize,
                     threads: None,
                     quiet: true,
+                    model: a.model.clone(),
+                    fitness: a.fitness,
                 };
                 eprintln!("training {ap} for N = {n} on {} scenarios ...", a.train);
                 crate::cli::train::run(args)?;
                 ApproachTemplate::load(ap, n, Some(&kb), &robot, &model)?
             } else {
-                ApproachTemplate::load(ap, n, None, &robot, &model)?
+                let kb = a
+                    .kb_dir
+                    .as_ref()
+                    .filter(|_| ap.is_learned())
+                    .map(|d| d.join(format!("{}-n{n}.json", ap.name())));
+                ApproachTemplate::load(ap, n, kb.as_deref(), &robot, &model)?
             };
+            if let Some(w) = t.mismatch_warning() {
+                eprintln!("{w}");
+            }
             templates.push((ap, n, t));
         }
     }
@@ -259,7 +273,9 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
         seed: 0,
         retrain: false,
         approaches: None,
-        contacts: ContactsArg::All,
+        model: ModelArgs::default(),
+        fitness: FitnessArg::Eq20,
+        kb_dir: None,
         out: a.out.clone(),
         force: false,
     };

@@ -8,6 +8,7 @@ mod explain;
 mod fuzzy;
 mod golden;
 mod inspect;
+pub mod options;
 pub mod record;
 mod replay;
 mod scenario;

@@ -4,9 +4,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
+use super::options::ModelArgs;
 use super::{out, Status};
 use crate::control::Approach;
-use crate::params::{AvoidanceMode, ContactPolicy, ModelParams};
+use crate::params::ModelParams;
 use crate::record::McapSink;
 use crate::sim::{self, RunSetup};
 use crate::world::Scenario;
@@ -25,13 +26,8 @@ pub struct Args {
     /// Load the scenario from a JSON file (as printed by `navrec scenario`) instead.
     #[arg(long)]
     pub scenario: Option<PathBuf>,
-    /// Which obstacles the collision-avoidance scheme checks.
-    #[arg(long, value_enum, default_value_t = AvoidanceArg::All)]
-    pub avoidance: AvoidanceArg,
-    /// Which contacts end a run: all, or the paper's view (an obstacle hitting a stationary
-    /// robot or hitting it from behind is recorded and ignored).
-    #[arg(long, value_enum, default_value_t = ContactsArg::All)]
-    pub contacts: ContactsArg,
+    #[command(flatten)]
+    pub model: ModelArgs,
     /// Knowledge base of a learned approach (default: the shipped one for N).
     #[arg(long)]
     pub kb: Option<PathBuf>,
@@ -44,36 +40,6 @@ pub struct Args {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum ContactsArg {
-    All,
-    Paper,
-}
-
-impl From<ContactsArg> for ContactPolicy {
-    fn from(a: ContactsArg) -> Self {
-        match a {
-            ContactsArg::All => ContactPolicy::All,
-            ContactsArg::Paper => ContactPolicy::Paper,
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum AvoidanceArg {
-    All,
-    Critical,
-}
-
-impl From<AvoidanceArg> for AvoidanceMode {
-    fn from(a: AvoidanceArg) -> Self {
-        match a {
-            AvoidanceArg::All => AvoidanceMode::All,
-            AvoidanceArg::Critical => AvoidanceMode::Critical,
-        }
-    }
 }
 
 /// Loads and validates a scenario file.
@@ -100,6 +66,9 @@ pub fn make_setup(
 ) -> anyhow::Result<RunSetup> {
     let robot = crate::params::RobotParams::default();
     let t = crate::setup::ApproachTemplate::load(approach, scenario.case, kb, &robot, &model)?;
+    if let Some(w) = t.mismatch_warning() {
+        eprintln!("{w}");
+    }
     Ok(t.setup(scenario, &robot, &model))
 }
 
@@ -143,11 +112,7 @@ pub fn summary_line(
 }
 
 pub fn run(a: Args) -> anyhow::Result<Status> {
-    let model = ModelParams {
-        avoidance: a.avoidance.into(),
-        contacts: a.contacts.into(),
-        ..Default::default()
-    };
+    let model = a.model.model();
     let robot = crate::params::RobotParams::default();
     let scenario = match &a.scenario {
         Some(p) => load_scenario(p, &model, robot.radius_m)?,

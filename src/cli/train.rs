@@ -1,6 +1,7 @@
 //! `navrec train`: train a learned approach on the training scenarios of a case and write
 //! its knowledge base (JSON) and training recording (`<KB>.train.mcap`).
 
+use super::options::ModelArgs;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -55,6 +56,29 @@ pub struct Args {
     /// No progress bar.
     #[arg(long, short = 'q')]
     pub quiet: bool,
+    /// The model the training runs run under (use the experiment's options).
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// The GA's objective: eq20 (the paper's Eq. 20 with revision 2's early-end penalty) or
+    /// travel-time (the mean training travel time, failures at the 20-step time).
+    #[arg(long, value_enum, default_value_t = FitnessArg::Eq20)]
+    pub fitness: FitnessArg,
+}
+
+/// The GA's objective.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FitnessArg {
+    Eq20,
+    TravelTime,
+}
+
+impl From<FitnessArg> for train::FitnessKind {
+    fn from(f: FitnessArg) -> Self {
+        match f {
+            FitnessArg::Eq20 => train::FitnessKind::Eq20,
+            FitnessArg::TravelTime => train::FitnessKind::TravelTime,
+        }
+    }
 }
 
 /// Set by Ctrl-C; a second Ctrl-C exits at once.
@@ -105,6 +129,8 @@ fn options(a: &Args) -> anyhow::Result<TrainOptions> {
     }
     let mut o = TrainOptions::paper(a.approach, a.obstacles, a.seed);
     o.scenarios = a.scenarios;
+    o.model = a.model.model();
+    o.fitness = a.fitness.into();
     if let Some(v) = a.generations {
         o.ga.generations = v;
     }

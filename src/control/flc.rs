@@ -4,6 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::params::AccelAnchor;
+
 use super::{Observation, PlannerOutput};
 use crate::frame::{AreaCentre, FiredRuleMsg, MembershipsMsg, TermValue};
 use crate::fuzzy::{Inference, Mamdani, Rule, Variable};
@@ -34,7 +36,7 @@ pub const ACCEL_TABLE: [[usize; 5]; 4] = [
     [3, 3, 3, 3, 3], // VF: VH VH VH VH VH
 ];
 
-/// The four tuned half base-widths (SPEC 8).
+/// The four tuned half base-widths (SPEC 8) and the anchoring of the acceleration terms.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct FlcParams {
     /// Distance half base-width V1, m (default: 0.7).
@@ -45,6 +47,8 @@ pub struct FlcParams {
     pub w1_deviation_deg: f64,
     /// Acceleration half base-width W2, m/s^2 (default: 0.015).
     pub w2_accel_mps2: f64,
+    /// Anchoring of the acceleration terms (default: top).
+    pub accel_anchor: AccelAnchor,
 }
 
 impl Default for FlcParams {
@@ -54,14 +58,19 @@ impl Default for FlcParams {
             v2_angle_deg: 35.0,
             w1_deviation_deg: 40.0,
             w2_accel_mps2: 0.015,
+            accel_anchor: AccelAnchor::Top,
         }
     }
 }
 
 /// Start of the distance terms, m (anchored when widths change).
 pub const DISTANCE_START_M: f64 = 0.1;
-/// Centre of the lowest acceleration term, m/s^2 (anchored when widths change).
+/// Centre of the lowest acceleration term under the bottom anchoring, and the lower clamp
+/// of the output, m/s^2 (the paper's a_min).
 pub const ACCEL_START_MPS2: f64 = 0.005;
+/// Centre of VH under the top anchoring, and the upper clamp of the output, m/s^2 (the
+/// paper's a_max).
+pub const ACCEL_TOP_MPS2: f64 = 0.05;
 
 /// A Mamdani FLC with its parameters.
 #[derive(Debug, Clone, PartialEq)]
@@ -98,12 +107,20 @@ impl ManualFlc {
             -2.0 * params.w1_deviation_deg,
             params.w1_deviation_deg,
         );
-        let accel = Variable::output(
-            "acceleration",
-            &ACCEL_TERMS,
-            ACCEL_START_MPS2,
-            params.w2_accel_mps2,
-        );
+        let accel = match params.accel_anchor {
+            AccelAnchor::Top => Variable::output_from_top(
+                "acceleration",
+                &ACCEL_TERMS,
+                ACCEL_TOP_MPS2,
+                params.w2_accel_mps2,
+            ),
+            AccelAnchor::Bottom => Variable::output(
+                "acceleration",
+                &ACCEL_TERMS,
+                ACCEL_START_MPS2,
+                params.w2_accel_mps2,
+            ),
+        };
         let mut rules = Vec::with_capacity(20);
         for d in 0..4 {
             for a in 0..5 {
@@ -126,9 +143,17 @@ impl ManualFlc {
         }
     }
 
-    /// Pure inference on (distance m, angle deg).
+    /// Pure inference on (distance m, angle deg). Under the top anchoring the acceleration
+    /// is clamped to [a_min, a_max] (terms below a_min can pull it under); the bottom
+    /// anchoring keeps revision 1's unclamped output.
     pub fn infer(&self, distance_m: f64, angle_deg: f64) -> Inference {
-        self.engine.infer([distance_m, angle_deg])
+        let mut inf = self.engine.infer([distance_m, angle_deg]);
+        if self.params.accel_anchor == AccelAnchor::Top {
+            if let Some(o) = inf.outputs.as_mut() {
+                o[1] = o[1].clamp(ACCEL_START_MPS2, ACCEL_TOP_MPS2);
+            }
+        }
+        inf
     }
 
     /// Plans for an observation and converts the trace to recorded messages.
@@ -239,6 +264,45 @@ mod tests {
             peaks(&flc.engine.outputs[1]),
             &[0.005, 0.020, 0.035, 0.050]
         ));
+    }
+
+    #[test]
+    fn top_anchoring_keeps_vf_at_a_max_for_any_w2() {
+        for scale in [0.5, 1.0, 1.5] {
+            let flc = ManualFlc::new(
+                FlcParams {
+                    w2_accel_mps2: 0.015 * scale,
+                    ..FlcParams::default()
+                },
+                [true; 20],
+            );
+            let top = flc.engine.outputs[1].terms[3].peak();
+            assert_eq!(top, ACCEL_TOP_MPS2, "VH centre at W2 x {scale}");
+            // Very far, any angle: every fired rule says VH, so the output is a_max.
+            for angle in [-80.0, -35.0, 0.0, 20.0, 70.0] {
+                let [_, acc] = flc.infer(3.0, angle).outputs.expect("fires");
+                assert!((acc - ACCEL_TOP_MPS2).abs() < 1e-12, "W2 x {scale}: {acc}");
+            }
+            // Never outside [a_min, a_max].
+            for d in [0.0, 0.5, 1.0, 1.5, 2.0] {
+                for angle in [-70.0, -20.0, 0.0, 35.0] {
+                    if let Some([_, acc]) = flc.infer(d, angle).outputs {
+                        assert!((ACCEL_START_MPS2..=ACCEL_TOP_MPS2).contains(&acc), "{acc}");
+                    }
+                }
+            }
+        }
+        // The bottom anchoring (revision 1) moves VH past a_max when W2 grows.
+        let old = ManualFlc::new(
+            FlcParams {
+                w2_accel_mps2: 0.0225,
+                accel_anchor: AccelAnchor::Bottom,
+                ..FlcParams::default()
+            },
+            [true; 20],
+        );
+        let [_, acc] = old.infer(3.0, 0.0).outputs.expect("fires");
+        assert!(acc > ACCEL_TOP_MPS2 + 0.01, "{acc}");
     }
 
     #[test]

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::frame::{FiredRuleMsg, MembershipsMsg, PotentialMsg};
 use crate::math::Vec2;
 
-pub use flc::{FlcParams, ManualFlc};
+pub use flc::{AccelAnchor, FlcParams, ManualFlc};
 pub use potential::PotentialField;
 
 /// The six approaches of the paper.

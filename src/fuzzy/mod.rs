@@ -126,6 +126,23 @@ impl Variable {
         }
     }
 
+    /// Symmetric triangular output terms anchored at the top: the last peak is `top`
+    /// exactly, the others `top - m width` below it.
+    pub fn output_from_top(name: &str, term_names: &[&str], top: f64, width: f64) -> Self {
+        let n = term_names.len();
+        let terms = (0..n)
+            .map(|i| Term::Triangle {
+                peak: top - (n - 1 - i) as f64 * width,
+                width,
+            })
+            .collect();
+        Self {
+            name: name.to_string(),
+            term_names: term_names.iter().map(|s| s.to_string()).collect(),
+            terms,
+        }
+    }
+
     /// Membership of `x` in every term, in term order.
     pub fn memberships(&self, x: f64) -> Vec<f64> {
         self.terms.iter().map(|t| t.membership(x)).collect()

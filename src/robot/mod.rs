@@ -441,6 +441,12 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
     let a_pos = a.max(1e-9);
     let mut brake_needed = 0.0f64;
     if let Some(goal) = req.stop_at {
+        if segments.is_empty() {
+            // No turn: the heading is within the turn threshold (0.5 deg) of G's bearing.
+            // The final approach absorbs that residue (a steering of at most 0.5 deg, far
+            // inside every limit) so that the robot stops at G, not up to ~3 cm beside it.
+            cur.1 = bearing(goal - cur.0);
+        }
         let length = (goal - cur.0).dot(&unit(cur.1)).max(0.0);
         let u = cur.2;
         if u * u / (2.0 * a_pos) > length + 1e-12 {

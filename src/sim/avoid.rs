@@ -2,8 +2,8 @@
 //! ground-truth collision check over continuous time.
 
 use crate::frame::{AvoidanceMsg, BlockedDirection};
-use crate::math::{min_distance_linear, Vec2};
-use crate::params::ModelParams;
+use crate::math::Vec2;
+use crate::params::{ModelParams, Prediction};
 use crate::robot::StepPlan;
 use crate::world::{ObstacleSnapshot, ObstacleTrajectory};
 
@@ -19,7 +19,7 @@ pub struct Choice {
 
 /// The predicted conflicts of one direction with the `checked` obstacles and the smallest
 /// clearance among them.
-fn conflicts_of(
+pub fn conflicts_of(
     plan: &StepPlan,
     start: Vec2,
     snapshot: &[ObstacleSnapshot],
@@ -43,7 +43,8 @@ fn conflicts_of(
         })
         .collect();
     let first = (0..checked.len()).min_by(|&a, &b| bounds[a].total_cmp(&bounds[b]));
-    let exact = |i: usize| predicted_clearance(plan, &samples, &snapshot[i], robot_radius);
+    let pred = Predictor::new(model, plan.t0);
+    let exact = |i: usize| predicted_clearance(&pred, &samples, &snapshot[i], robot_radius);
     let first_clear = first.map(|k| exact(checked[k]));
     if let Some(c) = first_clear {
         min_clear = c;
@@ -139,27 +140,159 @@ pub fn search(
     (None, conflicts0)
 }
 
-/// Smallest predicted centre-distance margin between the planned motion and an obstacle
-/// moving straight at its current velocity: `min |p_R(t) - p_O(t)| - r_R - r_O`.
+/// How the avoidance predicts an obstacle: straight at its sensed velocity from `t0`, and,
+/// with `field` set, reflected off the walls of a field of that side (its centre stays in
+/// [r, field - r], as the simulator's obstacles do).
+#[derive(Debug, Clone, Copy)]
+pub struct Predictor {
+    pub t0: f64,
+    pub field: Option<f64>,
+}
+
+/// One straight piece of a predicted obstacle path: from `t` on, `p + v (t' - t)`.
+#[derive(Debug, Clone, Copy)]
+struct Piece {
+    t: f64,
+    p: Vec2,
+    v: Vec2,
+}
+
+impl Predictor {
+    /// The predictor of a model at decision time `t0`.
+    pub fn new(model: &ModelParams, t0: f64) -> Self {
+        Self {
+            t0,
+            field: match model.prediction {
+                Prediction::Walls => Some(model.field_m),
+                Prediction::Straight => None,
+            },
+        }
+    }
+
+    /// Predicted centre at `t` (>= `t0`).
+    pub fn at(&self, o: &ObstacleSnapshot, t: f64) -> Vec2 {
+        let mut pieces = Vec::new();
+        self.pieces(o, t, &mut pieces);
+        let k = pieces.iter().rposition(|q| q.t <= t).unwrap_or(0);
+        let q = pieces[k];
+        q.p + q.v * (t - q.t)
+    }
+
+    /// The predicted path from `t0` to `t_end` as straight pieces, the first starting at
+    /// `t0`, one more after every wall bounce.
+    fn pieces(&self, o: &ObstacleSnapshot, t_end: f64, out: &mut Vec<Piece>) {
+        out.clear();
+        let mut cur = Piece {
+            t: self.t0,
+            p: o.pos,
+            v: o.vel,
+        };
+        out.push(cur);
+        let Some(f) = self.field else { return };
+        let (lo, hi) = (o.radius, f - o.radius);
+        if hi <= lo {
+            return;
+        }
+        // At most a few bounces in one step; the bound guards against a degenerate speed.
+        for _ in 0..64 {
+            let mut next: Option<(f64, usize)> = None;
+            for axis in 0..2 {
+                let (p, v) = (cur.p[axis], cur.v[axis]);
+                let dt = if v > 0.0 {
+                    (hi - p) / v
+                } else if v < 0.0 {
+                    (lo - p) / v
+                } else {
+                    f64::INFINITY
+                };
+                let dt = dt.max(0.0);
+                if next.is_none_or(|(d, _)| dt < d) {
+                    next = Some((dt, axis));
+                }
+            }
+            let Some((dt, axis)) = next else { break };
+            let tb = cur.t + dt;
+            if !(tb < t_end) || dt <= 0.0 && out.len() > 1 && out[out.len() - 2].t == tb {
+                break;
+            }
+            let mut p = cur.p + cur.v * dt;
+            p[axis] = if cur.v[axis] > 0.0 { hi } else { lo };
+            let mut v = cur.v;
+            v[axis] = -v[axis];
+            cur = Piece { t: tb, p, v };
+            out.push(cur);
+        }
+    }
+}
+
+/// Smallest predicted centre-distance margin between the planned motion (its samples,
+/// linear in between) and an obstacle as `pred` predicts it: `min |p_R(t) - p_O(t)| - r_R -
+/// r_O`. A predicted bounce inside a sample interval splits it, so that both motions are
+/// linear on every piece.
 pub fn predicted_clearance(
-    plan: &StepPlan,
+    pred: &Predictor,
     samples: &[(f64, Vec2)],
     o: &ObstacleSnapshot,
     robot_radius: f64,
 ) -> f64 {
-    let t0 = plan.t0;
-    let at = |t: f64| o.pos + o.vel * (t - t0);
-    let mut best = f64::INFINITY;
-    for w in samples.windows(2) {
-        let (ta, pa) = w[0];
-        let (tb, pb) = w[1];
-        let (d, _) = min_distance_linear(pa, pb, at(ta), at(tb));
-        best = best.min(d);
-    }
-    if samples.len() == 1 {
-        best = (samples[0].1 - o.pos).norm();
-    }
+    let t_end = samples.last().map(|s| s.0).unwrap_or(pred.t0);
+    let mut pieces = Vec::new();
+    pred.pieces(o, t_end, &mut pieces);
+    let best_sq = if pieces.len() == 1 {
+        // Straight: the obstacle is linear over every sample interval.
+        let at = |t: f64| o.pos + o.vel * (t - pred.t0);
+        let mut best = f64::INFINITY;
+        for w in samples.windows(2) {
+            let (ta, pa) = w[0];
+            let (tb, pb) = w[1];
+            best = best.min(min_distance_sq_linear(pa, pb, at(ta), at(tb)));
+        }
+        best
+    } else {
+        let at = |t: f64| {
+            let k = pieces.iter().rposition(|q| q.t <= t).unwrap_or(0);
+            let q = pieces[k];
+            q.p + q.v * (t - q.t)
+        };
+        let mut best = f64::INFINITY;
+        for w in samples.windows(2) {
+            let (ta, pa) = w[0];
+            let (tb, pb) = w[1];
+            let robot = |t: f64| pa + (pb - pa) * ((t - ta) / (tb - ta));
+            let mut t_prev = ta;
+            let cuts = pieces.iter().map(|q| q.t).filter(|&t| t > ta && t < tb);
+            for tc in cuts.chain(std::iter::once(tb)) {
+                let (ra, rb) = if t_prev == ta && tc == tb {
+                    (pa, pb)
+                } else {
+                    (robot(t_prev), robot(tc))
+                };
+                best = best.min(min_distance_sq_linear(ra, rb, at(t_prev), at(tc)));
+                t_prev = tc;
+            }
+        }
+        best
+    };
+    let best = if samples.len() == 1 {
+        (samples[0].1 - o.pos).norm()
+    } else {
+        best_sq.sqrt()
+    };
     best - robot_radius - o.radius
+}
+
+/// Squared [`min_distance_linear`] (the minimum of the square roots is the square root of
+/// the minimum, bit for bit, so callers take one root at the end).
+fn min_distance_sq_linear(a0: Vec2, a1: Vec2, b0: Vec2, b1: Vec2) -> f64 {
+    let d0 = a0 - b0;
+    let dd = (a1 - a0) - (b1 - b0);
+    let denom = dd.norm_squared();
+    let s = if denom < 1e-18 {
+        0.0
+    } else {
+        (-d0.dot(&dd) / denom).clamp(0.0, 1.0)
+    };
+    (d0 + dd * s).norm_squared()
 }
 
 /// A lower bound of [`predicted_clearance`] that needs no samples: the robot stays within
@@ -243,6 +376,100 @@ mod tests {
     use crate::params::{ModelParams, RobotParams};
     use crate::robot::{plan_step, RobotState, StepRequest};
     use crate::world::{Obstacle, Scenario};
+
+    fn one_obstacle(x: f64, y: f64, vx: f64, vy: f64, radius: f64) -> Scenario {
+        Scenario {
+            case: 1,
+            seed: None,
+            obstacles: vec![Obstacle {
+                id: 0,
+                x,
+                y,
+                vx,
+                vy,
+                radius,
+            }],
+        }
+    }
+
+    #[test]
+    fn wall_prediction_follows_the_simulated_reflections() {
+        // Into the corner: two wall bounces within 30 s.
+        let sc = one_obstacle(19.0, 18.5, 0.2, 0.15, 0.5);
+        let traj = ObstacleTrajectory::new(&sc, 20.0, 0.05, 40.0);
+        let m = ModelParams::default();
+        for t0 in [0.0, 3.0, 7.5] {
+            let o = traj.snapshot(t0)[0];
+            let pred = Predictor::new(&m, t0);
+            for k in 0..=60 {
+                let t = t0 + k as f64 * 0.5;
+                let d = (pred.at(&o, t) - traj.position(0, t)).norm();
+                assert!(d < 1e-9, "t0 {t0} t {t}: {d}");
+            }
+        }
+        // The straight prediction leaves the field.
+        let straight = Predictor {
+            t0: 0.0,
+            field: None,
+        };
+        let o = traj.snapshot(0.0)[0];
+        assert!(straight.at(&o, 20.0).x > 20.0);
+    }
+
+    #[test]
+    fn bounce_off_the_wall_ahead_is_a_conflict_only_under_walls() {
+        // Robot drives up along x = 17 from y = 10 at 0.2 m/s; an obstacle near the right
+        // wall moves right, bounces back at t = 1 s and crosses x = 17 at t = 13.5 s, when
+        // the robot is at its height. Straight, it would leave the field.
+        let r = RobotParams::default();
+        let s = RobotState {
+            pos: Vec2::new(17.0, 10.0),
+            heading_rad: std::f64::consts::FRAC_PI_2,
+            speed_mps: 0.2,
+        };
+        let plan = plan_step(
+            &s,
+            &StepRequest {
+                t0: 0.0,
+                heading_rad: std::f64::consts::FRAC_PI_2,
+                accel_mps2: 0.05,
+                stop_at: None,
+            },
+            &r,
+            &ModelParams::default(),
+        );
+        let o = ObstacleSnapshot {
+            id: 0,
+            pos: Vec2::new(19.3, 12.7),
+            vel: Vec2::new(0.2, 0.0),
+            radius: 0.5,
+        };
+        let samples = plan.samples(0.25);
+        let walls = Predictor {
+            t0: 0.0,
+            field: Some(20.0),
+        };
+        let straight = Predictor {
+            t0: 0.0,
+            field: None,
+        };
+        let cw = predicted_clearance(&walls, &samples, &o, r.radius_m);
+        let cs = predicted_clearance(&straight, &samples, &o, r.radius_m);
+        assert!(cw < 0.05, "walls: {cw}");
+        assert!(cs > 0.5, "straight: {cs}");
+        // And against a brute-force scan of the reflected motion at 1 ms.
+        let mut brute = f64::INFINITY;
+        for k in 0..=16000 {
+            let t = k as f64 * 0.001;
+            let ox = 19.5 - (19.3 + 0.2 * t - 19.5).abs();
+            let d = (plan.at(t).0 - Vec2::new(ox, 12.7)).norm() - r.radius_m - 0.5;
+            brute = brute.min(d);
+        }
+        assert!(
+            (cw - brute).abs() < 0.02,
+            "walls {cw} vs brute force {brute}"
+        );
+    }
 
     #[test]
     fn ground_truth_finds_a_crossing_obstacle_mid_step() {

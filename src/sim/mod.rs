@@ -24,6 +24,10 @@ pub struct RunSetup {
     pub controller: Controller,
     pub kb_id: Option<String>,
     pub kb_digest: Option<String>,
+    /// Options of the knowledge base's training this run differs from.
+    pub kb_mismatch: Vec<String>,
+    /// The knowledge base's fitness.
+    pub kb_fitness: Option<String>,
     pub scenario: Scenario,
     pub robot: RobotParams,
     pub model: ModelParams,
@@ -39,6 +43,8 @@ impl RunSetup {
             controller,
             kb_id: None,
             kb_digest: None,
+            kb_mismatch: Vec::new(),
+            kb_fitness: None,
             scenario,
             robot: RobotParams::default(),
             model: ModelParams::default(),
@@ -66,9 +72,12 @@ impl RunSetup {
             approach_number: self.approach.number(),
             kb_id: self.kb_id.clone(),
             kb_digest: self.kb_digest.clone(),
+            kb_mismatch: self.kb_mismatch.clone(),
+            kb_fitness: self.kb_fitness.clone(),
             seed: self.scenario.seed,
             obstacles: self.scenario.obstacles.len(),
             avoidance: self.model.avoidance,
+            prediction: self.model.prediction,
             contacts: self.model.contacts,
             cpu_timing: self.cpu_timing,
             robot: self.robot.clone(),
@@ -288,7 +297,7 @@ impl<'a> Sim<'a> {
         let contacts = self.verify(plan);
         self.emit_motion(sink, st, plan, step, &contacts)?;
         if let Some(c) = contacts.hit {
-            let (p, _, _) = plan.at(c.t);
+            let (pos, heading_rad, speed_mps) = plan.at(c.t);
             st.path += plan
                 .segments
                 .iter()
@@ -299,7 +308,12 @@ impl<'a> Sim<'a> {
                     s2.length()
                 })
                 .sum::<f64>();
-            st.robot.pos = p;
+            // The state at contact, so that the final `/robot/state` is the robot's there.
+            st.robot = RobotState {
+                pos,
+                heading_rad,
+                speed_mps,
+            };
             st.t = c.t;
             st.collision = Some(c);
             st.outcome = Some(Outcome::Collision);

@@ -12,9 +12,13 @@ use super::{Event, Sim};
 use crate::control::{Observation, PlannerOutput};
 use crate::frame::*;
 use crate::math::{apply_deviation, bearing, controller_angle_deg, unit, Vec2};
-use crate::params::ContactPolicy;
+use crate::params::{AvoidanceMode, ContactPolicy};
 use crate::robot::{RobotState, StepPlan};
 use crate::world::ObstacleSnapshot;
+
+/// Distance between an obstacle's predicted and true centre above which its motion since the
+/// decision is taken to have left the prediction (by a bounce), m.
+const UNFORESEEN_M: f64 = 1e-6;
 
 /// What the robot senses at a decision point.
 #[derive(Debug, Clone)]
@@ -167,9 +171,11 @@ impl Sim<'_> {
             planned.heading_rad,
             planned.accel_mps2,
         );
-        let checked: Vec<usize> = match self.setup.model.avoidance {
-            crate::params::AvoidanceMode::All => (0..sensed.snapshot.len()).collect(),
-            crate::params::AvoidanceMode::Critical => {
+        let scheme = self.setup.model.avoidance;
+        let everyone: Vec<usize> = (0..sensed.snapshot.len()).collect();
+        let checked: Vec<usize> = match scheme {
+            AvoidanceMode::All => everyone.clone(),
+            AvoidanceMode::Critical | AvoidanceMode::Single => {
                 sensed.selection.critical.into_iter().collect()
             }
         };
@@ -182,6 +188,9 @@ impl Sim<'_> {
             no_free_direction: false,
             blocked: Vec::new(),
             min_clearance_m: None,
+            scheme: Some(scheme),
+            verified: Vec::new(),
+            verify_conflicts: Vec::new(),
         };
         if !base.kinematically_feasible() {
             return Avoided {
@@ -191,7 +200,7 @@ impl Sim<'_> {
                 conflict_with_critical: false,
             };
         }
-        let (choice, conflicts0) = avoid::search(
+        let (mut choice, conflicts0) = avoid::search(
             |corr| {
                 let h = apply_deviation(planned.heading_rad, corr);
                 self.make_plan(&sensed.state, sensed.t, h, planned.accel_mps2)
@@ -209,6 +218,32 @@ impl Sim<'_> {
             .is_some_and(|c| conflicts0.contains(&c));
         msg.conflicts = conflicts0.iter().map(|&i| sensed.snapshot[i].id).collect();
         msg.conflict_found = !conflicts0.is_empty();
+        if scheme == AvoidanceMode::Single {
+            // The paper's one correction, checked against every sensed obstacle: a conflict
+            // that remains stops the robot for the step (SPEC 6).
+            msg.verified = sensed.snapshot.iter().map(|o| o.id).collect();
+            if let Some(c) = choice.as_mut() {
+                let (left, min_clear) = avoid::conflicts_of(
+                    &c.plan,
+                    sensed.state.pos,
+                    &sensed.snapshot,
+                    &everyone,
+                    self.setup.robot.radius_m,
+                    &self.setup.model,
+                );
+                c.min_clearance = min_clear;
+                if !left.is_empty() {
+                    msg.verify_conflicts = left.iter().map(|&i| sensed.snapshot[i].id).collect();
+                    msg.blocked.push(BlockedDirection {
+                        correction_deg: c.correction_deg,
+                        obstacles: msg.verify_conflicts.clone(),
+                        field: false,
+                        infeasible: false,
+                    });
+                    choice = None;
+                }
+            }
+        }
         match &choice {
             Some(c) => {
                 msg.correction_deg = c.correction_deg;
@@ -253,11 +288,12 @@ impl Sim<'_> {
                 c.plan.checks.clone(),
                 false,
             ),
+            // The checks are those of the planned direction, which did not run.
             (None, true) => (
                 StepKind::StallNoFreeDirection,
                 StepPlan::stationary(state, t, dt),
                 avoided.base.checks.clone(),
-                false,
+                true,
             ),
         };
         let final_heading = match kind {
@@ -444,6 +480,8 @@ impl Sim<'_> {
         let (p, heading, speed) = plan.at(tc);
         let op = self.traj.position(i, tc);
         let angle = controller_angle_deg(heading, bearing(op - p));
+        let at_decision = self.traj.snapshot(plan.t0)[i];
+        let predicted = avoid::Predictor::new(&self.setup.model, plan.t0).at(&at_decision, tc);
         CollisionMsg {
             obstacle: self.traj.id(i),
             t: tc,
@@ -452,6 +490,7 @@ impl Sim<'_> {
             robot_moving: speed > 1e-9,
             contact_angle_deg: angle,
             from_behind: angle.abs() > 90.0,
+            unforeseen_bounce: (predicted - op).norm() > UNFORESEEN_M,
         }
     }
 

@@ -109,7 +109,9 @@ fn no_undetected_collision_on_many_scenarios() {
     let m = ModelParams::default();
     for seed in 0..12 {
         let sc = Scenario::generate(16, seed, &m).unwrap();
-        let s = setup(Approach::Default, sc);
+        let mut s = setup(Approach::Default, sc);
+        // Every contact ends the run, so that any contact before the end is undetected.
+        s.model.contacts = crate::params::ContactPolicy::All;
         let traj = s.trajectory();
         let mut frames = Vec::new();
         let r = run(&s, Some(&traj), &mut frames, true).unwrap();

@@ -19,8 +19,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::fitness::{Aggregate, RunStats, TrainingSet, DEVIATION_SCALE_DEG};
 use super::flc::{nominal_widths, params_from, widths_of, WIDTH_RANGE};
-use crate::control::flc::ACCEL_START_MPS2;
-use crate::control::{Controller, FlcParams, ManualFlc};
+use crate::control::flc::{ACCEL_START_MPS2, ACCEL_TOP_MPS2};
+use crate::control::{AccelAnchor, Controller, FlcParams, ManualFlc};
 use crate::sim::RunResult;
 
 /// Back-propagation parameters.
@@ -59,10 +59,14 @@ pub fn outputs_and_gradient(
             term as f64 - 2.0
         }
     };
-    // Deviation peaks (m - 2) W1, acceleration peaks 0.005 + m W2.
+    // Deviation peaks (m - 2) W1; acceleration peaks 0.005 + m W2 (bottom anchoring) or
+    // a_max - (3 - m) W2 (top anchoring).
+    let top = flc.params.accel_anchor == AccelAnchor::Top;
     let k_out = |output: usize, term: usize| -> f64 {
         if output == 0 {
             term as f64 - 2.0
+        } else if top {
+            term as f64 - 3.0
         } else {
             term as f64
         }
@@ -117,11 +121,20 @@ pub fn outputs_and_gradient(
     if !fired || den[0] <= 0.0 || den[1] <= 0.0 {
         return None;
     }
-    let out = [num[0] / den[0], num[1] / den[1]];
+    let mut out = [num[0] / den[0], num[1] / den[1]];
     let mut grad = [[0.0; 4]; 2];
     for k in 0..2 {
         for p in 0..4 {
             grad[k][p] = (dnum[k][p] - out[k] * dden[k][p]) / den[k];
+        }
+    }
+    // The top anchoring clamps the acceleration to [a_min, a_max] (ManualFlc::infer); a
+    // clamped output does not move with the widths.
+    if top {
+        let clamped = out[1].clamp(ACCEL_START_MPS2, ACCEL_TOP_MPS2);
+        if clamped != out[1] {
+            out[1] = clamped;
+            grad[1] = [0.0; 4];
         }
     }
     Some((out, grad))
@@ -228,15 +241,18 @@ pub fn train(
 ) -> Option<BpResult> {
     let nominal = nominal_widths();
     let mut rel = [1.0f64; 4];
-    // W2 may not push the top acceleration centre 0.005 + 3 W2 past a_max: such outputs are
-    // infeasible plans (the robot stops), which the error's gradient cannot see.
-    let w2_max = (set.robot.accel_max_mps2 - ACCEL_START_MPS2) / 3.0;
-    let upper = [
-        WIDTH_RANGE.1,
-        WIDTH_RANGE.1,
-        WIDTH_RANGE.1,
-        (w2_max / nominal[3]).min(WIDTH_RANGE.1),
-    ];
+    // Under the bottom anchoring (revision 1), W2 may not push the top acceleration centre
+    // 0.005 + 3 W2 past a_max: such outputs are infeasible plans (the robot stops), which
+    // the error's gradient cannot see. The top anchoring keeps VH at a_max: no cap.
+    let anchor = set.model.accel_anchor;
+    let w2_upper = match anchor {
+        AccelAnchor::Bottom => {
+            let w2_max = (set.robot.accel_max_mps2 - ACCEL_START_MPS2) / 3.0;
+            (w2_max / nominal[3]).min(WIDTH_RANGE.1)
+        }
+        AccelAnchor::Top => WIDTH_RANGE.1,
+    };
+    let upper = [WIDTH_RANGE.1, WIDTH_RANGE.1, WIDTH_RANGE.1, w2_upper];
     let mut best: Option<Epoch> = None;
     let mut epochs_run = 0;
     for number in 1..=params.epochs {
@@ -246,7 +262,7 @@ pub fn train(
         // Widths with 12 significant digits survive the knowledge base's decimal JSON
         // exactly, so the stored FLC is the one that was evaluated.
         let widths: [f64; 4] = std::array::from_fn(|p| round_sig(rel[p] * nominal[p], 12));
-        let flc = ManualFlc::new(params_from(widths), [true; 20]);
+        let flc = ManualFlc::new(params_from(widths, anchor), [true; 20]);
         let runs = set.run_all(&Controller::Flc(Box::new(flc.clone())));
         let stats: Vec<RunStats> = runs.iter().map(|r| RunStats::of(r, &set.robot)).collect();
         let aggregate = Aggregate::of(set, &stats);
@@ -304,7 +320,7 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     fn flc_at(w: [f64; 4]) -> ManualFlc {
-        ManualFlc::new(params_from(w), [true; 20])
+        ManualFlc::new(params_from(w, crate::control::AccelAnchor::Top), [true; 20])
     }
 
     #[test]
@@ -369,6 +385,8 @@ mod tests {
         let (out, grad) = outputs_and_gradient(&flc, 0.05, -40.0).unwrap();
         assert!((out[0] - 31.475).abs() < 5e-4);
         assert!((grad[0][2] - out[0] / 40.0).abs() < 1e-12);
-        assert!((grad[1][3] - (out[1] - 0.005) / 0.015).abs() < 1e-12);
+        // Top anchoring: the acceleration centres are a_max - (3 - m) W2, so the output is
+        // a_max - c W2 and dO/dW2 = (O - a_max) / W2.
+        assert!((grad[1][3] - (out[1] - 0.05) / 0.015).abs() < 1e-12);
     }
 }

@@ -18,7 +18,7 @@ use crate::params::{ModelParams, RobotParams};
 use crate::sim::{self, RunResult, RunSetup};
 use crate::world::{training_seed, ObstacleTrajectory, Scenario, TRAINING_SCENARIOS};
 
-use super::TrainError;
+use super::{FitnessKind, TrainError};
 
 /// Deviation normaliser of the errors, deg (SPEC 8: deviation / 90 deg).
 pub const DEVIATION_SCALE_DEG: f64 = 90.0;
@@ -26,6 +26,10 @@ pub const DEVIATION_SCALE_DEG: f64 = 90.0;
 pub const CONFLICT_PENALTY: f64 = 200.0;
 /// Eq. 20 penalty per kinematically infeasible step.
 pub const INFEASIBLE_PENALTY: f64 = 2000.0;
+/// Revision 2's early-end penalty per step a run did not complete because it ended before
+/// G (collision or, for a run cut short, any end before the 20-step limit): the same as a
+/// conflicting step, so that crashing early is never cheaper than going on (SPEC 9).
+pub const EARLY_END_PENALTY: f64 = 200.0;
 /// Travel time added to the 20-step time limit for a failed run (collision or timeout) when
 /// mean training travel times are compared, s (our choice: 100 s, about a third of the
 /// limit, so one failure outweighs any plausible gain on the other runs of a 100-run set).
@@ -46,6 +50,7 @@ pub struct TrainingScenario {
 pub struct TrainingSet {
     pub case: usize,
     pub approach: Approach,
+    pub fitness: FitnessKind,
     pub robot: RobotParams,
     pub model: ModelParams,
     pub scenarios: Vec<TrainingScenario>,
@@ -54,21 +59,27 @@ pub struct TrainingSet {
 impl TrainingSet {
     /// The first `count` training scenarios (seeds `world::training_seed(0..count)`) of case
     /// `case`, with one precomputed obstacle trajectory each.
-    pub fn new(approach: Approach, case: usize, count: usize) -> Result<Self, TrainError> {
+    pub fn new(
+        approach: Approach,
+        case: usize,
+        count: usize,
+        model: ModelParams,
+        fitness: FitnessKind,
+    ) -> Result<Self, TrainError> {
         if count == 0 || count as u64 > TRAINING_SCENARIOS {
             return Err(TrainError::BadScenarioCount {
                 count,
                 max: TRAINING_SCENARIOS as usize,
             });
         }
-        let model = ModelParams::default();
         let robot = RobotParams::default();
         let scenarios = (0..count as u64)
             .into_par_iter()
             .map(|i| {
                 let seed = training_seed(i);
                 let scenario = Scenario::generate(case, seed, &model)?;
-                let setup = RunSetup::new(approach, Controller::Default, scenario.clone());
+                let mut setup = RunSetup::new(approach, Controller::Default, scenario.clone());
+                setup.model = model.clone();
                 let trajectory = setup.trajectory();
                 Ok(TrainingScenario {
                     seed,
@@ -80,6 +91,7 @@ impl TrainingSet {
         Ok(Self {
             case,
             approach,
+            fitness,
             robot,
             model,
             scenarios,
@@ -200,6 +212,8 @@ pub struct Aggregate {
     pub failures: u32,
     pub conflicts: u32,
     pub infeasible: u32,
+    /// Steps not completed by runs that ended before G (revision 2's early-end penalty).
+    pub early_end_steps: u32,
 }
 
 impl Aggregate {
@@ -220,10 +234,29 @@ impl Aggregate {
         a.deviation_error /= n;
         a.accel_error /= n;
         a.mean_travel_time_s = time / n;
-        a.fitness = a.deviation_error
-            + a.accel_error
-            + CONFLICT_PENALTY * f64::from(a.conflicts)
-            + INFEASIBLE_PENALTY * f64::from(a.infeasible);
+        let max_steps = set.model.max_steps;
+        a.early_end_steps = runs
+            .iter()
+            .filter(|r| !r.reached)
+            .map(|r| max_steps.saturating_sub(r.steps))
+            .sum();
+        a.fitness = match set.fitness {
+            FitnessKind::Eq20 => {
+                a.deviation_error
+                    + a.accel_error
+                    + CONFLICT_PENALTY * f64::from(a.conflicts)
+                    + INFEASIBLE_PENALTY * f64::from(a.infeasible)
+                    + EARLY_END_PENALTY * f64::from(a.early_end_steps)
+            }
+            // Failures at the 20-step time, without the extra penalty of the epoch choice.
+            FitnessKind::TravelTime => {
+                let limit = set.model.time_limit(&set.robot);
+                runs.iter()
+                    .map(|r| if r.reached { r.travel_time_s } else { limit })
+                    .sum::<f64>()
+                    / n
+            }
+        };
         a
     }
 }
@@ -380,7 +413,14 @@ mod tests {
 
     #[test]
     fn tree_answers_are_those_of_simulation() {
-        let set = TrainingSet::new(Approach::GaFlc, 12, 6).unwrap();
+        let set = TrainingSet::new(
+            Approach::GaFlc,
+            12,
+            6,
+            ModelParams::default(),
+            FitnessKind::Eq20,
+        )
+        .unwrap();
         let cands: Vec<Controller> = (0..8)
             .map(|k| flc(1.0 + 0.1 * (k % 3) as f64, k % 2))
             .collect();
@@ -399,7 +439,14 @@ mod tests {
 
     #[test]
     fn fitness_adds_the_penalties_of_eq_20() {
-        let set = TrainingSet::new(Approach::GaFlc, 4, 1).unwrap();
+        let set = TrainingSet::new(
+            Approach::GaFlc,
+            4,
+            1,
+            ModelParams::default(),
+            FitnessKind::Eq20,
+        )
+        .unwrap();
         let r = RunStats {
             reached: false,
             travel_time_s: 100.0,
@@ -419,7 +466,10 @@ mod tests {
         let a = Aggregate::of(&set, &[r, ok]);
         assert!((a.deviation_error - 0.05).abs() < 1e-12);
         assert!((a.accel_error - 0.025).abs() < 1e-12);
-        assert!((a.fitness - (0.075 + 200.0 + 4000.0)).abs() < 1e-9);
+        // 200 per conflict, 2000 per infeasible step, 200 per step the failed run (ended
+        // after 4 of 20 steps) did not complete.
+        assert!((a.fitness - (0.075 + 200.0 + 4000.0 + 16.0 * 200.0)).abs() < 1e-9);
+        assert_eq!(a.early_end_steps, 16);
         assert_eq!(a.failures, 1);
         assert!((a.mean_travel_time_s - (324.0 + FAILURE_PENALTY_S + 150.0) / 2.0).abs() < 1e-9);
     }

@@ -3,7 +3,7 @@
 //! linearly onto [0.5, 1.5] x their nominal values.
 
 use super::ga::Genome;
-use crate::control::{Controller, FlcParams, ManualFlc};
+use crate::control::{AccelAnchor, Controller, FlcParams, ManualFlc};
 
 /// Rule-presence bits.
 pub const RULE_BITS: usize = 20;
@@ -25,13 +25,14 @@ pub fn nominal_widths() -> [f64; 4] {
     ]
 }
 
-/// Widths from genome order.
-pub fn params_from(w: [f64; 4]) -> FlcParams {
+/// Widths from genome order, with the acceleration terms' anchoring.
+pub fn params_from(w: [f64; 4], accel_anchor: AccelAnchor) -> FlcParams {
     FlcParams {
         v1_distance_m: w[0],
         v2_angle_deg: w[1],
         w1_deviation_deg: w[2],
         w2_accel_mps2: w[3],
+        accel_anchor,
     }
 }
 
@@ -46,7 +47,7 @@ pub fn widths_of(p: &FlcParams) -> [f64; 4] {
 }
 
 /// Decodes a 60-bit string into widths and the rule mask.
-pub fn decode(g: &Genome) -> (FlcParams, [bool; 20]) {
+pub fn decode(g: &Genome, anchor: AccelAnchor) -> (FlcParams, [bool; 20]) {
     debug_assert_eq!(g.len(), FLC_BITS);
     let mut present = [false; 20];
     present.copy_from_slice(&g.bits[..RULE_BITS]);
@@ -61,12 +62,12 @@ pub fn decode(g: &Genome) -> (FlcParams, [bool; 20]) {
                 WIDTH_RANGE.1,
             );
     }
-    (params_from(w), present)
+    (params_from(w, anchor), present)
 }
 
 /// The FLC a string stands for.
-pub fn controller(g: &Genome) -> Controller {
-    let (p, present) = decode(g);
+pub fn controller(g: &Genome, anchor: AccelAnchor) -> Controller {
+    let (p, present) = decode(g, anchor);
     Controller::Flc(Box::new(ManualFlc::new(p, present)))
 }
 
@@ -79,20 +80,20 @@ mod tests {
         let zeros = Genome {
             bits: vec![false; FLC_BITS],
         };
-        let (p, present) = decode(&zeros);
+        let (p, present) = decode(&zeros, AccelAnchor::Top);
         assert_eq!(present, [false; 20]);
         assert_eq!(widths_of(&p), nominal_widths().map(|w| 0.5 * w));
         let ones = Genome {
             bits: vec![true; FLC_BITS],
         };
-        let (p, present) = decode(&ones);
+        let (p, present) = decode(&ones, AccelAnchor::Top);
         assert_eq!(present, [true; 20]);
         assert_eq!(widths_of(&p), nominal_widths().map(|w| 1.5 * w));
         // Rule 7 only; V2 field = 1000000000b = 512 -> 0.5 + 512/1023.
         let mut bits = vec![false; FLC_BITS];
         bits[7] = true;
         bits[RULE_BITS + WIDTH_BITS] = true;
-        let (p, present) = decode(&Genome { bits });
+        let (p, present) = decode(&Genome { bits }, AccelAnchor::Top);
         assert!(present[7] && present.iter().filter(|b| **b).count() == 1);
         assert!((p.v2_angle_deg - 35.0 * (0.5 + 512.0 / 1023.0)).abs() < 1e-12);
         assert_eq!(p.v1_distance_m, 0.35);

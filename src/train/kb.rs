@@ -23,7 +23,7 @@ use crate::fuzzy::anfis::Linear;
 /// The `format` field of every knowledge base.
 pub const KB_FORMAT: &str = "navrec-kb";
 /// Version of the knowledge-base format this navrec reads and writes.
-pub const KB_VERSION: u32 = 1;
+pub const KB_VERSION: u32 = 2;
 
 /// A trained knowledge base.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -66,6 +66,10 @@ pub struct Memberships {
     pub deviation_width_deg: Option<f64>,
     /// W2, m/s^2 (nominal 0.015; null for the ANFIS).
     pub accel_width_mps2: Option<f64>,
+    /// Anchoring of the acceleration terms (null for the ANFIS; missing in knowledge bases
+    /// of version 1, which were anchored at the bottom).
+    #[serde(default)]
+    pub accel_anchor: Option<crate::control::AccelAnchor>,
 }
 
 /// The rule base.
@@ -127,7 +131,7 @@ pub enum KbError {
     },
     #[error("{path}: format '{found}' is not a navrec knowledge base (expected '{KB_FORMAT}')")]
     Format { path: PathBuf, found: String },
-    #[error("{path}: knowledge-base version {found} is not supported (this navrec reads version {KB_VERSION})")]
+    #[error("{path}: knowledge-base version {found} is not supported (this navrec reads versions 1 to {KB_VERSION})")]
     Version { path: PathBuf, found: u32 },
     #[error("{path}: knowledge base is for approach '{found}', not {expected}")]
     WrongApproach {
@@ -200,6 +204,7 @@ impl KnowledgeBase {
                 angle_width_deg: p.v2_angle_deg,
                 deviation_width_deg: Some(p.w1_deviation_deg),
                 accel_width_mps2: Some(p.w2_accel_mps2),
+                accel_anchor: Some(p.accel_anchor),
             },
             planner: PlannerKb::Mamdani {
                 rules: (0..20)
@@ -244,6 +249,7 @@ impl KnowledgeBase {
                 angle_width_deg: v2,
                 deviation_width_deg: None,
                 accel_width_mps2: None,
+                accel_anchor: None,
             },
             planner: PlannerKb::TakagiSugeno {
                 rules: (0..20)
@@ -276,7 +282,7 @@ impl KnowledgeBase {
                 found: self.format.clone(),
             });
         }
-        if self.version != KB_VERSION {
+        if self.version == 0 || self.version > KB_VERSION {
             return Err(KbError::Version {
                 path: p(),
                 found: self.version,
@@ -352,11 +358,15 @@ impl KnowledgeBase {
                             .into(),
                     ));
                 }
+                let anchor = m
+                    .accel_anchor
+                    .unwrap_or(crate::control::AccelAnchor::revision1());
                 let params = FlcParams {
                     v1_distance_m: v1,
                     v2_angle_deg: v2,
                     w1_deviation_deg: w1,
                     w2_accel_mps2: w2,
+                    accel_anchor: anchor,
                 };
                 if let Some(g) = &genome {
                     if g.len() != FLC_BITS {
@@ -365,7 +375,7 @@ impl KnowledgeBase {
                             g.len()
                         )));
                     }
-                    let (gp, gpresent) = flc_genome::decode(g);
+                    let (gp, gpresent) = flc_genome::decode(g, anchor);
                     if !close4(&flc_genome::widths_of(&gp), &flc_genome::widths_of(&params))
                         || gpresent != present
                     {
@@ -374,7 +384,7 @@ impl KnowledgeBase {
                         ));
                     }
                     // The genome is exact; decimal widths may be a bit off after parsing.
-                    return Ok(flc_genome::controller(g));
+                    return Ok(flc_genome::controller(g, anchor));
                 }
                 Controller::Flc(Box::new(ManualFlc::new(params, present)))
             }

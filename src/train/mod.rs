@@ -24,8 +24,8 @@ use crate::control::{Approach, Controller, ManualFlc};
 use crate::frame::FORMAT_VERSION;
 use crate::params::{ModelParams, RobotParams};
 use fitness::{
-    Aggregate, Evaluator, TrainingSet, CONFLICT_PENALTY, DEVIATION_SCALE_DEG, FAILURE_PENALTY_S,
-    INFEASIBLE_PENALTY,
+    Aggregate, Evaluator, TrainingSet, CONFLICT_PENALTY, DEVIATION_SCALE_DEG, EARLY_END_PENALTY,
+    FAILURE_PENALTY_S, INFEASIBLE_PENALTY,
 };
 use ga::{GaParams, Genome};
 use kb::{KnowledgeBase, Memberships};
@@ -97,6 +97,46 @@ pub struct TrainingParams {
     pub failure_penalty_s: f64,
     /// Normaliser of the deviation error, deg.
     pub deviation_scale_deg: f64,
+    /// The objective (missing in version-1 knowledge bases: eq20).
+    #[serde(default)]
+    pub fitness: FitnessKind,
+    /// Penalty per step not completed by a run that ends before G (revision 2; missing in
+    /// version-1 knowledge bases, which had none: 0).
+    #[serde(default)]
+    pub early_end_penalty: f64,
+    /// The model the training runs ran under (missing in version-1 knowledge bases, which
+    /// ran revision 1's model).
+    #[serde(default = "ModelParams::revision1")]
+    pub model: ModelParams,
+}
+
+/// The GA's objective (SPEC 9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default, Hash)]
+#[serde(rename_all = "kebab-case")]
+pub enum FitnessKind {
+    /// Eq. 20 (default): mean absolute normalised errors plus the conflict, infeasibility
+    /// and early-end penalties.
+    #[default]
+    Eq20,
+    /// The mean travel time over the training scenarios, a failed run counted at the
+    /// 20-step time (the paper's stated objective, section 2.3.2).
+    TravelTime,
+}
+
+impl FitnessKind {
+    /// The recorded name.
+    pub fn name(self) -> &'static str {
+        match self {
+            FitnessKind::Eq20 => "eq20",
+            FitnessKind::TravelTime => "travel-time",
+        }
+    }
+}
+
+impl std::fmt::Display for FitnessKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// What the kept knowledge base reached on the training scenarios.
@@ -220,6 +260,12 @@ pub struct TrainOptions {
     pub scenarios: usize,
     pub bp: bp::BpParams,
     pub ga: GaParams,
+    /// The model the training runs run under (default: revision 2's defaults; use the
+    /// experiment's options so that training and testing agree).
+    pub model: ModelParams,
+    /// The GA's objective (default: eq20; nn-flc minimises its Eq. 18 error either way and
+    /// uses it to pick the epoch only through the travel time, so it records it only).
+    pub fitness: FitnessKind,
 }
 
 impl TrainOptions {
@@ -245,6 +291,8 @@ impl TrainOptions {
             scenarios: crate::world::TRAINING_SCENARIOS as usize,
             bp: bp::BpParams::default(),
             ga,
+            model: ModelParams::default(),
+            fitness: FitnessKind::Eq20,
         }
     }
 
@@ -305,8 +353,12 @@ impl TrainOptions {
         } else {
             format!("-c{}", self.scenarios)
         };
+        let fit = match self.fitness {
+            FitnessKind::Eq20 => "",
+            FitnessKind::TravelTime => "-tt",
+        };
         format!(
-            "{}-n{}-s{}-{budget}{scen}",
+            "{}-n{}-s{}-{budget}{scen}{fit}",
             self.approach, self.case, self.seed
         )
     }
@@ -337,6 +389,9 @@ impl TrainOptions {
             infeasible_penalty: INFEASIBLE_PENALTY,
             failure_penalty_s: FAILURE_PENALTY_S,
             deviation_scale_deg: DEVIATION_SCALE_DEG,
+            fitness: self.fitness,
+            early_end_penalty: EARLY_END_PENALTY,
+            model: self.model.clone(),
         }
     }
 
@@ -352,7 +407,7 @@ impl TrainOptions {
             kb_id: self.kb_id(),
             training: self.params(),
             robot: RobotParams::default(),
-            model: ModelParams::default(),
+            model: self.model.clone(),
         }
     }
 
@@ -381,7 +436,14 @@ pub fn train(
     mut on_progress: impl FnMut(&TrainProgressMsg) -> bool,
 ) -> Result<Trained, TrainError> {
     opts.validate()?;
-    let set = TrainingSet::new(opts.approach, opts.case, opts.scenarios)?;
+    let set = TrainingSet::new(
+        opts.approach,
+        opts.case,
+        opts.scenarios,
+        opts.model.clone(),
+        opts.fitness,
+    )?;
+    let anchor = opts.model.accel_anchor;
     let mut interrupted = false;
     let mut keep_going = |msg: &TrainProgressMsg| {
         let go = on_progress(msg) && !stop.load(Ordering::Relaxed);
@@ -391,8 +453,8 @@ pub fn train(
     let (kb, summary) = match opts.approach {
         Approach::NnFlc => train_bp(opts, &set, stop, &mut keep_going)?,
         Approach::GaFlc => train_ga(opts, &set, flc::FLC_BITS, &mut keep_going, |g| {
-            let (p, _) = flc::decode(g);
-            (flc::controller(g), mamdani_memberships(&p))
+            let (p, _) = flc::decode(g, anchor);
+            (flc::controller(g, anchor), mamdani_memberships(&p))
         })?,
         _ => train_ga(opts, &set, anfis::ANFIS_BITS, &mut keep_going, |g| {
             let (v1, v2, _) = anfis::decode(g);
@@ -403,6 +465,7 @@ pub fn train(
                     angle_width_deg: v2,
                     deviation_width_deg: None,
                     accel_width_mps2: None,
+                    accel_anchor: None,
                 },
             )
         })?,
@@ -420,6 +483,7 @@ fn mamdani_memberships(p: &crate::control::FlcParams) -> Memberships {
         angle_width_deg: p.v2_angle_deg,
         deviation_width_deg: Some(p.w1_deviation_deg),
         accel_width_mps2: Some(p.w2_accel_mps2),
+        accel_anchor: Some(p.accel_anchor),
     }
 }
 
@@ -584,7 +648,7 @@ fn train_ga(
             summary.clone(),
         )
     } else {
-        let (p, present) = flc::decode(&result.best);
+        let (p, present) = flc::decode(&result.best, opts.model.accel_anchor);
         KnowledgeBase::mamdani(
             Approach::GaFlc,
             opts.case,
@@ -677,7 +741,8 @@ mod tests {
             };
             assert_eq!(c1.outputs(&obs, 0.05), c2.outputs(&obs, 0.05));
             // The knowledge base's controller is the one that was trained and evaluated.
-            let set = TrainingSet::new(approach, 12, 4).unwrap();
+            let set = TrainingSet::new(approach, 12, 4, ModelParams::default(), FitnessKind::Eq20)
+                .unwrap();
             let stats: Vec<_> = (0..4)
                 .map(|i| fitness::RunStats::of(&set.run(i, &c2), &set.robot))
                 .collect();

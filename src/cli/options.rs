@@ -1,0 +1,117 @@
+//! The model options shared by `record`, `train` and `experiment` (SPEC 6, 7, 13; revision 2
+//! defaults), as clap types, and the knowledge-base check of a learned approach's options.
+
+use crate::params::{AccelAnchor, AvoidanceMode, ContactPolicy, ModelParams, Prediction};
+
+/// The collision-avoidance scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AvoidanceArg {
+    /// The paper's: one correction against the critical obstacle, checked against every
+    /// sensed obstacle; a remaining conflict stops the robot for the step.
+    Single,
+    /// The correction against the critical obstacle only.
+    Critical,
+    /// The smallest correction clearing every obstacle (revision 1's default).
+    All,
+}
+
+/// How the avoidance predicts obstacles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PredictionArg {
+    /// Straight, reflected off the field walls.
+    Walls,
+    /// Straight, walls ignored (revision 1).
+    Straight,
+}
+
+/// Which contacts end a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ContactsArg {
+    /// The paper's: an obstacle hitting a stationary robot or from behind is recorded and
+    /// ignored; the robot running into an obstacle ends the run.
+    Paper,
+    /// Every contact ends the run (revision 1's default).
+    All,
+}
+
+/// Anchoring of the FLC's acceleration terms when W2 is tuned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AnchorArg {
+    /// VH at a_max (revision 2).
+    Top,
+    /// VL at a_min (revision 1).
+    Bottom,
+}
+
+/// The model options of a run or a training.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ModelArgs {
+    /// Collision-avoidance scheme.
+    #[arg(long, value_enum, default_value_t = AvoidanceArg::Single)]
+    pub avoidance: AvoidanceArg,
+    /// Obstacle prediction of the avoidance.
+    #[arg(long, value_enum, default_value_t = PredictionArg::Walls)]
+    pub prediction: PredictionArg,
+    /// Which contacts end a run.
+    #[arg(long, value_enum, default_value_t = ContactsArg::Paper)]
+    pub contacts: ContactsArg,
+    /// Anchoring of the acceleration terms of a trained FLC (training only; a knowledge
+    /// base carries its own).
+    #[arg(long, value_enum, default_value_t = AnchorArg::Top)]
+    pub accel_anchor: AnchorArg,
+}
+
+impl Default for ModelArgs {
+    fn default() -> Self {
+        Self::from_model(&ModelParams::default())
+    }
+}
+
+impl ModelArgs {
+    /// The model parameters: the defaults with these options.
+    pub fn model(&self) -> ModelParams {
+        ModelParams {
+            avoidance: match self.avoidance {
+                AvoidanceArg::Single => AvoidanceMode::Single,
+                AvoidanceArg::Critical => AvoidanceMode::Critical,
+                AvoidanceArg::All => AvoidanceMode::All,
+            },
+            prediction: match self.prediction {
+                PredictionArg::Walls => Prediction::Walls,
+                PredictionArg::Straight => Prediction::Straight,
+            },
+            contacts: match self.contacts {
+                ContactsArg::Paper => ContactPolicy::Paper,
+                ContactsArg::All => ContactPolicy::All,
+            },
+            accel_anchor: match self.accel_anchor {
+                AnchorArg::Top => AccelAnchor::Top,
+                AnchorArg::Bottom => AccelAnchor::Bottom,
+            },
+            ..ModelParams::default()
+        }
+    }
+
+    /// The options of a model.
+    pub fn from_model(m: &ModelParams) -> Self {
+        Self {
+            avoidance: match m.avoidance {
+                AvoidanceMode::Single => AvoidanceArg::Single,
+                AvoidanceMode::Critical => AvoidanceArg::Critical,
+                AvoidanceMode::All => AvoidanceArg::All,
+            },
+            prediction: match m.prediction {
+                Prediction::Walls => PredictionArg::Walls,
+                Prediction::Straight => PredictionArg::Straight,
+            },
+            contacts: match m.contacts {
+                ContactPolicy::Paper => ContactsArg::Paper,
+                ContactPolicy::All => ContactsArg::All,
+            },
+            accel_anchor: match m.accel_anchor {
+                AccelAnchor::Top => AnchorArg::Top,
+                AccelAnchor::Bottom => AnchorArg::Bottom,
+            },
+        }
+    }
+}
