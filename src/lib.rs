@@ -5,6 +5,7 @@
 //! -> `frame sim` -> `train record` -> `replay analysis experiment` -> `setup cli`.
 
 pub mod analysis;
+pub mod bench;
 pub mod cli;
 pub mod control;
 pub mod experiment;

@@ -282,7 +282,7 @@ fn bad_input_exits_2_with_a_clear_message() {
         (&truncated, "truncated"),
         (&foreign, "not an MCAP file"),
         (&newer_p, "newer than this navrec supports"),
-        (&older_p, "different format versions (1 and 0)"),
+        (&older_p, "different format versions (2 and 0)"),
         (&missing, "missing.mcap"),
     ];
     for (bad, msg) in cases {

@@ -2,6 +2,7 @@
 //! only here (0 success, 1 "different" for diff, 2 error, 130 interrupted). Data to stdout, diagnostics to
 //! stderr; a closed stdout (broken pipe) is a clean exit.
 
+mod bench;
 mod diff;
 mod experiment;
 mod explain;
@@ -59,6 +60,8 @@ pub enum Command {
     Golden(golden::Args),
     /// Train a learned approach (nn-flc, ga-flc, ga-anfis) and write its knowledge base.
     Train(train::Args),
+    /// Measure inference, decision, run, training and replay speed on this machine.
+    Bench(bench::Args),
 }
 
 /// Outcome of a subcommand that succeeded.
@@ -106,6 +109,7 @@ pub fn main() -> ExitCode {
         Command::Explain(a) => explain::run(a),
         Command::Golden(a) => golden::run(a),
         Command::Train(a) => train::run(a),
+        Command::Bench(a) => bench::run(a),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,

@@ -82,6 +82,15 @@ pub struct RunRow {
     pub deadlocks: u32,
     pub ignored_contacts: u32,
     pub path_length_m: f64,
+    /// The run under the `all` contact policy, derived exactly from a `paper` recording (the
+    /// same run cut at its first contact, SPEC 13): its outcome and failure kind.
+    pub all_outcome: Outcome,
+    pub all_failure: String,
+    pub all_time_with_failures_s: f64,
+    /// The collision followed a bounce the avoidance did not foresee.
+    pub unforeseen_bounce: bool,
+    /// The knowledge base's fitness (learned approaches).
+    pub kb_fitness: Option<String>,
     #[serde(skip)]
     pub cpu_ns: Vec<u64>,
 }
@@ -105,6 +114,15 @@ pub struct Cell {
     pub deadlocks: u32,
     pub cpu_median_us: f64,
     pub cpu_p99_us: f64,
+    /// The `all` contact view (derived from `paper` recordings): reached, mean with
+    /// failures, collisions of any kind.
+    pub all_reached: usize,
+    pub all_mean_with_failures_s: f64,
+    pub all_collisions: usize,
+    /// Collisions that followed a bounce the avoidance did not foresee.
+    pub unforeseen_bounce_collisions: usize,
+    /// The fitness of the knowledge bases (learned approaches).
+    pub kb_fitness: Option<String>,
     pub paper_mean_s: Option<f64>,
     pub paper_std_s: Option<f64>,
     /// Our mean counting failures minus the paper's mean.
@@ -215,6 +233,7 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
                 }
                 (Outcome::Collision, _) => "collision".into(),
             };
+            let all_view = all_contacts_view(r, &failure);
             RunRow {
                 file: r
                     .path
@@ -238,6 +257,15 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
                 deadlocks: s.deadlocks,
                 ignored_contacts: s.ignored_contacts,
                 path_length_m: s.path_length_m,
+                all_outcome: all_view.0,
+                all_failure: all_view.1,
+                all_time_with_failures_s: if all_view.0 == Outcome::Reached {
+                    s.travel_time_s
+                } else {
+                    time_limit
+                },
+                unforeseen_bounce: s.collision.as_ref().is_some_and(|c| c.unforeseen_bounce),
+                kb_fitness: r.config.kb_fitness.clone(),
                 cpu_ns: r.decisions.iter().map(|d| d.cpu_time_ns).collect(),
             }
         })
@@ -268,6 +296,8 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
                 .and_then(|(_, v)| v.get(num as usize - 1))
                 .copied();
             let count = |k: &str| rows.iter().filter(|r| r.failure == k).count();
+            let all_times: Vec<f64> = rows.iter().map(|r| r.all_time_with_failures_s).collect();
+            let kb_fitness = rows[0].kb_fitness.clone();
             Cell {
                 obstacles: n,
                 approach: rows[0].approach.clone(),
@@ -285,6 +315,17 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
                 deadlocks: rows.iter().map(|r| r.deadlocks).sum(),
                 cpu_median_us: percentile(&cpu, 50.0) / 1e3,
                 cpu_p99_us: percentile(&cpu, 99.0) / 1e3,
+                all_reached: rows
+                    .iter()
+                    .filter(|r| r.all_outcome == Outcome::Reached)
+                    .count(),
+                all_mean_with_failures_s: mean_std(&all_times).0,
+                all_collisions: rows
+                    .iter()
+                    .filter(|r| r.all_outcome == Outcome::Collision)
+                    .count(),
+                unforeseen_bounce_collisions: rows.iter().filter(|r| r.unforeseen_bounce).count(),
+                kb_fitness,
                 paper_mean_s: paper.map(|p| p.0),
                 paper_std_s: paper.map(|p| p.1),
                 diff_mean_s: paper.map(|p| mf - p.0),
@@ -320,6 +361,26 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
         },
         recs,
     ))
+}
+
+/// The run under the `all` contact policy: a `paper` recording is the same run as under
+/// `all` up to its first contact (SPEC 13), so the first ignored contact, if any, is where
+/// the `all` run ends in a collision (from behind or on a stationary robot). A recording made
+/// under `all` is its own view. Returns (outcome, failure kind).
+pub fn all_contacts_view(r: &Recording, failure: &str) -> (Outcome, String) {
+    use crate::frame::EventKind;
+    let first_ignored = r
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::IgnoredContact)
+        .map(|e| e.t)
+        .fold(None, |m: Option<f64>, t| Some(m.map_or(t, |m| m.min(t))));
+    match (r.config.contacts, first_ignored) {
+        (crate::params::ContactPolicy::Paper, Some(_)) => {
+            (Outcome::Collision, "collision_from_behind".into())
+        }
+        _ => (r.summary.outcome, failure.to_string()),
+    }
 }
 
 /// Names the first top-level section of the configuration that differs.
@@ -417,7 +478,7 @@ fn opt(v: Option<f64>) -> String {
 pub fn markdown(r: &Report, plots: &[String]) -> String {
     let mut s = String::from("# navrec experiment report\n\n");
     s += &format!(
-        "Computed from the {} recordings in `{}` (format v{}). Travel times in seconds; a failed run counts as the {:.0} s time limit in the \"with failures\" columns (the paper's view). Standard deviations are sample (n-1). Failures: `timeout`; `collision` = the robot, moving, ran into an obstacle; `behind` = an obstacle hit the robot from behind or while it stood still (the paper neglects these). CPU time is per decision on this machine.\n\n",
+        "Computed from the {} recordings in `{}` (format v{}). Travel times in seconds; a failed run counts as the {:.0} s time limit in the \"with failures\" columns (the paper's view). Standard deviations are sample (n-1). Failures: `timeout`; `collision` = the robot, moving, ran into an obstacle; `behind` = an obstacle hit the robot from behind or while it stood still (the paper neglects these). `after unforeseen bounce` = collisions whose obstacle had bounced (off another obstacle, or off a wall the prediction ignored) since the decision. The `all` view columns are the same runs under the contact policy `all` (every contact ends the run), derived exactly from `paper` recordings: a run under `all` is the same run cut at its first contact. CPU time is per decision on this machine.\n\n",
         r.runs.len(),
         r.dir.display(),
         r.format_version,
@@ -436,12 +497,16 @@ pub fn markdown(r: &Report, plots: &[String]) -> String {
         v
     };
     for n in ns {
-        s += &format!("## {n} obstacles\n\n| approach | runs | reached | mean | std | mean with failures | std with failures | paper mean | paper std | diff | timeouts | collisions | behind | stalls | deadlocks | CPU median us | CPU p99 us |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        s += &format!("## {n} obstacles\n\n| approach | runs | reached | mean | std | mean with failures | std with failures | paper mean | paper std | diff | timeouts | collisions | behind | after unforeseen bounce | `all` view: reached | `all` view: mean with failures | stalls | deadlocks | CPU median us | CPU p99 us |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
         for c in r.table.iter().filter(|c| c.obstacles == n) {
             s += &format!(
-                "| A{} {} | {} | {} | {} | {} | {:.3} | {:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.1} |\n",
+                "| A{} {}{} | {} | {} | {} | {} | {:.3} | {:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3} | {} | {} | {:.1} | {:.1} |\n",
                 c.approach_number,
                 c.approach,
+                c.kb_fitness
+                    .as_ref()
+                    .map(|f| format!(" (fitness {f})"))
+                    .unwrap_or_default(),
                 c.runs,
                 c.reached,
                 opt(c.mean_s),
@@ -454,6 +519,9 @@ pub fn markdown(r: &Report, plots: &[String]) -> String {
                 c.timeouts,
                 c.collisions,
                 c.collisions_from_behind,
+                c.unforeseen_bounce_collisions,
+                c.all_reached,
+                c.all_mean_with_failures_s,
                 c.stalls,
                 c.deadlocks,
                 c.cpu_median_us,

@@ -18,7 +18,10 @@ pub struct Choice {
 }
 
 /// The predicted conflicts of one direction with the `checked` obstacles and the smallest
-/// clearance among them.
+/// clearance among them. With `need_min` false (an unrecorded run, where the minimum is
+/// never read) only the conflicts are exact and the minimum is returned as infinite: every
+/// obstacle whose lower bound reaches the margin is skipped, which leaves the conflicts, and
+/// so every decision, bit-identical.
 pub fn conflicts_of(
     plan: &StepPlan,
     start: Vec2,
@@ -26,25 +29,35 @@ pub fn conflicts_of(
     checked: &[usize],
     robot_radius: f64,
     model: &ModelParams,
+    need_min: bool,
 ) -> (Vec<usize>, f64) {
     let margin = model.avoidance_clearance_m;
-    let samples = plan.samples(model.prediction_sample_secs);
     let mut conflicts = Vec::new();
     let mut min_clear = f64::INFINITY;
+    let (reach, horizon) = (plan.length(), plan.duration());
+    let bound = |i: usize| {
+        clearance_lower_bound(start, reach, horizon, &snapshot[i], robot_radius) - BOUND_SLACK_M
+    };
+    let pred = Predictor::new(model, plan.t0);
+    let mut samples: Option<Vec<(f64, Vec2)>> = None;
+    let mut exact = |i: usize| {
+        let samples = samples.get_or_insert_with(|| plan.samples(model.prediction_sample_secs));
+        predicted_clearance(&pred, samples, &snapshot[i], robot_radius)
+    };
+    if !need_min {
+        for &i in checked {
+            if bound(i) < margin && exact(i) < margin {
+                conflicts.push(i);
+            }
+        }
+        return (conflicts, min_clear);
+    }
     // Exact clearances only where they can matter: an obstacle whose lower bound exceeds
     // both the margin and the running minimum can neither conflict nor lower the minimum, so
     // skipping it leaves every result bit-identical. The obstacle of the smallest bound goes
     // first to set the minimum early.
-    let (reach, horizon) = (plan.length(), plan.duration());
-    let bounds: Vec<f64> = checked
-        .iter()
-        .map(|&i| {
-            clearance_lower_bound(start, reach, horizon, &snapshot[i], robot_radius) - BOUND_SLACK_M
-        })
-        .collect();
+    let bounds: Vec<f64> = checked.iter().map(|&i| bound(i)).collect();
     let first = (0..checked.len()).min_by(|&a, &b| bounds[a].total_cmp(&bounds[b]));
-    let pred = Predictor::new(model, plan.t0);
-    let exact = |i: usize| predicted_clearance(&pred, &samples, &snapshot[i], robot_radius);
     let first_clear = first.map(|k| exact(checked[k]));
     if let Some(c) = first_clear {
         min_clear = c;
@@ -69,7 +82,9 @@ pub fn conflicts_of(
 /// side, up to `avoidance_max_deg`) whose plan (`plan_for(correction_deg)`) is free of
 /// predicted conflicts with the `checked` obstacles, keeps the robot in the field and is
 /// feasible. Every rejected direction is recorded in `msg.blocked`. Returns the choice (None:
-/// no free direction) and the conflicts of the uncorrected direction.
+/// no free direction) and the conflicts of the uncorrected direction. With `record` false the
+/// clearances are computed only where they decide (both sides of a magnitude free).
+#[allow(clippy::too_many_arguments)]
 pub fn search(
     plan_for: impl Fn(f64) -> StepPlan,
     start: Vec2,
@@ -77,15 +92,22 @@ pub fn search(
     checked: &[usize],
     robot_radius: f64,
     model: &ModelParams,
+    record: bool,
     msg: &mut AvoidanceMsg,
 ) -> (Option<Choice>, Vec<usize>) {
-    let evaluate = |corr: f64| {
-        let plan = plan_for(corr);
-        let (conflicts, min_clear) =
-            conflicts_of(&plan, start, snapshot, checked, robot_radius, model);
-        (plan, conflicts, min_clear)
+    let conflicts = |plan: &StepPlan, need_min: bool| {
+        conflicts_of(
+            plan,
+            start,
+            snapshot,
+            checked,
+            robot_radius,
+            model,
+            need_min,
+        )
     };
-    let (plan0, conflicts0, clear0) = evaluate(0.0);
+    let plan0 = plan_for(0.0);
+    let (conflicts0, clear0) = conflicts(&plan0, record);
     if conflicts0.is_empty() && plan0.inside_field() {
         return (
             Some(Choice {
@@ -108,10 +130,20 @@ pub fn search(
         let mut pair: Vec<(f64, StepPlan, Vec<usize>, f64)> = [-mag, mag]
             .into_iter()
             .map(|c| {
-                let (p, cf, mc) = evaluate(c);
+                let p = plan_for(c);
+                let (cf, mc) = conflicts(&p, record);
                 (c, p, cf, mc)
             })
             .collect();
+        let ok = |p: &StepPlan, cf: &[usize]| {
+            cf.is_empty() && p.inside_field() && p.kinematically_feasible()
+        };
+        if !record && pair.iter().all(|(_, p, cf, _)| ok(p, cf)) {
+            // Both sides free: the larger clearance decides, so compute it.
+            for e in pair.iter_mut() {
+                e.3 = conflicts(&e.1, true).1;
+            }
+        }
         // At equal magnitude, prefer the side with the larger predicted clearance.
         pair.sort_by(|a, b| {
             b.3.partial_cmp(&a.3)
@@ -119,7 +151,7 @@ pub fn search(
                 .then(a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal))
         });
         for (c, p, cf, mc) in pair {
-            if cf.is_empty() && p.inside_field() && p.kinematically_feasible() {
+            if ok(&p, &cf) {
                 return (
                     Some(Choice {
                         correction_deg: c,
@@ -193,7 +225,7 @@ impl Predictor {
         if hi <= lo {
             return;
         }
-        // At most a few bounces in one step; the bound guards against a degenerate speed.
+        // At most a few bounces in one step; the cap guards against degenerate input.
         for _ in 0..64 {
             let mut next: Option<(f64, usize)> = None;
             for axis in 0..2 {
@@ -281,8 +313,8 @@ pub fn predicted_clearance(
     best - robot_radius - o.radius
 }
 
-/// Squared [`min_distance_linear`] (the minimum of the square roots is the square root of
-/// the minimum, bit for bit, so callers take one root at the end).
+/// Squared `math::min_distance_linear` (the minimum of the square roots is the square root
+/// of the minimum, bit for bit, so callers take one root at the end).
 fn min_distance_sq_linear(a0: Vec2, a1: Vec2, b0: Vec2, b1: Vec2) -> f64 {
     let d0 = a0 - b0;
     let dd = (a1 - a0) - (b1 - b0);

@@ -210,6 +210,7 @@ impl Sim<'_> {
             &checked,
             self.setup.robot.radius_m,
             &self.setup.model,
+            self.record,
             &mut msg,
         );
         let conflict_with_critical = sensed
@@ -230,6 +231,7 @@ impl Sim<'_> {
                     &everyone,
                     self.setup.robot.radius_m,
                     &self.setup.model,
+                    self.record,
                 );
                 c.min_clearance = min_clear;
                 if !left.is_empty() {

@@ -89,18 +89,26 @@ fn runs_are_deterministic() {
 
 #[test]
 fn recording_off_gives_the_same_outcome() {
-    let m = ModelParams::default();
-    let sc = Scenario::generate(16, 9, &m).unwrap();
-    let mut a = Vec::new();
-    let ra = run(&setup(Approach::Flc, sc.clone()), None, &mut a, true).unwrap();
-    let rb = run(
-        &setup(Approach::Flc, sc),
-        None,
-        &mut crate::frame::NullSink,
-        false,
-    )
-    .unwrap();
-    assert_eq!(ra, rb);
+    // Unrecorded runs skip traces, sentences and clearances nobody reads (training's fast
+    // path); every decision and the summary must still be those of the recorded run.
+    use crate::params::{AvoidanceMode, Prediction};
+    for avoidance in AvoidanceMode::ALL {
+        for prediction in [Prediction::Walls, Prediction::Straight] {
+            for seed in 0..8 {
+                let m = ModelParams::default();
+                let sc = Scenario::generate(16, seed, &m).unwrap();
+                for approach in [Approach::Default, Approach::Flc] {
+                    let mut s = setup(approach, sc.clone());
+                    s.model.avoidance = avoidance;
+                    s.model.prediction = prediction;
+                    let mut a = Vec::new();
+                    let ra = run(&s, None, &mut a, true).unwrap();
+                    let rb = run(&s, None, &mut crate::frame::NullSink, false).unwrap();
+                    assert_eq!(ra, rb, "{approach} {avoidance} {prediction} seed {seed}");
+                }
+            }
+        }
+    }
 }
 
 #[test]

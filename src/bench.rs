@@ -1,0 +1,283 @@
+//! `navrec bench`: what navrec's speed targets are measured with (issue 10), on this
+//! machine, in under a minute: fuzzy inference, the whole decision, one run unrecorded and
+//! recorded, training throughput and replay throughput. Each figure names the scenario and
+//! the repetition count it used. Wall-clock figures, so they vary from run to run and with
+//! the machine's load; never asserted by a test.
+
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Instant;
+
+use rand::SeedableRng;
+use serde::Serialize;
+
+use crate::control::{Approach, Controller, ManualFlc, Observation};
+use crate::frame::{Frame, NullSink};
+use crate::math::Vec2;
+use crate::params::{ModelParams, RobotParams};
+use crate::record::{McapSink, Recording};
+use crate::sim::{self, RunSetup};
+use crate::train::{self, ga::Genome, FitnessKind, TrainOptions};
+use crate::world::{test_seed, Scenario};
+
+/// One measured figure.
+#[derive(Debug, Clone, Serialize)]
+pub struct Figure {
+    pub what: String,
+    pub value: f64,
+    pub unit: String,
+    /// What it ran on and how often.
+    pub workload: String,
+}
+
+/// Why a benchmark could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error("cannot build a benchmark scenario: {0}")]
+    Scenario(#[from] crate::world::ScenarioError),
+    #[error("cannot write a benchmark recording: {0}")]
+    Recording(#[from] crate::record::RecordingError),
+    #[error("cannot replay the benchmark recordings: {0}")]
+    Replay(#[from] crate::replay::ReplayError),
+    #[error("cannot train: {0}")]
+    Train(#[from] crate::train::TrainError),
+    #[error("cannot use the temporary directory {dir}: {source}")]
+    Io { dir: String, source: std::io::Error },
+}
+
+fn figure(what: &str, value: f64, unit: &str, workload: String) -> Figure {
+    Figure {
+        what: what.into(),
+        value,
+        unit: unit.into(),
+        workload,
+    }
+}
+
+fn setup(approach: Approach, n: usize, i: u64) -> Result<RunSetup, BenchError> {
+    let model = ModelParams::default();
+    let robot = RobotParams::default();
+    let scenario = Scenario::generate(n, test_seed(i), &model)?;
+    let controller = match approach {
+        Approach::Flc => Controller::Flc(Box::new(ManualFlc::manual())),
+        Approach::PotentialField => {
+            Controller::PotentialField(crate::setup::potential_field(&robot, &model))
+        }
+        _ => Controller::Default,
+    };
+    let mut s = RunSetup::new(approach, controller, scenario);
+    s.model = model;
+    Ok(s)
+}
+
+/// A fixed ANFIS (a seeded random 610-bit string), so the figure needs no knowledge base.
+fn anfis() -> Controller {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    train::anfis::controller(&Genome::random(train::anfis::ANFIS_BITS, &mut rng))
+}
+
+/// ns per call of `f` over `reps` calls.
+fn per_call_ns(reps: usize, mut f: impl FnMut(usize)) -> f64 {
+    let t = Instant::now();
+    for i in 0..reps {
+        f(i);
+    }
+    t.elapsed().as_nanos() as f64 / reps as f64
+}
+
+fn inference(out: &mut Vec<Figure>) {
+    let flc = ManualFlc::manual();
+    let reps = 200_000;
+    let input = |i: usize| (0.05 + (i % 97) as f64 * 0.03, -80.0 + (i % 89) as f64 * 1.8);
+    let ns = per_call_ns(reps, |i| {
+        let (d, a) = input(i);
+        black_box(flc.infer(black_box(d), black_box(a)).outputs);
+    });
+    out.push(figure(
+        "FLC inference (Mamdani, 20 rules)",
+        ns,
+        "ns",
+        format!("{reps} inputs on a 97 x 89 grid"),
+    ));
+    let net = anfis();
+    let ns = per_call_ns(reps, |i| {
+        let (d, a) = input(i);
+        let obs = Observation {
+            distance_m: d,
+            angle_deg: a,
+            robot: Vec2::zeros(),
+            goal: Vec2::new(18.0, 18.0),
+            obstacle: Vec2::new(1.0, 1.0),
+            obstacle_radius: 0.5,
+            robot_radius: 0.05,
+        };
+        black_box(net.outputs(black_box(&obs), 0.05));
+    });
+    out.push(figure(
+        "ANFIS inference (TSK, 20 rules)",
+        ns,
+        "ns",
+        format!("{reps} inputs, a seeded random 610-bit string"),
+    ));
+}
+
+fn median(v: &mut [u64]) -> f64 {
+    v.sort_unstable();
+    if v.is_empty() {
+        0.0
+    } else {
+        v[v.len() / 2] as f64
+    }
+}
+
+fn decisions(out: &mut Vec<Figure>) -> Result<(), BenchError> {
+    for n in [4, 16] {
+        let scenarios = 10;
+        let mut cpu = Vec::new();
+        for i in 0..scenarios {
+            let s = setup(Approach::Flc, n, i)?;
+            let mut frames: Vec<Frame> = Vec::new();
+            let Ok(_) = sim::run(&s, None, &mut frames, true);
+            cpu.extend(frames.iter().filter_map(|f| match f {
+                Frame::Decision(d) => Some(d.cpu_time_ns),
+                _ => None,
+            }));
+        }
+        let count = cpu.len();
+        out.push(figure(
+            &format!("whole decision at N = {n} (flc, median recorded CPU time)"),
+            median(&mut cpu) / 1e3,
+            "us",
+            format!(
+                "{count} decisions of flc on test scenarios 0-{}",
+                scenarios - 1
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn runs(out: &mut Vec<Figure>, dir: &Path) -> Result<(), BenchError> {
+    let mut s = setup(Approach::Flc, 16, 0)?;
+    s.cpu_timing = false;
+    let traj = s.trajectory();
+    let reps = 200;
+    let ns = per_call_ns(reps, |_| {
+        let Ok(r) = sim::run(&s, Some(&traj), &mut NullSink, false);
+        black_box(r.summary.travel_time_s);
+    });
+    out.push(figure(
+        "one run, not recorded (flc, N = 16, trajectory shared)",
+        ns / 1e3,
+        "us",
+        format!("{reps} runs of test scenario 0"),
+    ));
+    let path = dir.join("bench-run.mcap");
+    let reps = 30;
+    let t = Instant::now();
+    for _ in 0..reps {
+        let mut sink = McapSink::create(&path)?;
+        let r = sim::run(&s, None, &mut sink, true)?;
+        sink.finish()?;
+        black_box(r.summary.travel_time_s);
+    }
+    out.push(figure(
+        "one run, recorded to MCAP (flc, N = 16)",
+        t.elapsed().as_nanos() as f64 / reps as f64 / 1e3,
+        "us",
+        format!("{reps} runs of test scenario 0, trajectory, simulation and zstd MCAP file"),
+    ));
+    Ok(())
+}
+
+fn training(out: &mut Vec<Figure>) -> Result<(), BenchError> {
+    let mut o = TrainOptions::paper(Approach::GaFlc, 16, 1);
+    o.ga.generations = 3;
+    o.fitness = FitnessKind::Eq20;
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let t = Instant::now();
+    let trained = train::train(&o, &stop, |_| true)?;
+    let secs = t.elapsed().as_secs_f64();
+    let s = &trained.summary;
+    out.push(figure(
+        "training throughput: simulated runs (ga-flc, N = 16)",
+        s.simulated_runs as f64 / secs,
+        "runs/s",
+        format!(
+            "population 60, 3 generations, 100 training scenarios: {} simulated + {} answered from the decision trees in {secs:.2} s",
+            s.simulated_runs, s.reused_runs
+        ),
+    ));
+    out.push(figure(
+        "training throughput: evaluated runs (ga-flc, N = 16)",
+        (s.simulated_runs + s.reused_runs) as f64 / secs,
+        "runs/s",
+        "the same training, simulated and reused runs together".into(),
+    ));
+    Ok(())
+}
+
+fn replay(out: &mut Vec<Figure>, dir: &Path) -> Result<(), BenchError> {
+    let mut recs = Vec::new();
+    for (k, a) in [Approach::Default, Approach::Flc, Approach::PotentialField]
+        .into_iter()
+        .enumerate()
+    {
+        for n in [4, 8, 12, 16] {
+            for i in 0..5 {
+                let mut s = setup(a, n, i)?;
+                s.cpu_timing = false;
+                let path = dir.join(format!("bench-{k}-{n}-{i}.mcap"));
+                let mut sink = McapSink::create(&path)?;
+                sim::run(&s, None, &mut sink, true)?;
+                sink.finish()?;
+                recs.push(Recording::read(&path)?);
+            }
+        }
+    }
+    let rrd = dir.join("bench.rrd");
+    let t = Instant::now();
+    let stats = crate::replay::replay(&recs, &crate::replay::Target::Save(rrd))?;
+    let secs = t.elapsed().as_secs_f64();
+    out.push(figure(
+        "replay --save throughput (messages)",
+        stats.messages as f64 / secs,
+        "msg/s",
+        format!(
+            "{} recordings (default, flc, potential-field x N 4-16 x 5 test scenarios), {} messages in {secs:.3} s",
+            stats.recordings, stats.messages
+        ),
+    ));
+    out.push(figure(
+        "replay --save throughput (Rerun rows)",
+        stats.rows as f64 / secs,
+        "rows/s",
+        format!("{} rows", stats.rows),
+    ));
+    Ok(())
+}
+
+/// Runs every benchmark; `dir` holds the temporary files.
+pub fn run_all(dir: &Path) -> Result<Vec<Figure>, BenchError> {
+    let mut out = Vec::new();
+    inference(&mut out);
+    decisions(&mut out)?;
+    runs(&mut out, dir)?;
+    training(&mut out)?;
+    replay(&mut out, dir)?;
+    Ok(out)
+}
+
+/// The figures as a Markdown table.
+pub fn table(figures: &[Figure]) -> String {
+    let mut s = String::from("| what | value | unit | workload |\n|---|---|---|---|\n");
+    for f in figures {
+        let v = if f.value >= 100.0 {
+            format!("{:.0}", f.value)
+        } else {
+            format!("{:.2}", f.value)
+        };
+        s += &format!("| {} | {v} | {} | {} |\n", f.what, f.unit, f.workload);
+    }
+    s
+}
