@@ -20,6 +20,14 @@ fn golden(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// A recording of format 1 (revision 1's model: avoidance `all`, contacts `all`), kept as a
+/// fixture: the explanations of its deadlock and collision must still be given.
+fn format1(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/format1")
+        .join(name)
+}
+
 /// default, N=16, seed 25: at step 8 obstacle 5 and the field boundary block every direction.
 #[test]
 fn stall_names_the_blocking_obstacle_and_why_no_direction_was_free() {
@@ -96,7 +104,8 @@ fn deadlock_after_a_stall_names_the_obstacle_and_the_causes() {
 /// the planner asks for -90 deg, the plans are infeasible and the robot stands still.
 #[test]
 fn potential_field_deadlock_is_explained_by_its_recorded_forces() {
-    let r = Recording::read(&golden("potential-field-n16-s83.mcap")).unwrap();
+    let r = Recording::read(&format1("potential-field-n16-s83.mcap")).unwrap();
+    assert_eq!(r.config.format_version, 1);
     let e = explain(&r, None).unwrap();
     let dl = &e.outcome.deadlock_episodes[0];
     assert_eq!((dl.first_step, dl.last_step), (14, 16));
@@ -131,8 +140,12 @@ fn potential_field_deadlock_is_explained_by_its_recorded_forces() {
 
 #[test]
 fn collision_names_obstacle_side_motion_and_prediction() {
-    let r = Recording::read(&golden("default-n16-s1000001.mcap")).unwrap();
-    let c = r.summary.collision.clone().expect("this golden collides");
+    let r = Recording::read(&format1("default-n16-s1000001.mcap")).unwrap();
+    let c = r
+        .summary
+        .collision
+        .clone()
+        .expect("this recording collides");
     let e = explain(&r, None).unwrap();
     let a = e.outcome.collision.expect("collision account");
     assert_eq!(a.obstacle, c.obstacle);

@@ -57,23 +57,25 @@ pub struct Segment {
 impl Segment {
     /// Pose and speed `tau` seconds into the segment (exact).
     pub fn at(&self, tau: f64) -> (Vec2, f64, f64) {
+        self.at_dir(tau, unit(self.heading0_rad))
+    }
+
+    /// [`Segment::at`] with the unit vector of the start heading given (`unit(heading0_rad)`,
+    /// computed once by callers that evaluate a segment many times; the same numbers).
+    pub fn at_dir(&self, tau: f64, dir0: Vec2) -> (Vec2, f64, f64) {
         let tau = tau.clamp(0.0, self.duration);
         let w = self.turn_rate_rps;
         if w != 0.0 && self.v0_mps > 0.0 {
             let th = self.heading0_rad + w * tau;
             let r = self.v0_mps / w;
-            let p = self.p0
-                + Vec2::new(
-                    r * (th.sin() - self.heading0_rad.sin()),
-                    r * (self.heading0_rad.cos() - th.cos()),
-                );
+            let p = self.p0 + Vec2::new(r * (th.sin() - dir0.y), r * (dir0.x - th.cos()));
             (p, wrap_pi(th), self.v0_mps)
         } else if w != 0.0 {
             (self.p0, wrap_pi(self.heading0_rad + w * tau), 0.0)
         } else {
             let s = self.v0_mps * tau + 0.5 * self.accel_mps2 * tau * tau;
             let v = (self.v0_mps + self.accel_mps2 * tau).max(0.0);
-            (self.p0 + unit(self.heading0_rad) * s, self.heading0_rad, v)
+            (self.p0 + dir0 * s, self.heading0_rad, v)
         }
     }
 
@@ -233,14 +235,24 @@ impl StepPlan {
         self.checks.iter().find(|c| !c.ok)
     }
 
+    /// The number of [`StepPlan::samples`].
+    fn samples_len(&self, max_dt: f64) -> usize {
+        self.segments
+            .iter()
+            .map(|s| ((s.duration / max_dt).ceil() as usize).max(1))
+            .sum::<usize>()
+            + 1
+    }
+
     /// Samples of (t, position) along the plan, at most `max_dt` apart, plus the end.
     pub fn samples(&self, max_dt: f64) -> Vec<(f64, Vec2)> {
-        let mut out = Vec::new();
+        let mut out = Vec::with_capacity(self.samples_len(max_dt));
         for s in &self.segments {
             let n = ((s.duration / max_dt).ceil() as usize).max(1);
+            let dir0 = unit(s.heading0_rad);
             for i in 0..n {
                 let tau = s.duration * i as f64 / n as f64;
-                out.push((s.t0 + tau, s.at(tau).0));
+                out.push((s.t0 + tau, s.at_dir(tau, dir0).0));
             }
         }
         if let Some(s) = self.segments.last() {

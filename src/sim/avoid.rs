@@ -210,6 +210,19 @@ impl Predictor {
         q.p + q.v * (t - q.t)
     }
 
+    /// Whether the predicted path bounces off a wall before `t_end` (no allocation: most
+    /// obstacles do not bounce within a step).
+    fn bounces_before(&self, o: &ObstacleSnapshot, t_end: f64) -> bool {
+        let Some(f) = self.field else { return false };
+        let (lo, hi) = (o.radius, f - o.radius);
+        let horizon = t_end - self.t0;
+        (0..2).any(|axis| {
+            let (p, v) = (o.pos[axis], o.vel[axis]);
+            // Conservative by a nanometre: `false` means no bounce for certain.
+            (v > 0.0 && p + v * horizon >= hi - 1e-9) || (v < 0.0 && p + v * horizon <= lo + 1e-9)
+        })
+    }
+
     /// The predicted path from `t0` to `t_end` as straight pieces, the first starting at
     /// `t0`, one more after every wall bounce.
     fn pieces(&self, o: &ObstacleSnapshot, t_end: f64, out: &mut Vec<Piece>) {
@@ -269,8 +282,10 @@ pub fn predicted_clearance(
 ) -> f64 {
     let t_end = samples.last().map(|s| s.0).unwrap_or(pred.t0);
     let mut pieces = Vec::new();
-    pred.pieces(o, t_end, &mut pieces);
-    let best_sq = if pieces.len() == 1 {
+    if pred.bounces_before(o, t_end) {
+        pred.pieces(o, t_end, &mut pieces);
+    }
+    let best_sq = if pieces.len() <= 1 {
         // Straight: the obstacle is linear over every sample interval.
         let at = |t: f64| o.pos + o.vel * (t - pred.t0);
         let mut best = f64::INFINITY;
@@ -362,6 +377,23 @@ pub fn first_contact(
     // only find positive gaps).
     let (start, _, _) = plan.at(plan.t0);
     let reach = plan.length() + traj.speed_bound() * (t_end - plan.t0);
+    // `plan.at`, with every segment's start direction computed once.
+    let dirs: Vec<Vec2> = plan
+        .segments
+        .iter()
+        .map(|s| crate::math::unit(s.heading0_rad))
+        .collect();
+    let robot_at = |t: f64| -> Vec2 {
+        for (s, &d) in plan.segments.iter().zip(&dirs) {
+            if t <= s.t0 + s.duration {
+                return s.at_dir(t - s.t0, d).0;
+            }
+        }
+        plan.segments
+            .last()
+            .map(|s| s.end().0)
+            .unwrap_or_else(Vec2::zeros)
+    };
     for i in 0..traj.len() {
         let r = robot_radius + traj.radius(i);
         if (start - traj.position(i, plan.t0)).norm() - r - reach > BOUND_SLACK_M {
@@ -373,7 +405,7 @@ pub fn first_contact(
             if hit.is_some_and(|(th, _)| t >= th) {
                 break;
             }
-            let gap = (plan.at(t).0 - traj.position(i, t)).norm() - r;
+            let gap = (robot_at(t) - traj.position(i, t)).norm() - r;
             if gap <= 0.0 {
                 if !inside {
                     if counts(t, i) {
