@@ -1,5 +1,6 @@
-//! Replay throughput: recorded messages per second into an .rrd, and the time to replay a
-//! 16-obstacle run (read the MCAP, convert, write and close the .rrd).
+//! Replay throughput: recorded messages per second into an .rrd, for one 16-obstacle run
+//! (read the MCAP, convert, write and close the .rrd) and for an experiment's worth of
+//! recordings (6 approaches x 4 scenarios through `replay::replay_files`).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -46,6 +47,23 @@ fn bench(c: &mut Criterion) {
             stream.flush_blocking().expect("flush");
             black_box((s, storage.take().len()))
         })
+    });
+    // Many files, several scenarios: the case `navrec replay` of an experiment meets.
+    let mut files = Vec::new();
+    for approach in Approach::ALL {
+        for seed in 1_000_000..1_000_004 {
+            let p = dir.path().join(format!("{approach}-n16-s{seed}.mcap"));
+            record(&p, approach, 16, seed);
+            files.push(p);
+        }
+    }
+    let messages: u64 = files
+        .iter()
+        .map(|f| Recording::read(f).expect("read").frames.len() as u64)
+        .sum();
+    g.throughput(Throughput::Elements(messages));
+    g.bench_function("24_files_replay_files_to_rrd", |b| {
+        b.iter(|| black_box(replay::replay_files(&files, &out).expect("replay")))
     });
     g.finish();
 }

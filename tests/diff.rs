@@ -323,3 +323,99 @@ fn diff_json_matches_its_schema() {
     let errors: Vec<String> = validator.iter_errors(&v).map(|e| e.to_string()).collect();
     assert!(errors.is_empty(), "{errors:?}");
 }
+
+/// The checks of a turning step and of a straight one (a turn adds the curvature and turn
+/// speed checks), from one run of the default behaviour.
+fn turning_and_straight_checks() -> (Vec<Frame>, u32, Vec<navrec::robot::ConstraintCheck>) {
+    let frames = frames_of(&setup(Approach::Default, 16, 1_000_000));
+    let checks = |turning: bool| {
+        frames
+            .iter()
+            .find_map(|f| match f {
+                Frame::Constraints(c)
+                    if !c.plan_rejected
+                        && c.checks.iter().any(|k| k.name == "curvature_speed_mps") == turning =>
+                {
+                    Some((c.step, c.checks.clone()))
+                }
+                _ => None,
+            })
+            .expect("a turning and a straight step")
+    };
+    let (k, _) = checks(true);
+    let (_, straight) = checks(false);
+    (frames, k, straight)
+}
+
+#[test]
+fn issue_14_constraint_checks_are_matched_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let (frames, k, straight) = turning_and_straight_checks();
+    let mut edited = frames.clone();
+    let mut turning = Vec::new();
+    for f in edited.iter_mut() {
+        if let Frame::Constraints(c) = f {
+            if c.step == k {
+                turning = c.checks.clone();
+                c.checks = straight.clone();
+            }
+        }
+    }
+    let (a, b) = (p(dir.path(), "a.mcap"), p(dir.path(), "b.mcap"));
+    write(&a, &frames);
+    write(&b, &edited);
+    let (c, v, err) = diff_json(&a, &b, &["--fail-on-change"]);
+    assert_eq!(c, 1, "{err}");
+    let v = v.unwrap();
+    let step = v["divergences"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|d| d["step"] == k)
+        .expect("the edited step diverges");
+    let text = step["fields"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["field"] == "constraints")
+        .expect("constraints differ")["text"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let fmt = |c: &navrec::robot::ConstraintCheck| {
+        format!("{:.4}{}", c.value, if c.ok { "" } else { " (violated)" })
+    };
+    let mut only_a = Vec::new();
+    for ca in &turning {
+        match straight.iter().find(|cb| cb.name == ca.name) {
+            Some(cb) if (ca.value - cb.value).abs() > 1e-9 || ca.ok != cb.ok => {
+                let want = format!("{} {} vs {}", ca.name, fmt(ca), fmt(cb));
+                assert!(text.contains(&want), "{want:?} not in {text:?}");
+            }
+            Some(_) => assert!(!text.contains(&format!("{} ", ca.name)), "{text}"),
+            None => only_a.push(format!("{} {}", ca.name, fmt(ca))),
+        }
+    }
+    assert!(
+        !only_a.is_empty(),
+        "the turning step has no checks of its own"
+    );
+    let want = format!("only in A: {}", only_a.join(", "));
+    assert!(text.contains(&want), "{want:?} not in {text:?}");
+    assert!(!text.contains("only in B"), "{text}");
+}
+
+#[test]
+fn issue_14_a_robot_that_kept_its_heading_is_not_said_to_turn_straight() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (p(dir.path(), "default.mcap"), p(dir.path(), "flc.mcap"));
+    record(&setup(Approach::Default, 8, 3), &a);
+    record(&setup(Approach::Flc, 8, 3), &b);
+    let (_, v, err) = diff_json(&a, &b, &[]);
+    let text = v.expect(&err)["explanation"].as_str().unwrap().to_string();
+    assert!(!text.contains("turned straight"), "{text}");
+    assert!(
+        text.contains("kept its heading") || text.contains("toward G"),
+        "{text}"
+    );
+}

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-use navrec::frame::{Frame, FrameSink};
+use navrec::frame::{EventMsg, Frame, FrameSink};
 use navrec::record::{McapSink, Recording};
 use navrec::replay::rrd;
 use rerun::components::{Position2D, Scalar, Vector2D};
@@ -62,50 +62,54 @@ fn rrd_round_trip_of_a_16_obstacle_run() {
     assert!(rrd::has_blueprint(&msgs), "no blueprint in the .rrd");
     let rows = rrd::entity_rows(&chunks);
     let n = r.decisions.len();
+    let world = "/n16/s1000001/world";
+    let root = "/n16/s1000001/flc";
     for e in [
-        "/flc/scene/field",
-        "/flc/scene/start",
-        "/flc/scene/goal",
-        "/flc/scene/robot",
-        "/flc/scene/robot/body",
-        "/flc/scene/robot/heading",
-        "/flc/scene/obstacles/ids",
-        "/flc/scene/robot/path",
-        "/flc/scene/obstacles",
-        "/flc/scene/obstacles/velocity",
-        "/flc/scene/critical",
-        "/flc/scene/search/extended",
-        "/flc/scene/search/cone",
-        "/flc/scene/decision/planned",
-        "/flc/scene/decision/corrected",
-        "/flc/plots/inputs/distance_m",
-        "/flc/plots/outputs/deviation_deg",
-        "/flc/plots/outputs/accel_mps2",
-        "/flc/plots/constraints/steering_rate_dps",
-        "/flc/decision",
-        "/flc/events",
-        "/flc/scene/events",
+        "field",
+        "start",
+        "goal",
+        "obstacles",
+        "obstacles/ids",
+        "obstacles/velocity",
     ] {
-        assert!(
-            rows.contains_key(e),
-            "missing entity {e}; have {:?}",
-            rows.keys()
-        );
+        let e = format!("{world}/{e}");
+        assert!(rows.contains_key(&e), "missing {e}; have {:?}", rows.keys());
+    }
+    for e in [
+        "scene/robot",
+        "scene/robot/path",
+        "scene/robot/path/trail",
+        "scene/arrows",
+        "scene/search",
+        "scene/search/cone",
+        "plots/inputs",
+        "plots/outputs/deviation_deg",
+        "plots/outputs/accel_mps2",
+        "plots/constraints/steering_rate_dps",
+        "decision",
+        "events",
+        "scene/events",
+    ] {
+        let e = format!("{root}/{e}");
+        assert!(rows.contains_key(&e), "missing {e}; have {:?}", rows.keys());
     }
     // One row per recorded step on both timelines.
-    for e in ["/flc/scene/obstacles", "/flc/plots/outputs/deviation_deg"] {
-        assert_eq!(rows[e].timelines.get("step"), Some(&n), "{e}");
-        assert_eq!(rows[e].timelines.get("sim_time"), Some(&n), "{e}");
+    for e in [
+        format!("{world}/obstacles"),
+        format!("{root}/plots/outputs/deviation_deg"),
+    ] {
+        assert_eq!(rows[&e].timelines.get("step"), Some(&n), "{e}");
+        assert_eq!(rows[&e].timelines.get("sim_time"), Some(&n), "{e}");
     }
     assert_eq!(
-        rows["/flc/events"].timelines.get("step"),
+        rows[&format!("{root}/events")].timelines.get("step"),
         Some(&r.events.len())
     );
 
     // Robot positions: one per decision, then the end of the run.
     let centers = rrd::component_rows::<Position2D>(
         &chunks,
-        "/flc/scene/robot",
+        &format!("{root}/scene/robot"),
         Points2D::descriptor_positions().component,
         "step",
     );
@@ -122,7 +126,7 @@ fn rrd_round_trip_of_a_16_obstacle_run() {
     // Obstacles at every step.
     let obstacles = rrd::component_rows::<Position2D>(
         &chunks,
-        "/flc/scene/obstacles",
+        &format!("{world}/obstacles"),
         Ellipses2D::descriptor_centers().component,
         "step",
     );
@@ -134,29 +138,33 @@ fn rrd_round_trip_of_a_16_obstacle_run() {
         }
     }
 
-    // Direction arrows: planned = goal bearing deviated by the output (negative = left),
-    // corrected = the recorded final heading.
-    let arrows = |e: &str| {
-        rrd::component_rows::<Vector2D>(
-            &chunks,
-            e,
-            Arrows2D::descriptor_vectors().component,
-            "step",
-        )
-    };
-    let planned = arrows("/flc/scene/decision/planned");
-    let corrected = arrows("/flc/scene/decision/corrected");
-    assert_eq!((planned.len(), corrected.len()), (n, n));
+    // Arrows at each decision: heading, goal bearing, planned = goal bearing deviated by
+    // the output (negative = left), corrected = the recorded final heading; at the end the
+    // heading alone.
+    let arrows = rrd::component_rows::<Vector2D>(
+        &chunks,
+        &format!("{root}/scene/arrows"),
+        Arrows2D::descriptor_vectors().component,
+        "step",
+    );
+    assert_eq!(arrows.len(), n + 1);
+    assert_eq!(arrows[n].1.len(), 1);
     let angle = |v: &Vector2D| f64::from(v.0.y()).atan2(f64::from(v.0.x()));
-    for ((d, (_, p)), (_, c)) in r.decisions.iter().zip(&planned).zip(&corrected) {
+    for (d, (_, a)) in r.decisions.iter().zip(&arrows) {
+        assert_eq!(a.len(), 4, "step {}", d.step);
         let want = navrec::math::apply_deviation(d.goal_bearing, d.outputs.deviation_deg);
         assert!(
-            navrec::math::wrap_pi(angle(&p[0]) - want).abs() < 1e-4,
+            navrec::math::wrap_pi(angle(&a[2]) - want).abs() < 1e-4,
             "step {}",
             d.step
         );
         assert!(
-            navrec::math::wrap_pi(angle(&c[0]) - d.final_heading).abs() < 1e-4,
+            navrec::math::wrap_pi(angle(&a[3]) - d.final_heading).abs() < 1e-4,
+            "step {}",
+            d.step
+        );
+        assert!(
+            navrec::math::wrap_pi(angle(&a[0]) - d.heading).abs() < 1e-4,
             "step {}",
             d.step
         );
@@ -171,13 +179,13 @@ fn rrd_round_trip_of_a_16_obstacle_run() {
     // Outputs: planned and final, as f64.
     let dev = rrd::component_rows::<Scalar>(
         &chunks,
-        "/flc/plots/outputs/deviation_deg",
+        &format!("{root}/plots/outputs/deviation_deg"),
         Scalars::descriptor_scalars().component,
         "step",
     );
     let acc = rrd::component_rows::<Scalar>(
         &chunks,
-        "/flc/plots/outputs/accel_mps2",
+        &format!("{root}/plots/outputs/accel_mps2"),
         Scalars::descriptor_scalars().component,
         "step",
     );
@@ -191,7 +199,7 @@ fn rrd_round_trip_of_a_16_obstacle_run() {
     // sim_time carries the recorded decision times (nanoseconds).
     let dev_t = rrd::component_rows::<Scalar>(
         &chunks,
-        "/flc/plots/outputs/deviation_deg",
+        &format!("{root}/plots/outputs/deviation_deg"),
         Scalars::descriptor_scalars().component,
         "sim_time",
     );
@@ -200,38 +208,224 @@ fn rrd_round_trip_of_a_16_obstacle_run() {
     }
 }
 
-fn roots(chunks: &[rerun::log::Chunk]) -> Vec<String> {
+/// Entity paths of the .rrd cut after `depth` parts (`/n8/s1000001/flc` at 3), without
+/// Rerun's own properties.
+fn tree(chunks: &[rerun::log::Chunk], depth: usize) -> Vec<String> {
     let mut r: Vec<String> = rrd::entity_rows(chunks)
         .keys()
-        .filter_map(|k| k.split('/').nth(1).map(|s| format!("/{s}")))
-        // Rerun's own recording properties.
-        .filter(|r| !r.starts_with("/__"))
+        .filter(|k| !k.starts_with("/__"))
+        .map(|k| {
+            let parts: Vec<&str> = k.split('/').skip(1).take(depth).collect();
+            format!("/{}", parts.join("/"))
+        })
         .collect();
+    r.sort();
     r.dedup();
     r
 }
 
+/// Entities that draw obstacle circles (an `Ellipses2D` with one per obstacle at a step).
+fn obstacle_sets(chunks: &[rerun::log::Chunk], obstacles: usize) -> Vec<String> {
+    let mut out: Vec<String> = rrd::entity_rows(chunks)
+        .keys()
+        .filter(|e| {
+            rrd::component_rows::<Position2D>(
+                chunks,
+                e,
+                Ellipses2D::descriptor_centers().component,
+                "step",
+            )
+            .iter()
+            .any(|(_, c)| c.len() == obstacles)
+        })
+        .cloned()
+        .collect();
+    out.sort();
+    out
+}
+
 #[test]
-fn two_files_give_two_roots() {
+fn issue_14_multi_file_tree_is_grouped_by_scenario_then_approach() {
     let dir = tempfile::tempdir().expect("tempdir");
     let a = record(dir.path(), "flc", 8, 1_000_001, "a.mcap");
     let b = record(dir.path(), "default", 8, 1_000_001, "b.mcap");
     let c = record(dir.path(), "flc", 8, 1_000_002, "c.mcap");
+    let d = record(dir.path(), "flc", 4, 1_000_001, "d.mcap");
+    let out = dir.path().join("abcd.rrd");
+    let o = save(&[&a, &b, &c, &d], &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (_, ch) = chunks(&out);
+    assert_eq!(tree(&ch, 1), ["/n4", "/n8"]);
+    assert_eq!(
+        tree(&ch, 2),
+        ["/n4/s1000001", "/n8/s1000001", "/n8/s1000002"]
+    );
+    assert_eq!(
+        tree(&ch, 3),
+        [
+            // The scenario itself holds the y-up flip of its scene.
+            "/n4/s1000001",
+            "/n4/s1000001/flc",
+            "/n4/s1000001/world",
+            "/n8/s1000001",
+            "/n8/s1000001/default",
+            "/n8/s1000001/flc",
+            "/n8/s1000001/world",
+            "/n8/s1000002",
+            "/n8/s1000002/flc",
+            "/n8/s1000002/world",
+        ]
+    );
+    // The one-line summary says what went where.
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("replayed 4 files (3 scenarios, 2 approaches;"),
+        "{err}"
+    );
+    assert!(err.contains(out.to_str().expect("utf-8 path")), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    // The same approach twice on one scenario: the file stems.
+    let a2 = dir.path().join("a2.mcap");
+    std::fs::copy(&a, &a2).expect("copy");
+    let out = dir.path().join("aa.rrd");
+    let o = save(&[&a, &a2], &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (_, ch) = chunks(&out);
+    assert_eq!(
+        tree(&ch, 3),
+        [
+            "/n8/s1000001",
+            "/n8/s1000001/a",
+            "/n8/s1000001/a2",
+            "/n8/s1000001/world"
+        ]
+    );
+}
+
+#[test]
+fn issue_14_two_runs_of_one_scenario_hold_one_obstacle_set() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // The default robot ends (collides or stalls out) long before the FLC robot.
+    let a = record(dir.path(), "flc", 16, 1_000_001, "flc.mcap");
+    let b = record(dir.path(), "default", 16, 1_000_001, "default.mcap");
+    let (ra, rb) = (
+        Recording::read(&a).expect("a"),
+        Recording::read(&b).expect("b"),
+    );
+    assert!(ra.obstacles.len() > rb.obstacles.len());
     let out = dir.path().join("ab.rrd");
     let o = save(&[&a, &b], &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (_, ch) = chunks(&out);
-    assert_eq!(roots(&ch), ["/default", "/flc"]);
+    let world = "/n16/s1000001/world/obstacles";
+    assert_eq!(obstacle_sets(&ch, 16), [world]);
+    let ids: Vec<String> = rrd::entity_rows(&ch)
+        .keys()
+        .filter(|k| k.ends_with("/obstacles/ids"))
+        .cloned()
+        .collect();
+    assert_eq!(ids, [format!("{world}/ids")]);
+    // The world runs to the end of the longer run, one row per step.
     let rows = rrd::entity_rows(&ch);
-    for root in ["/default", "/flc"] {
-        assert!(rows.contains_key(&format!("{root}/scene/robot")), "{root}");
-    }
-    // The same approach twice: the file stems.
-    let out = dir.path().join("ac.rrd");
-    let o = save(&[&a, &c], &out);
+    assert_eq!(rows[world].timelines.get("step"), Some(&ra.obstacles.len()));
+    // The run that ended first keeps its robot at its final pose, marked ended.
+    let labels = rrd::component_rows::<rerun::components::Text>(
+        &ch,
+        "/n16/s1000001/default/scene/robot",
+        Points2D::descriptor_labels().component,
+        "step",
+    );
+    let (end_step, last) = labels.last().expect("robot rows");
+    assert_eq!(*end_step, i64::from(rb.decisions.len() as u32));
+    assert_eq!(
+        last[0].as_str(),
+        format!("default (ended: {})", rb.summary.outcome)
+    );
+    assert!(labels[..labels.len() - 1]
+        .iter()
+        .all(|(_, l)| l[0].as_str() == "default"));
+}
+
+#[test]
+fn issue_14_constraints_plot_the_ratio_of_value_to_limit() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mcap = record(dir.path(), "flc", 16, 1_000_001, "flc.mcap");
+    let out = dir.path().join("flc.rrd");
+    let o = save(&[&mcap], &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = Recording::read(&mcap).expect("recording");
     let (_, ch) = chunks(&out);
-    assert_eq!(roots(&ch), ["/a", "/c"]);
+    let mut compared = 0;
+    for name in ["steering_rate_dps", "sliding_mps2", "accel_max_mps2"] {
+        let plotted = rrd::component_rows::<Scalar>(
+            &ch,
+            &format!("/n16/s1000001/flc/plots/constraints/{name}"),
+            Scalars::descriptor_scalars().component,
+            "step",
+        );
+        let want: Vec<(i64, f64)> = r
+            .constraints
+            .iter()
+            .filter_map(|m| {
+                let c = m.checks.iter().find(|c| c.name == name)?;
+                Some((i64::from(m.step), c.value / c.limit))
+            })
+            .collect();
+        assert_eq!(plotted.len(), want.len(), "{name}");
+        for ((step, v), (want_step, w)) in plotted.iter().zip(&want) {
+            assert_eq!(step, want_step, "{name}");
+            assert_eq!(v.len(), 1, "{name}: one value a step");
+            assert!(
+                (v[0].0 .0 - w).abs() < 1e-12,
+                "{name} step {step}: {} vs {w}",
+                v[0].0 .0
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= r.constraints.len(), "{compared}");
+}
+
+#[test]
+fn issue_14_event_labels_show_only_at_their_step() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mcap = record(dir.path(), "potential-field", 16, 1_000_001, "pf.mcap");
+    let out = dir.path().join("pf.rrd");
+    let o = save(&[&mcap], &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = Recording::read(&mcap).expect("recording");
+    let (_, ch) = chunks(&out);
+    let root = "/n16/s1000001/potential-field";
+    let labels = rrd::component_rows::<rerun::components::Text>(
+        &ch,
+        &format!("{root}/scene/events"),
+        Points2D::descriptor_labels().component,
+        "step",
+    );
+    let markers = rrd::component_rows::<Position2D>(
+        &ch,
+        &format!("{root}/scene/events"),
+        Points2D::descriptor_positions().component,
+        "step",
+    );
+    let mut labelled = 0;
+    for (step, l) in &labels {
+        let named: Vec<&EventMsg> = r
+            .events
+            .iter()
+            .filter(|e| i64::from(e.step) == *step)
+            .collect();
+        let shown: Vec<&str> = l
+            .iter()
+            .map(|t| t.as_str())
+            .filter(|t| !t.is_empty())
+            .collect();
+        assert!(shown.len() <= named.len(), "step {step}: {shown:?}");
+        labelled += shown.len();
+    }
+    assert!(labelled > 0, "no event labelled");
+    // Markers accumulate: the last row holds every event.
+    assert_eq!(markers.last().map(|(_, m)| m.len()), Some(r.events.len()));
 }
 
 fn assert_fails_quickly(args: &[&str], within: Duration, expect: &[&str]) {
@@ -349,4 +543,41 @@ fn no_viewer_on_path_says_how_to_get_one() {
     assert!(t.elapsed() < Duration::from_secs(5));
     assert!(err.contains("pip install rerun-sdk==0.36.3"), "{err}");
     assert!(err.contains("--save"), "{err}");
+}
+
+#[cfg(unix)]
+#[test]
+fn issue_14_a_viewer_of_another_version_names_the_version_to_install() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let good = record(dir.path(), "flc", 4, 1_000_000, "good.mcap");
+    let bin = dir.path().join("bin");
+    std::fs::create_dir(&bin).expect("bin");
+    let fake = bin.join("rerun");
+    std::fs::write(
+        &fake,
+        "#!/bin/sh\necho 'rerun-cli 0.21.0 [rustc 1.81.0] x86_64-unknown-linux-gnu'\n",
+    )
+    .expect("write");
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).expect("chmod");
+    let o = Command::new(env!("CARGO_BIN_EXE_navrec"))
+        .args(["replay", good.to_str().expect("utf-8 path"), "--spawn"])
+        .env("PATH", &bin)
+        .output()
+        .expect("run navrec");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("is Rerun 0.21.0"), "{err}");
+    assert!(err.contains("pip install rerun-sdk==0.36.3"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    // A `rerun` that is not a viewer at all.
+    std::fs::write(&fake, "#!/bin/sh\necho 'something else'\n").expect("write");
+    let o = Command::new(env!("CARGO_BIN_EXE_navrec"))
+        .args(["replay", good.to_str().expect("utf-8 path")])
+        .env("PATH", &bin)
+        .output()
+        .expect("run navrec");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("does not run as a Rerun viewer"), "{err}");
 }

@@ -16,6 +16,7 @@ use super::words::*;
 use super::AnalysisError;
 use crate::frame::*;
 use crate::record::Recording;
+use crate::robot::ConstraintCheck;
 
 /// Options of a comparison.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -410,6 +411,37 @@ fn verdict(c: &CandidateMsg) -> String {
     }
 }
 
+/// The checks of two steps matched by name: `name a vs b` for each that differs (a
+/// violated one marked), then the checks only one run made, with their values.
+fn constraint_changes(x: &ConstraintsMsg, y: &ConstraintsMsg, tol: f64) -> Vec<String> {
+    let mark =
+        |c: &ConstraintCheck| format!("{:.4}{}", c.value, if c.ok { "" } else { " (violated)" });
+    fn find<'m>(m: &'m ConstraintsMsg, name: &str) -> Option<&'m ConstraintCheck> {
+        m.checks.iter().find(|c| c.name == name)
+    }
+    let mut out: Vec<String> = x
+        .checks
+        .iter()
+        .filter_map(|p| {
+            let q = find(y, &p.name)?;
+            (p.ok != q.ok || (p.value - q.value).abs() > tol)
+                .then(|| format!("{} {} vs {}", p.name, mark(p), mark(q)))
+        })
+        .collect();
+    let only = |m: &ConstraintsMsg, other: &ConstraintsMsg, side: &str| -> Option<String> {
+        let names: Vec<String> = m
+            .checks
+            .iter()
+            .filter(|c| find(other, &c.name).is_none())
+            .map(|c| format!("{} {}", c.name, mark(c)))
+            .collect();
+        (!names.is_empty()).then(|| format!("only in {side}: {}", names.join(", ")))
+    };
+    out.extend(only(x, y, "A"));
+    out.extend(only(y, x, "B"));
+    out
+}
+
 /// Compares two decisions (with their constraints and events); empty when the same.
 fn step_fields(
     a: &DecisionMsg,
@@ -464,25 +496,7 @@ fn step_fields(
     if let Some(first) = d.first() {
         let text = match (ca, cb) {
             (Some(x), Some(y)) => {
-                let changed: Vec<String> = x
-                    .checks
-                    .iter()
-                    .zip(&y.checks)
-                    .filter(|(p, q)| {
-                        p.name != q.name || p.ok != q.ok || (p.value - q.value).abs() > tol
-                    })
-                    .take(3)
-                    .map(|(p, q)| {
-                        format!(
-                            "{} {:.4}{} vs {:.4}{}",
-                            p.name,
-                            p.value,
-                            if p.ok { "" } else { " (violated)" },
-                            q.value,
-                            if q.ok { "" } else { " (violated)" }
-                        )
-                    })
-                    .collect();
+                let changed = constraint_changes(x, y, tol);
                 if changed.is_empty() {
                     format!(
                         "{}: {} vs {}",
@@ -759,8 +773,8 @@ fn action_words(r: &Recording, d: &DecisionMsg) -> String {
             ));
         }
         parts.push(format!(
-            "turned {} at {:.3} m/s^2",
-            turn_words(d.final_deviation_deg),
+            "{} at {:.3} m/s^2",
+            heading_words(d),
             d.final_accel
         ));
     }

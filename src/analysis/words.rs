@@ -44,6 +44,22 @@ pub fn turn_words(deg: f64) -> String {
     }
 }
 
+/// What the executed direction did to the heading: `kept its heading`, `turned 12 deg left
+/// toward G` (deviation from the goal line about zero), or `turned 31 deg left` (the
+/// deviation from the goal line).
+pub fn heading_words(d: &DecisionMsg) -> String {
+    // A deviation is taken clockwise (negative = left), so the turn is heading - final.
+    let turn_deg = crate::math::wrap_pi(d.heading - d.final_heading).to_degrees();
+    match (
+        turn_words(turn_deg).as_str(),
+        turn_words(d.final_deviation_deg),
+    ) {
+        ("straight", _) => "kept its heading".into(),
+        (turn, dev) if dev == "straight" => format!("turned {turn} toward G"),
+        (_, dev) => format!("turned {dev}"),
+    }
+}
+
 /// The term with the largest membership, if any.
 fn strongest(terms: &[TermValue]) -> Option<&str> {
     terms

@@ -5,14 +5,13 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use super::Status;
-use crate::record::Recording;
 use crate::replay::{self, Target};
 
 #[derive(Debug, clap::Args)]
 #[command(group(clap::ArgGroup::new("target").args(["spawn", "connect", "save"])))]
 pub struct Args {
-    /// Recordings (.mcap) to replay; each goes under its own root (`/<approach>`, or the
-    /// file stem when approaches repeat).
+    /// Recordings (.mcap) to replay; each goes under `/n<N>/s<seed>/<approach>` (the file
+    /// stem when an approach repeats on a scenario), the world of a scenario once.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// Spawn a Rerun viewer from PATH, bound to 127.0.0.1 (the default when one is installed).
@@ -27,17 +26,13 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<Status> {
-    let recs = a
-        .files
-        .iter()
-        .map(|f| Recording::read(f))
-        .collect::<Result<Vec<_>, _>>()?;
+    let started = std::time::Instant::now();
+    let recs = replay::read_all(&a.files)?;
     let target = match (a.connect, a.save) {
         (Some(url), _) => Target::Connect(url),
         (_, Some(p)) => Target::Save(p),
         _ => Target::Spawn,
     };
-    let started = std::time::Instant::now();
     let stats = replay::replay(&recs, &target).context("replay failed")?;
     let to = match &target {
         Target::Spawn => "the spawned viewer".to_string(),
@@ -45,11 +40,8 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         Target::Save(p) => p.display().to_string(),
     };
     eprintln!(
-        "replayed {} recording(s) as {} ({} messages, {} rows) to {to} in {:.2} s",
-        stats.recordings,
-        stats.roots.join(", "),
-        stats.messages,
-        stats.rows,
+        "{} in {:.2} s",
+        stats.summary(&to),
         started.elapsed().as_secs_f64()
     );
     Ok(Status::Ok)

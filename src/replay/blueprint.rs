@@ -1,5 +1,6 @@
-//! The viewer layout sent with every replay: the 2D scene, the output and constraint plots
-//! and the event log side by side, on the `step` timeline, side panels collapsed.
+//! The viewer layout sent with every replay: the 2D scene of each scenario, the output and
+//! constraint plots and the event log side by side, on the `step` timeline, side panels
+//! collapsed.
 
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
@@ -7,24 +8,50 @@ use rerun::blueprint::{
     TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 
+use super::tree::{ScenarioGroup, Tree};
 use super::STEP;
+
+/// Entity of a scenario's line at 1 in the constraint plot.
+pub fn limit_entity(scenario: &str) -> String {
+    format!("{scenario}/world/constraint_limit")
+}
 
 fn under(roots: &[String], rest: &str) -> Vec<String> {
     roots.iter().map(|r| format!("+ {r}/{rest}")).collect()
 }
 
-fn series(name: &str, roots: &[String], rests: &[&str]) -> ContainerLike {
+fn series(name: &str, roots: &[String], rests: &[&str]) -> TimeSeriesView {
     TimeSeriesView::new(name)
         .with_origin("/")
         .with_contents(rests.iter().flat_map(|rest| under(roots, rest)))
+}
+
+/// The scene of one scenario: its world and every run on it.
+fn scene(tree: &Tree, g: &ScenarioGroup) -> ContainerLike {
+    let mut contents = vec![
+        format!("+ {}/world/**", g.path),
+        format!("- {}", limit_entity(&g.path)),
+    ];
+    contents.extend(
+        g.runs
+            .iter()
+            .map(|&i| format!("+ {}/scene/**", tree.roots[i])),
+    );
+    Spatial2DView::new(format!("Scene {}", g.path.trim_start_matches('/')))
+        .with_origin("/")
+        .with_contents(contents)
         .into()
 }
 
-/// The layout for recordings under `roots` (each like `/flc`).
-pub fn layout(roots: &[String]) -> Blueprint {
-    let scene = Spatial2DView::new("Scene")
-        .with_origin("/")
-        .with_contents(under(roots, "scene/**"));
+/// The layout of a replay: one scene per scenario (tabs when there are several), the plots
+/// and the event log of every run, one decision tab per run.
+pub fn layout(tree: &Tree) -> Blueprint {
+    let roots = &tree.roots;
+    let scenes: Vec<ContainerLike> = tree.scenarios.iter().map(|g| scene(tree, g)).collect();
+    let scene: ContainerLike = match <[ContainerLike; 1]>::try_from(scenes) {
+        Ok([one]) => one,
+        Err(many) => Tabs::new(many).into(),
+    };
     let events = TextLogView::new("Events")
         .with_origin("/")
         .with_contents(under(roots, "events"));
@@ -38,9 +65,18 @@ pub fn layout(roots: &[String]) -> Blueprint {
                 .into()
         })
         .collect();
+    let mut constraints = under(roots, "plots/constraints/**");
+    constraints.extend(
+        tree.scenarios
+            .iter()
+            .map(|g| format!("+ {}", limit_entity(&g.path))),
+    );
+    let constraints = TimeSeriesView::new("Constraints: value / limit (1 = at the limit)")
+        .with_origin("/")
+        .with_contents(constraints);
     Blueprint::new(
         Horizontal::new([
-            scene.into(),
+            scene,
             Vertical::new([
                 series(
                     "Deviation and correction (deg)",
@@ -49,17 +85,14 @@ pub fn layout(roots: &[String]) -> Blueprint {
                         "plots/outputs/deviation_deg",
                         "plots/outputs/correction_deg",
                     ],
-                ),
-                series("Acceleration (m/s^2)", roots, &["plots/outputs/accel_mps2"]),
-                series(
-                    "Constraints: value vs limit",
-                    roots,
-                    &["plots/constraints/**"],
-                ),
+                )
+                .into(),
+                series("Acceleration (m/s^2)", roots, &["plots/outputs/accel_mps2"]).into(),
+                constraints.into(),
                 Tabs::new([
-                    series("Inputs", roots, &["plots/inputs/**"]),
-                    series("Rule strengths", roots, &["plots/rules/**"]),
-                    series("Speed (m/s)", roots, &["plots/robot/**"]),
+                    series("Inputs", roots, &["plots/inputs/**"]).into(),
+                    series("Rule strengths", roots, &["plots/rules/**"]).into(),
+                    series("Speed (m/s)", roots, &["plots/robot/**"]).into(),
                 ])
                 .into(),
             ])

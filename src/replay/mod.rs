@@ -1,23 +1,31 @@
 //! Replay: recordings (never the simulator) turned into Rerun archetypes on the timelines
-//! `step` (decision index) and `sim_time` (seconds), one root per recording, sent to a
-//! viewer or saved as an .rrd together with a blueprint.
+//! `step` (decision index) and `sim_time` (seconds), grouped by scenario and approach
+//! (`/n16/s1031337/ga-flc`, the world of a scenario once under `/n16/s1031337/world`), sent
+//! as columns (one chunk per entity and timeline set) to a viewer or saved as an .rrd
+//! together with a blueprint.
 
 mod blueprint;
+mod columns;
 pub mod path;
 mod plots;
 pub mod rrd;
 mod scene;
+mod tree;
+mod viewer;
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use rayon::prelude::*;
 use rerun::RecordingStream;
 
 pub use blueprint::layout;
 pub use path::{sample_path, segments, PoseSample, MAX_SAMPLE_SECS};
-pub use plots::{decision_markdown, event_level, rule_entity};
+pub use plots::{decision_markdown, event_level, limit_ratio, rule_entity, LOWER_BOUNDS};
+pub use tree::{ScenarioGroup, Tree};
+pub use viewer::{check_viewer, parse_version, viewer_on_path};
 
-use crate::record::Recording;
+use crate::record::{Recording, RecordingError};
 use crate::robot::Segment;
 
 /// Sequence timeline: the decision step (the run's end is `last step + 1`).
@@ -36,10 +44,18 @@ pub const FLUSH_TIMEOUT: Duration = Duration::from_secs(10);
 pub enum ReplayError {
     #[error("rerun: {0}")]
     Stream(#[from] rerun::RecordingStreamError),
+    #[error("rerun: cannot convert to columns: {0}")]
+    Columns(#[from] rerun::SerializationError),
+    #[error(transparent)]
+    Recording(#[from] RecordingError),
     #[error("{path}: cannot write the .rrd file: {detail}")]
     Save { path: PathBuf, detail: String },
     #[error("no Rerun viewer ('rerun') on PATH. Install the viewer matching this navrec's Rerun SDK with\n    pip install rerun-sdk=={RERUN_VERSION}\nor write the replay to a file with --save OUT.rrd and open it later with `rerun OUT.rrd`")]
     NoViewer,
+    #[error("{path} is Rerun {found}, but this navrec is built with the Rerun SDK {RERUN_VERSION}, and viewer and SDK must share the minor version. Install the matching viewer with\n    pip install rerun-sdk=={RERUN_VERSION}\nor write the replay to a file with --save OUT.rrd")]
+    ViewerVersion { path: PathBuf, found: String },
+    #[error("{path} does not run as a Rerun viewer (`{path} --version`: {detail}). Install the viewer with\n    pip install rerun-sdk=={RERUN_VERSION}\nor write the replay to a file with --save OUT.rrd")]
+    ViewerUnusable { path: PathBuf, detail: String },
     #[error("could not deliver the replay to {target} (waited at most {secs} s): {detail} (is a Rerun {RERUN_VERSION} viewer listening there? start one with `rerun --bind 127.0.0.1`)")]
     Delivery {
         target: String,
@@ -64,23 +80,46 @@ pub enum Target {
 /// What a replay sent.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct ReplayStats {
-    /// Recordings replayed.
-    pub recordings: usize,
+    /// Recordings (files) replayed.
+    pub files: usize,
+    /// Distinct scenarios among them (each drawn once).
+    pub scenarios: usize,
+    /// Distinct approaches among them.
+    pub approaches: usize,
     /// Recorded messages read from the MCAP files.
     pub messages: usize,
-    /// Rows logged to Rerun (one archetype at one time each).
+    /// Rows logged to Rerun (one archetype at one time each, static ones included).
     pub rows: usize,
-    /// Roots, in order (e.g. `/flc`).
+    /// Roots of the runs, in the order given (e.g. `/n16/s1031337/flc`).
     pub roots: Vec<String>,
+}
+
+impl ReplayStats {
+    /// One line for the user: `replayed 120 files (20 scenarios x 6 approaches, 6607
+    /// messages, 98000 rows) to out.rrd`.
+    pub fn summary(&self, to: &str) -> String {
+        let plural =
+            |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+        format!(
+            "replayed {} ({}, {}; {} messages, {} rows) to {to}",
+            plural(self.files, "file", "files"),
+            plural(self.scenarios, "scenario", "scenarios"),
+            plural(self.approaches, "approach", "approaches"),
+            self.messages,
+            self.rows
+        )
+    }
 }
 
 /// One recording being replayed under its root.
 pub struct Run<'a> {
     pub rec: &'a Recording,
-    /// Entity root, e.g. `/flc`.
+    /// Entity root, e.g. `/n16/s1031337/flc`.
     pub root: String,
-    /// Short label of the run in the scene and legends (the root without its slash).
+    /// Short name of the run in the scene (the last part of the root, e.g. `flc`).
     pub label: String,
+    /// Name of the run in plot legends (the root without its first slash).
+    pub series: String,
     /// Position among the replayed recordings (picks its colors).
     pub index: usize,
     pub segments: Vec<Segment>,
@@ -93,7 +132,8 @@ impl<'a> Run<'a> {
         let samples = sample_path(&segments, MAX_SAMPLE_SECS);
         Self {
             rec,
-            label: root.trim_start_matches('/').to_string(),
+            label: root.rsplit('/').next().unwrap_or_default().to_string(),
+            series: root.trim_start_matches('/').to_string(),
             root,
             index,
             segments,
@@ -104,6 +144,11 @@ impl<'a> Run<'a> {
     /// Entity path `root/rest`.
     pub fn ent(&self, rest: &str) -> String {
         format!("{}/{rest}", self.root)
+    }
+
+    /// The step of the run's end: one after its last decision.
+    pub fn end_step(&self) -> u32 {
+        self.rec.decisions.last().map_or(0, |d| d.step + 1)
     }
 }
 
@@ -123,69 +168,23 @@ impl Palette {
     pub fn second(i: usize) -> u32 {
         Self::SECOND[i % Self::SECOND.len()]
     }
+    /// Color of the `i`-th rule series of a run.
+    pub fn rule(i: usize) -> u32 {
+        const RULES: [u32; 10] = [
+            0x1F77B4FF, 0xFF7F0EFF, 0x2CA02CFF, 0xD62728FF, 0x9467BDFF, 0x8C564BFF, 0xE377C2FF,
+            0x7F7F7FFF, 0xBCBD22FF, 0x17BECFFF,
+        ];
+        RULES[i % RULES.len()]
+    }
 }
 
-pub(crate) fn at_step(rec: &RecordingStream, step: u32, t: f64) {
-    rec.set_time_sequence(STEP, i64::from(step));
-    rec.set_duration_secs(SIM_TIME, t);
-}
-
-pub(crate) fn at_sim_time(rec: &RecordingStream, t: f64) {
-    rec.disable_timeline(STEP);
-    rec.set_duration_secs(SIM_TIME, t);
-}
-
-fn entity_name(s: &str) -> String {
-    s.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
-}
-
-/// Roots of the recordings: `/<approach>` when the approaches differ, else the file stems
-/// (numbered when those repeat too).
+/// Roots of the recordings (e.g. `/n16/s1031337/flc`): see [`Tree::of`].
 pub fn roots(recs: &[Recording]) -> Vec<String> {
-    let distinct = |names: &[String]| {
-        let set: std::collections::BTreeSet<&String> = names.iter().collect();
-        set.len() == names.len()
-    };
-    let approaches: Vec<String> = recs
-        .iter()
-        .map(|r| entity_name(&r.config.approach))
-        .collect();
-    let names = if distinct(&approaches) {
-        approaches
-    } else {
-        let stems: Vec<String> = recs
-            .iter()
-            .map(|r| {
-                entity_name(
-                    &r.path
-                        .file_stem()
-                        .map(|s| s.to_string_lossy().into_owned())
-                        .unwrap_or_else(|| "recording".into()),
-                )
-            })
-            .collect();
-        if distinct(&stems) {
-            stems
-        } else {
-            stems
-                .iter()
-                .enumerate()
-                .map(|(i, s)| format!("{s}_{}", i + 1))
-                .collect()
-        }
-    };
-    names.into_iter().map(|n| format!("/{n}")).collect()
+    Tree::of(recs).roots
 }
 
-/// Logs every recording under its root into `rec` (no blueprint, no flush).
+/// Logs every recording into `rec`: the world of each scenario once, each run under its
+/// root (no blueprint, no flush).
 pub fn log_recordings(
     rec: &RecordingStream,
     recs: &[Recording],
@@ -196,62 +195,60 @@ pub fn log_recordings(
     // Only our two timelines: no wall-clock `log_time`, no `log_tick`.
     rec.set_log_time_enabled(false);
     rec.set_log_tick_enabled(false);
-    let roots = roots(recs);
+    let tree = Tree::of(recs);
     let mut stats = ReplayStats {
-        recordings: recs.len(),
-        roots: roots.clone(),
+        files: recs.len(),
+        scenarios: tree.scenarios.len(),
+        approaches: Tree::approaches(recs),
+        messages: recs.iter().map(|r| r.frames.len()).sum(),
+        roots: tree.roots.clone(),
         ..Default::default()
     };
-    for (i, (r, root)) in recs.iter().zip(&roots).enumerate() {
-        let run = Run::new(r, root.clone(), i);
-        stats.messages += r.frames.len();
-        stats.rows += log_run(rec, &run)?;
+    for g in &tree.scenarios {
+        let runs: Vec<&Recording> = g.runs.iter().map(|&i| &recs[i]).collect();
+        stats.rows += scene::log_world(rec, &g.path, &runs)?;
+        let first = runs
+            .iter()
+            .filter_map(|r| r.decisions.first().map(|d| (d.step, d.t)))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        let last = runs
+            .iter()
+            .map(|r| {
+                let end = r.decisions.last().map_or(0, |d| d.step + 1);
+                (end, r.summary.travel_time_s)
+            })
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        if let (Some(first), Some(last)) = (first, last) {
+            stats.rows +=
+                plots::log_limit_line(rec, &blueprint::limit_entity(&g.path), first, last)?;
+        }
     }
-    rec.reset_time();
+    // Runs are independent: convert them in parallel (each sends its own chunks; their
+    // order in the stream does not matter to the viewer).
+    let rows: Vec<usize> = recs
+        .par_iter()
+        .zip(&tree.roots)
+        .enumerate()
+        .map(|(i, (r, root))| log_run(rec, &Run::new(r, root.clone(), i)))
+        .collect::<Result<_, _>>()?;
+    stats.rows += rows.iter().sum::<usize>();
     Ok(stats)
 }
 
 fn log_run(rec: &RecordingStream, run: &Run) -> Result<usize, ReplayError> {
-    let r = run.rec;
-    let mut rows = scene::log_static(rec, run)? + plots::log_styles(rec, run)?;
-    for o in &r.obstacles {
-        let d = r.decisions.iter().find(|d| d.step == o.step);
-        rows += scene::log_obstacles(rec, run, o, d)?;
-    }
-    for d in &r.decisions {
-        let c = r.constraints.iter().find(|c| c.step == d.step);
-        rows += scene::log_decision(rec, run, d)?;
-        rows += plots::log_decision(rec, run, d, c)?;
-    }
-    for c in &r.constraints {
-        rows += plots::log_constraints(rec, run, c)?;
-    }
-    rows += plots::log_events(rec, run, &r.events)?;
-    rows += scene::log_event_markers(rec, run, &r.events)?;
-    rows += scene::log_motion(rec, run)?;
-    Ok(rows)
-}
-
-/// The `rerun` viewer executable on PATH, if any.
-pub fn viewer_on_path() -> Option<PathBuf> {
-    let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path)
-        .map(|d| d.join(format!("rerun{}", std::env::consts::EXE_SUFFIX)))
-        .find(|p| is_executable(p))
-}
-
-fn is_executable(p: &Path) -> bool {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        p.metadata()
-            .map(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
-            .unwrap_or(false)
-    }
-    #[cfg(not(unix))]
-    {
-        p.is_file()
-    }
+    let poses = scene::Poses::of(run);
+    let (stepped, timed) = poses.speeds();
+    let rows = [
+        scene::log_robot(rec, run, &poses)?,
+        scene::log_search(rec, run, &poses)?,
+        scene::log_events(rec, run)?,
+        plots::log_speed(rec, run, &poses.stepped, stepped)?,
+        plots::log_speed(rec, run, &poses.timed, timed)?,
+        plots::log_decisions(rec, run)?,
+        plots::log_constraints(rec, run)?,
+        plots::log_events(rec, run)?,
+    ];
+    Ok(rows.iter().sum())
 }
 
 /// Replays `recs` to `target`: builds the stream with the blueprint, logs everything and
@@ -260,20 +257,11 @@ pub fn replay(recs: &[Recording], target: &Target) -> Result<ReplayStats, Replay
     if recs.is_empty() {
         return Err(ReplayError::Empty);
     }
-    let roots = roots(recs);
-    let name = recs
-        .iter()
-        .map(|r| {
-            r.path
-                .file_name()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default()
-        })
-        .collect::<Vec<_>>()
-        .join(" + ");
+    let tree = Tree::of(recs);
+    let name = recording_name(recs);
     let builder = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
         .recording_name(name)
-        .with_blueprint(layout(&roots));
+        .with_blueprint(layout(&tree));
     let (rec, where_to) = match target {
         Target::Save(p) => {
             let rec = builder.save(p).map_err(|e| ReplayError::Save {
@@ -284,10 +272,9 @@ pub fn replay(recs: &[Recording], target: &Target) -> Result<ReplayStats, Replay
         }
         Target::Connect(url) => (builder.connect_grpc_opts(url.clone())?, url.clone()),
         Target::Spawn => {
-            if viewer_on_path().is_none() {
-                return Err(ReplayError::NoViewer);
-            }
+            let exe = check_viewer()?;
             let opts = rerun::SpawnOptions {
+                executable_path: Some(exe.display().to_string()),
                 extra_args: vec!["--bind".into(), "127.0.0.1".into()],
                 ..Default::default()
             };
@@ -312,6 +299,36 @@ pub fn replay(recs: &[Recording], target: &Target) -> Result<ReplayStats, Replay
     // A file sink writes its footer when the stream is dropped.
     drop(rec);
     Ok(stats)
+}
+
+/// Reads the recordings at `files` (in parallel) and replays them into the .rrd file `out`:
+/// the library entry point of `navrec replay --save` and of benchmarks.
+pub fn replay_files(files: &[PathBuf], out: &Path) -> Result<ReplayStats, ReplayError> {
+    let recs = read_all(files)?;
+    replay(&recs, &Target::Save(out.to_path_buf()))
+}
+
+/// Reads recordings in parallel, in the order given; the first failure (in that order) wins.
+pub fn read_all(files: &[PathBuf]) -> Result<Vec<Recording>, ReplayError> {
+    let recs: Vec<Result<Recording, RecordingError>> =
+        files.par_iter().map(|f| Recording::read(f)).collect();
+    Ok(recs.into_iter().collect::<Result<Vec<_>, _>>()?)
+}
+
+/// `a.mcap + b.mcap`, or `120 recordings` when there are many.
+fn recording_name(recs: &[Recording]) -> String {
+    if recs.len() > 4 {
+        return format!("{} recordings", recs.len());
+    }
+    recs.iter()
+        .map(|r| {
+            r.path
+                .file_name()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        })
+        .collect::<Vec<_>>()
+        .join(" + ")
 }
 
 #[cfg(test)]

@@ -1,14 +1,18 @@
 //! Time series and text of one recording under its root: planner inputs and outputs, the
-//! avoidance correction, every constraint's value against its limit, the fired rules with
-//! their strengths (a readable table per step and one series per rule), and the event log.
+//! avoidance correction, every constraint as its ratio to its limit (the raw values are in
+//! the decision table), the fired rules with their strengths (a readable table per step and
+//! one series per rule), and the event log. Every entity is sent as columns.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
+use rerun::components::{MediaType, Text};
 use rerun::{RecordingStream, Scalars, SeriesLines, TextDocument, TextLog, TextLogLevel};
 
-use super::{at_step, Palette, ReplayError, Run};
+use super::columns::{both, send, Times};
+use super::{Palette, ReplayError, Run};
 use crate::frame::{ConstraintsMsg, DecisionMsg, EventKind, EventMsg, FiredRuleMsg};
+use crate::robot::ConstraintCheck;
 
 /// Entity name of a rule's strength series, e.g. `r07_VN_AL`.
 pub fn rule_entity(rule: &FiredRuleMsg) -> String {
@@ -26,73 +30,38 @@ fn sanitize(s: &str) -> String {
         .collect()
 }
 
-/// Static series styles (names and colors), so plots have legends.
-pub fn log_styles(rec: &RecordingStream, run: &Run) -> Result<usize, ReplayError> {
-    let c = Palette::robot(run.index);
-    let styles: [(&str, Vec<&str>); 6] = [
-        ("plots/inputs/distance_m", vec!["distance (m)"]),
-        ("plots/inputs/angle_deg", vec!["angle (deg)"]),
-        (
-            "plots/outputs/deviation_deg",
-            vec!["planned deviation (deg)", "final deviation (deg)"],
-        ),
-        (
-            "plots/outputs/accel_mps2",
-            vec!["planned accel (m/s^2)", "final accel (m/s^2)"],
-        ),
-        (
-            "plots/outputs/correction_deg",
-            vec!["avoidance correction (deg)"],
-        ),
-        ("plots/robot/speed_mps", vec!["speed (m/s)"]),
-    ];
-    let mut rows = 0;
-    for (path, names) in styles {
-        let colors: Vec<u32> = (0..names.len())
-            .map(|k| {
-                if k == 0 {
-                    c
-                } else {
-                    Palette::second(run.index)
-                }
-            })
-            .collect();
-        rec.log_static(
-            run.ent(path),
-            &SeriesLines::new()
-                .with_names(names.iter().map(|n| format!("{} {n}", run.label)))
-                .with_colors(colors),
-        )?;
-        rows += 1;
-    }
-    let names: Vec<&str> = run
-        .rec
+/// Whether a check's limit is a lower bound (the value must stay at or above it). The
+/// others are upper bounds. Names as `robot` records them.
+pub const LOWER_BOUNDS: [&str; 5] = [
+    "curvature_speed_mps",
+    "turn_speed_mps",
+    "accel_min_mps2",
+    "cruise_speed_min_mps",
+    "field_clearance_m",
+];
+
+/// A check as a ratio to its limit, so that every check shares one axis: 1 = at the limit,
+/// above 1 = violated. `value / limit` for an upper bound, `limit / value` for a lower one;
+/// none where that is not a finite number or the limit is zero (the field clearance: its
+/// value stays in the decision panel).
+pub fn limit_ratio(c: &ConstraintCheck) -> Option<f64> {
+    let r = if LOWER_BOUNDS.contains(&c.name.as_str()) {
+        c.limit / c.value
+    } else {
+        c.value / c.limit
+    };
+    (c.limit != 0.0 && r.is_finite()).then_some(r)
+}
+
+/// Every check name of a run, in name order.
+fn check_names<'a>(run: &Run<'a>) -> Vec<&'a str> {
+    run.rec
         .constraints
         .iter()
         .flat_map(|m| m.checks.iter().map(|c| c.name.as_str()))
         .collect::<std::collections::BTreeSet<_>>()
         .into_iter()
-        .collect();
-    for n in names {
-        rec.log_static(
-            run.ent(&format!("plots/constraints/{}", sanitize(n))),
-            &SeriesLines::new()
-                .with_names([
-                    format!("{} {n} value", run.label),
-                    format!("{} {n} limit", run.label),
-                ])
-                .with_colors([c, 0xE0201BFF]),
-        )?;
-        rows += 1;
-    }
-    for (name, label) in rule_names(&run.rec.decisions) {
-        rec.log_static(
-            run.ent(&format!("plots/rules/{name}")),
-            &SeriesLines::new().with_names([format!("{} {label}", run.label)]),
-        )?;
-        rows += 1;
-    }
-    Ok(rows)
+        .collect()
 }
 
 /// Every rule that fires somewhere in the run: entity name -> label.
@@ -104,80 +73,210 @@ fn rule_names(decisions: &[DecisionMsg]) -> BTreeMap<String, String> {
         .collect()
 }
 
-/// Inputs, outputs, correction, rule strengths (0 for rules that fired at other steps) and
-/// the readable decision table of one decision.
-pub fn log_decision(
+/// Sends the scalar rows of `entity`, one value a row for each series in `names`, with the
+/// series names and colors in the same chunk (a static style would be a chunk of its own).
+fn series(
     rec: &RecordingStream,
-    run: &Run,
-    d: &DecisionMsg,
-    constraints: Option<&ConstraintsMsg>,
+    entity: &str,
+    times: &Times,
+    values: Vec<f64>,
+    names: &[String],
+    colors: &[u32],
 ) -> Result<usize, ReplayError> {
-    at_step(rec, d.step, d.t);
-    let mut rows = 0;
-    if let Some(i) = &d.inputs {
-        rec.log(
-            run.ent("plots/inputs/distance_m"),
-            &Scalars::single(i.distance_m),
-        )?;
-        rec.log(
-            run.ent("plots/inputs/angle_deg"),
-            &Scalars::single(i.angle_deg),
-        )?;
-        rows += 2;
+    let (n, k) = (times.len(), names.len());
+    let per_row = || std::iter::repeat_n(k, n);
+    send(
+        rec,
+        entity,
+        times,
+        both(
+            Scalars::update_fields()
+                .with_scalars(values)
+                .columns(per_row()),
+            SeriesLines::update_fields()
+                .with_names((0..n).flat_map(|_| names.iter().cloned()))
+                .with_colors((0..n).flat_map(|_| colors.iter().copied()))
+                .columns(per_row()),
+        ),
+    )
+}
+
+/// Names `<run> <what>` of a run's series.
+fn names(run: &Run, what: &[&str]) -> Vec<String> {
+    what.iter().map(|w| format!("{} {w}", run.series)).collect()
+}
+
+/// Inputs, outputs with the correction, rule strengths (0 for rules that fired at other
+/// steps) and the readable decision table of every decision of a run.
+pub fn log_decisions(rec: &RecordingStream, run: &Run) -> Result<usize, ReplayError> {
+    let decisions = &run.rec.decisions;
+    let (first, second) = (Palette::robot(run.index), Palette::second(run.index));
+    let mut times = Times::stepped();
+    for d in decisions {
+        times.push(d.step, d.t);
     }
-    rec.log(
-        run.ent("plots/outputs/deviation_deg"),
-        &Scalars::new([d.outputs.deviation_deg, d.final_deviation_deg]),
+    let mut with_inputs = Times::stepped();
+    let mut inputs = Vec::new();
+    for d in decisions {
+        if let Some(i) = &d.inputs {
+            with_inputs.push(d.step, d.t);
+            inputs.extend([i.distance_m, i.angle_deg]);
+        }
+    }
+    let mut rows = series(
+        rec,
+        &run.ent("plots/inputs"),
+        &with_inputs,
+        inputs,
+        &names(run, &["distance (m)", "angle (deg)"]),
+        &[first, second],
     )?;
-    rec.log(
-        run.ent("plots/outputs/accel_mps2"),
-        &Scalars::new([d.outputs.accel, d.final_accel]),
-    )?;
-    rec.log(
-        run.ent("plots/outputs/correction_deg"),
-        &Scalars::single(d.avoidance.correction_deg),
-    )?;
-    rows += 3;
-    for name in rule_names(&run.rec.decisions).keys() {
-        let strength = d
-            .fired_rules
+    rows += series(
+        rec,
+        &run.ent("plots/outputs/deviation_deg"),
+        &times,
+        decisions
             .iter()
-            .filter(|r| &rule_entity(r) == name)
-            .map(|r| r.strength)
-            .fold(0.0, f64::max);
-        rec.log(
-            run.ent(&format!("plots/rules/{name}")),
-            &Scalars::single(strength),
-        )?;
-        rows += 1;
-    }
-    rec.log(
-        run.ent("decision"),
-        &TextDocument::from_markdown(decision_markdown(run, d, constraints)),
+            .flat_map(|d| {
+                [
+                    d.outputs.deviation_deg,
+                    d.final_deviation_deg,
+                    d.avoidance.correction_deg,
+                ]
+            })
+            .collect(),
+        &names(
+            run,
+            &[
+                "planned deviation (deg)",
+                "final deviation (deg)",
+                "avoidance correction (deg)",
+            ],
+        ),
+        &[first, second, 0x2CA02CFF],
     )?;
-    Ok(rows + 1)
+    rows += series(
+        rec,
+        &run.ent("plots/outputs/accel_mps2"),
+        &times,
+        decisions
+            .iter()
+            .flat_map(|d| [d.outputs.accel, d.final_accel])
+            .collect(),
+        &names(run, &["planned accel (m/s^2)", "final accel (m/s^2)"]),
+        &[first, second],
+    )?;
+    // Rule strengths: one series per rule that fires in the run, in one entity.
+    let rules = rule_names(decisions);
+    if !rules.is_empty() {
+        let strengths = decisions
+            .iter()
+            .flat_map(|d| {
+                rules.keys().map(move |name| {
+                    d.fired_rules
+                        .iter()
+                        .filter(|r| &rule_entity(r) == name)
+                        .map(|r| r.strength)
+                        .fold(0.0, f64::max)
+                })
+            })
+            .collect();
+        let labels: Vec<&str> = rules.values().map(String::as_str).collect();
+        let colors: Vec<u32> = (0..labels.len()).map(Palette::rule).collect();
+        rows += series(
+            rec,
+            &run.ent("plots/rules"),
+            &times,
+            strengths,
+            &names(run, &labels),
+            &colors,
+        )?;
+    }
+    let constraints: BTreeMap<u32, &ConstraintsMsg> =
+        run.rec.constraints.iter().map(|c| (c.step, c)).collect();
+    let texts: Vec<Text> = decisions
+        .iter()
+        .map(|d| Text::from(decision_markdown(run, d, constraints.get(&d.step).copied())))
+        .collect();
+    let n = texts.len();
+    rows += send(
+        rec,
+        &run.ent("decision"),
+        &times,
+        TextDocument::update_fields()
+            .with_many_text(texts)
+            .with_many_media_type(std::iter::repeat_n(MediaType::markdown(), n))
+            .columns_of_unit_batches(),
+    )?;
+    Ok(rows)
 }
 
-/// Every constraint check of one step: `[value, limit]`.
-pub fn log_constraints(
+/// Every constraint check of a run as its ratio to its limit ([`limit_ratio`]), one series
+/// per check, at the steps that made it.
+pub fn log_constraints(rec: &RecordingStream, run: &Run) -> Result<usize, ReplayError> {
+    let mut rows = 0;
+    for name in check_names(run) {
+        let mut times = Times::stepped();
+        let mut values = Vec::new();
+        for m in &run.rec.constraints {
+            if let Some(r) = m
+                .checks
+                .iter()
+                .find(|c| c.name == name)
+                .and_then(limit_ratio)
+            {
+                times.push(m.step, m.t);
+                values.push(r);
+            }
+        }
+        rows += series(
+            rec,
+            &run.ent(&format!("plots/constraints/{}", sanitize(name))),
+            &times,
+            values,
+            &names(run, &[&format!("{name} (value/limit)")]),
+            &[Palette::robot(run.index)],
+        )?;
+    }
+    Ok(rows)
+}
+
+/// The line at 1 (the limit) of the constraint plots of a scenario, from its first to its
+/// last decision point.
+pub fn log_limit_line(
+    rec: &RecordingStream,
+    entity: &str,
+    first: (u32, f64),
+    last: (u32, f64),
+) -> Result<usize, ReplayError> {
+    let mut times = Times::stepped();
+    times.push(first.0, first.1);
+    times.push(last.0, last.1);
+    series(
+        rec,
+        entity,
+        &times,
+        vec![1.0, 1.0],
+        &["limit (value/limit = 1)".to_string()],
+        &[0xE0201BFF],
+    )
+}
+
+/// Robot speed on the robot's rows (see `scene::Poses`).
+pub fn log_speed(
     rec: &RecordingStream,
     run: &Run,
-    m: &ConstraintsMsg,
+    times: &Times,
+    speeds: Vec<f64>,
 ) -> Result<usize, ReplayError> {
-    at_step(rec, m.step, m.t);
-    for c in &m.checks {
-        rec.log(
-            run.ent(&format!("plots/constraints/{}", sanitize(&c.name))),
-            &Scalars::new([c.value, c.limit]),
-        )?;
-    }
-    Ok(m.checks.len())
-}
-
-/// Robot speed at the current time of `rec`.
-pub fn log_speed(rec: &RecordingStream, run: &Run, speed: f64) -> Result<usize, ReplayError> {
-    rec.log(run.ent("plots/robot/speed_mps"), &Scalars::single(speed))?;
-    Ok(1)
+    series(
+        rec,
+        &run.ent("plots/robot/speed_mps"),
+        times,
+        speeds,
+        &names(run, &["speed (m/s)"]),
+        &[Palette::robot(run.index)],
+    )
 }
 
 /// Level of an event in the text log.
@@ -209,33 +308,37 @@ pub fn event_name(kind: EventKind) -> &'static str {
     }
 }
 
-/// Every event into the text log, with its level.
-pub fn log_events(
-    rec: &RecordingStream,
-    run: &Run,
-    events: &[EventMsg],
-) -> Result<usize, ReplayError> {
+/// Every event of a run into the text log, with its level.
+pub fn log_events(rec: &RecordingStream, run: &Run) -> Result<usize, ReplayError> {
+    let events = &run.rec.events;
+    let mut times = Times::stepped();
     for e in events {
-        at_step(rec, e.step, e.t);
+        times.push(e.step, e.t);
+    }
+    let text = |e: &EventMsg| {
         let obstacle = e
             .obstacle
             .map(|o| format!(" (obstacle #{o})"))
             .unwrap_or_default();
-        rec.log(
-            run.ent("events"),
-            &TextLog::new(format!(
-                "{}: step {} t={:.3}s at ({:.2}, {:.2}){obstacle}: {}",
-                event_name(e.kind),
-                e.step,
-                e.t,
-                e.x,
-                e.y,
-                e.detail
-            ))
-            .with_level(event_level(e.kind)),
-        )?;
-    }
-    Ok(events.len())
+        Text::from(format!(
+            "{}: step {} t={:.3}s at ({:.2}, {:.2}){obstacle}: {}",
+            event_name(e.kind),
+            e.step,
+            e.t,
+            e.x,
+            e.y,
+            e.detail
+        ))
+    };
+    send(
+        rec,
+        &run.ent("events"),
+        &times,
+        TextLog::update_fields()
+            .with_many_text(events.iter().map(text))
+            .with_many_level(events.iter().map(|e| event_level(e.kind)))
+            .columns_of_unit_batches(),
+    )
 }
 
 /// The decision of one step as markdown: critical obstacle, inputs, memberships, fired rules

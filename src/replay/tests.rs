@@ -28,15 +28,48 @@ fn memory_replay(recs: &[Recording]) -> (ReplayStats, Vec<rerun::log::Chunk>) {
 }
 
 #[test]
-fn roots_are_approaches_or_stems() {
+fn roots_group_runs_by_scenario_then_approach_or_stem() {
     let dir = tempfile::tempdir().expect("tempdir");
     let a = record(dir.path(), Approach::Flc, 4, 1_000_000, "a.mcap");
     let b = record(dir.path(), Approach::Default, 4, 1_000_000, "b.mcap");
     let c = record(dir.path(), Approach::Flc, 4, 1_000_001, "c-1.mcap");
-    assert_eq!(roots(&[a.clone(), b.clone()]), ["/flc", "/default"]);
-    assert_eq!(roots(&[a.clone(), c.clone()]), ["/a", "/c-1"]);
-    assert_eq!(roots(&[a.clone(), a.clone()]), ["/a_1", "/a_2"]);
+    let d = record(dir.path(), Approach::Flc, 8, 1_000_000, "d.mcap");
+    assert_eq!(
+        roots(&[a.clone(), b.clone()]),
+        ["/n4/s1000000/flc", "/n4/s1000000/default"]
+    );
+    // Different scenarios: one group each, the approach names the run.
+    assert_eq!(
+        roots(&[a.clone(), c.clone(), d.clone()]),
+        ["/n4/s1000000/flc", "/n4/s1000001/flc", "/n8/s1000000/flc"]
+    );
+    // The same approach twice on one scenario: the file stems, numbered if they repeat.
+    let mut a2 = a.clone();
+    a2.path = dir.path().join("again.mcap");
+    assert_eq!(
+        roots(&[a.clone(), a2]),
+        ["/n4/s1000000/a", "/n4/s1000000/again"]
+    );
+    assert_eq!(
+        roots(&[a.clone(), a.clone()]),
+        ["/n4/s1000000/a_1", "/n4/s1000000/a_2"]
+    );
     assert_eq!(roots(&[]), Vec::<String>::new());
+    let tree = Tree::of(&[a.clone(), c.clone(), b.clone()]);
+    assert_eq!(
+        tree.scenarios,
+        [
+            ScenarioGroup {
+                path: "/n4/s1000000".into(),
+                runs: vec![0, 2]
+            },
+            ScenarioGroup {
+                path: "/n4/s1000001".into(),
+                runs: vec![1]
+            }
+        ]
+    );
+    assert_eq!(Tree::approaches(&[a, b, c]), 2);
 }
 
 #[test]
@@ -47,49 +80,123 @@ fn every_decision_becomes_one_row_per_step_entity() {
     assert!(n >= 3, "only {n} decisions");
     let (stats, chunks) = memory_replay(std::slice::from_ref(&r));
     assert_eq!(stats.messages, r.frames.len());
+    assert_eq!((stats.files, stats.scenarios, stats.approaches), (1, 1, 1));
     let rows = rrd::entity_rows(&chunks);
+    let root = "/n16/s1000001/flc";
+    // Once per decision.
     for e in [
-        "/flc/scene/obstacles",
-        "/flc/scene/obstacles/velocity",
-        "/flc/scene/critical",
-        "/flc/scene/search/extended",
-        "/flc/scene/search/cone",
-        "/flc/scene/decision/planned",
-        "/flc/scene/decision/corrected",
-        "/flc/plots/outputs/deviation_deg",
-        "/flc/plots/outputs/accel_mps2",
-        "/flc/decision",
+        "/n16/s1000001/world/obstacles",
+        "/n16/s1000001/world/obstacles/velocity",
+        "/n16/s1000001/flc/plots/outputs/deviation_deg",
+        "/n16/s1000001/flc/plots/outputs/accel_mps2",
+        "/n16/s1000001/flc/decision",
     ] {
         let got = rows.get(e).map(|r| r.timelines.get(STEP).copied());
         assert_eq!(got, Some(Some(n)), "{e}: rows on step");
         let got = rows.get(e).and_then(|r| r.timelines.get(SIM_TIME).copied());
         assert_eq!(got, Some(n), "{e}: rows on sim_time");
     }
+    // Once per decision and once at the end, where they are cleared.
+    for e in [
+        "scene/search",
+        "scene/search/cone",
+        "scene/arrows",
+        "scene/robot/path",
+    ] {
+        let e = format!("{root}/{e}");
+        let got = rows.get(&e).and_then(|r| r.timelines.get(STEP).copied());
+        assert_eq!(got, Some(n + 1), "{e}: rows on step");
+    }
     // The robot: every decision plus the end on `step`; dense samples on `sim_time`.
-    let robot = &rows["/flc/scene/robot"];
+    let robot = &rows[&format!("{root}/scene/robot")];
     assert_eq!(robot.timelines.get(STEP), Some(&(n + 1)));
     assert!(robot.timelines[SIM_TIME] > 5 * n, "{robot:?}");
-    for e in ["/flc/scene/field", "/flc/scene/start", "/flc/scene/goal"] {
-        assert_eq!(rows[e].static_rows, 1, "{e}");
+    for e in ["field", "start", "goal"] {
+        assert_eq!(
+            rows[&format!("/n16/s1000001/world/{e}")].static_rows,
+            1,
+            "{e}"
+        );
     }
     // No wall-clock timelines.
     assert!(rows
         .values()
         .all(|r| r.timelines.keys().all(|t| t == STEP || t == SIM_TIME)));
-    let checks: usize = r.constraints.iter().map(|c| c.checks.len()).sum();
+    // Every plotted check: one row per check with a finite ratio.
+    let checks: usize = r
+        .constraints
+        .iter()
+        .flat_map(|c| &c.checks)
+        .filter(|c| limit_ratio(c).is_some())
+        .count();
     let logged: usize = rows
         .iter()
-        .filter(|(k, _)| k.starts_with("/flc/plots/constraints/"))
+        .filter(|(k, _)| k.starts_with(&format!("{root}/plots/constraints/")))
         .map(|(_, v)| v.timelines.get(STEP).copied().unwrap_or(0))
         .sum();
     assert_eq!(logged, checks);
 }
 
 #[test]
+fn lower_bound_checks_are_the_ones_violated_from_below() {
+    // Every recorded violation of a LOWER_BOUNDS check lies below its limit, and of any
+    // other check above it: the ratio's direction matches how `robot` checks.
+    let mut seen = (0, 0);
+    for f in std::fs::read_dir("recordings/golden").expect("goldens") {
+        let p = f.expect("entry").path();
+        if p.extension().is_none_or(|e| e != "mcap") {
+            continue;
+        }
+        let r = Recording::read(&p).expect("golden");
+        for k in r
+            .constraints
+            .iter()
+            .flat_map(|c| &c.checks)
+            .filter(|k| !k.ok)
+        {
+            if LOWER_BOUNDS.contains(&k.name.as_str()) {
+                assert!(k.value < k.limit, "{}: {k:?}", p.display());
+                seen.0 += 1;
+            } else {
+                assert!(k.value > k.limit, "{}: {k:?}", p.display());
+                seen.1 += 1;
+            }
+            assert!(limit_ratio(k).is_none_or(|x| x > 1.0), "{k:?}");
+        }
+    }
+    assert!(
+        seen.0 > 0,
+        "no violated lower bound in the goldens: {seen:?}"
+    );
+}
+
+#[test]
+fn limit_ratio_is_one_at_the_limit_and_above_one_when_violated() {
+    let check = |name: &str, value: f64, limit: f64| crate::robot::ConstraintCheck {
+        name: name.into(),
+        value,
+        limit,
+        ok: true,
+    };
+    assert_eq!(
+        limit_ratio(&check("steering_rate_dps", 15.0, 30.0)),
+        Some(0.5)
+    );
+    assert_eq!(limit_ratio(&check("sliding_mps2", 0.2, 0.1)), Some(2.0));
+    assert_eq!(limit_ratio(&check("turn_speed_mps", 0.02, 0.01)), Some(0.5));
+    assert_eq!(
+        limit_ratio(&check("accel_min_mps2", 0.005, 0.01)),
+        Some(2.0)
+    );
+    assert_eq!(limit_ratio(&check("field_clearance_m", 1.0, 0.0)), None);
+    assert_eq!(limit_ratio(&check("turn_speed_mps", 0.0, 0.01)), None);
+}
+
+#[test]
 fn path_follows_the_recorded_states() {
     let dir = tempfile::tempdir().expect("tempdir");
     let r = record(dir.path(), Approach::Flc, 16, 1_000_001, "flc.mcap");
-    let run = Run::new(&r, "/flc".into(), 0);
+    let run = Run::new(&r, "/n16/s1000001/flc".into(), 0);
     // Every recorded phase boundary before the end is a sample of the path, exactly.
     for s in r.states.iter().filter(|s| s.t < r.summary.travel_time_s) {
         let hit = run
@@ -142,7 +249,7 @@ fn planned_arrow_uses_the_controller_sign_convention() {
 fn decision_text_lists_fired_rules_with_strengths() {
     let dir = tempfile::tempdir().expect("tempdir");
     let r = record(dir.path(), Approach::Flc, 16, 1_000_001, "flc.mcap");
-    let run = Run::new(&r, "/flc".into(), 0);
+    let run = Run::new(&r, "/n16/s1000001/flc".into(), 0);
     let d = r
         .decisions
         .iter()
