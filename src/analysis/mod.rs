@@ -4,6 +4,8 @@
 
 pub mod diff;
 pub mod explain;
+#[cfg(test)]
+mod fixtures;
 mod messages;
 mod words;
 

@@ -1,7 +1,11 @@
-//! Putting recorded numbers into words: distances and angles as the manual FLC's terms,
-//! sides, step ranges and rule firings.
+//! The words of the analyses, in one place: here the shared ones (distances and angles as
+//! the manual FLC's terms, turns, step ranges, rule firings, event kinds); in `diff` and
+//! `explain` the sentences of each report. The analyses compute; these modules phrase.
 
-use crate::frame::{DecisionMsg, FiredRuleMsg, MembershipsMsg, StepKind, TermValue};
+pub(crate) mod diff;
+pub(crate) mod explain;
+
+use crate::frame::{DecisionMsg, EventKind, FiredRuleMsg, MembershipsMsg, StepKind, TermValue};
 
 /// A distance in the words of the manual FLC's terms (boundaries halfway between the term
 /// peaks 0.1, 0.8, 1.5, 2.2 m).
@@ -170,6 +174,21 @@ pub fn correction_ranges(mut degs: Vec<f64>, step_deg: f64) -> String {
         })
         .collect();
     format!("{} deg", parts.join(", "))
+}
+
+/// The name of an event kind as recorded (`avoidance_correction`).
+pub(crate) fn kind_name(k: EventKind) -> &'static str {
+    match k {
+        EventKind::Stall => "stall",
+        EventKind::Deadlock => "deadlock",
+        EventKind::InfeasiblePlan => "infeasible_plan",
+        EventKind::NoRuleFired => "no_rule_fired",
+        EventKind::AvoidanceCorrection => "avoidance_correction",
+        EventKind::Collision => "collision",
+        EventKind::IgnoredContact => "ignored_contact",
+        EventKind::GoalReached => "goal_reached",
+        EventKind::Timeout => "timeout",
+    }
 }
 
 #[cfg(test)]

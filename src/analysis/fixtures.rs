@@ -1,0 +1,64 @@
+//! Small hand-built messages for the unit tests of the analyses.
+
+use crate::frame::*;
+use crate::robot::ConstraintCheck;
+
+/// A moving step at `step` straight toward G (heading = goal bearing = 0), no obstacle.
+pub fn decision(step: u32) -> DecisionMsg {
+    DecisionMsg {
+        step,
+        t: 4.0 + 16.0 * f64::from(step),
+        x: 1.0,
+        y: 1.0,
+        heading: 0.0,
+        goal_bearing: 0.0,
+        distance_to_goal_m: 10.0,
+        candidates: Vec::new(),
+        critical: None,
+        inputs: None,
+        memberships: None,
+        fired_rules: Vec::new(),
+        no_rule_fired: false,
+        potential: None,
+        outputs: OutputsMsg {
+            deviation_deg: 0.0,
+            accel: 0.05,
+        },
+        source: "no_critical_obstacle".into(),
+        avoidance: AvoidanceMsg {
+            checked: Vec::new(),
+            conflicts: Vec::new(),
+            conflict_found: false,
+            correction_deg: 0.0,
+            correction_applied: false,
+            no_free_direction: false,
+            blocked: Vec::new(),
+            min_clearance_m: None,
+        },
+        final_heading: 0.0,
+        final_deviation_deg: 0.0,
+        final_accel: 0.05,
+        kind: StepKind::Move,
+        cpu_time_ns: 0,
+    }
+}
+
+/// A check (`ok` as an upper bound).
+pub fn check(name: &str, value: f64, limit: f64) -> ConstraintCheck {
+    ConstraintCheck {
+        name: name.into(),
+        value,
+        limit,
+        ok: value <= limit,
+    }
+}
+
+/// The checks of one step.
+pub fn constraints(step: u32, checks: Vec<ConstraintCheck>) -> ConstraintsMsg {
+    ConstraintsMsg {
+        step,
+        t: 4.0 + 16.0 * f64::from(step),
+        plan_rejected: false,
+        checks,
+    }
+}

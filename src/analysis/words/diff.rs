@@ -1,0 +1,377 @@
+//! The words of `diff`: each differing aspect of a step, the constraint checks matched by
+//! name, what each run did at the first divergence, and the closing account of why one did
+//! better.
+
+use super::*;
+use crate::analysis::diff::{Aspect, DiffReport, RunFigures};
+use crate::analysis::messages::{brief, PathDiff};
+use crate::frame::*;
+use crate::record::Recording;
+use crate::robot::ConstraintCheck;
+
+fn rules_words(d: &DecisionMsg) -> String {
+    if d.fired_rules.is_empty() {
+        if d.no_rule_fired {
+            "no rule fired".into()
+        } else {
+            "no rules".into()
+        }
+    } else {
+        rules_list(&d.fired_rules)
+    }
+}
+
+fn opt_id(c: Option<u32>) -> String {
+    c.map(|c| format!("obstacle {c}"))
+        .unwrap_or_else(|| "none".into())
+}
+
+/// The difference of one aspect in words.
+pub(crate) fn aspect_words(
+    aspect: Aspect,
+    a: &DecisionMsg,
+    b: &DecisionMsg,
+    path: &PathDiff,
+) -> String {
+    match aspect {
+        Aspect::Time => format!("t {:.3} s vs {:.3} s", a.t, b.t),
+        Aspect::Position => format!(
+            "robot at ({:.3}, {:.3}) heading {:.1} deg vs ({:.3}, {:.3}) heading {:.1} deg, {:.3} m apart",
+            a.x,
+            a.y,
+            a.heading.to_degrees(),
+            b.x,
+            b.y,
+            b.heading.to_degrees(),
+            (a.x - b.x).hypot(a.y - b.y)
+        ),
+        Aspect::Critical => format!(
+            "critical {} vs {}",
+            opt_id(a.critical),
+            opt_id(b.critical)
+        ),
+        Aspect::Inputs => {
+            let f = |d: &DecisionMsg| {
+                d.inputs
+                    .map(|i| format!("distance {:.3} m, angle {:.2} deg", i.distance_m, i.angle_deg))
+                    .unwrap_or_else(|| "no inputs".into())
+            };
+            format!("{} vs {}", f(a), f(b))
+        }
+        Aspect::FiredRules => format!("{} vs {}", rules_words(a), rules_words(b)),
+        Aspect::Outputs => format!(
+            "deviation {:.2} deg, acceleration {:.4} ({}) vs deviation {:.2} deg, acceleration {:.4} ({})",
+            a.outputs.deviation_deg, a.outputs.accel, a.source, b.outputs.deviation_deg, b.outputs.accel, b.source
+        ),
+        Aspect::Avoidance => format!(
+            "correction {:+.0} deg{}, conflicts {:?} vs correction {:+.0} deg{}, conflicts {:?}",
+            a.avoidance.correction_deg,
+            if a.avoidance.no_free_direction { ", no free direction" } else { "" },
+            a.avoidance.conflicts,
+            b.avoidance.correction_deg,
+            if b.avoidance.no_free_direction { ", no free direction" } else { "" },
+            b.avoidance.conflicts
+        ),
+        Aspect::Final => format!(
+            "{:?} at deviation {:.2} deg, acceleration {:.4} vs {:?} at deviation {:.2} deg, acceleration {:.4}",
+            a.kind, a.final_deviation_deg, a.final_accel, b.kind, b.final_deviation_deg, b.final_accel
+        ),
+        Aspect::Memberships if a.memberships.is_none() || b.memberships.is_none() => format!(
+            "memberships {} vs {}",
+            if a.memberships.is_some() { "recorded" } else { "none" },
+            if b.memberships.is_some() { "recorded" } else { "none" }
+        ),
+        Aspect::Potential => {
+            let f = |d: &DecisionMsg| {
+                d.potential
+                    .map(|p| {
+                        format!(
+                            "attractive {:.3}, repulsive {:.3}, total {:.3}",
+                            p.attractive[0].hypot(p.attractive[1]),
+                            p.repulsive[0].hypot(p.repulsive[1]),
+                            p.total[0].hypot(p.total[1])
+                        )
+                    })
+                    .unwrap_or_else(|| "no forces".into())
+            };
+            format!("{} vs {}", f(a), f(b))
+        }
+        Aspect::Candidates => {
+            // Name the obstacle of the first differing candidate.
+            let idx: Option<usize> = path
+                .path
+                .strip_prefix('[')
+                .and_then(|r| r.split(']').next())
+                .and_then(|i| i.parse().ok());
+            match idx.and_then(|i| Some((a.candidates.get(i)?, b.candidates.get(i)?))) {
+                Some((x, y)) => format!(
+                    "obstacle {}: {} (gap {:.3} m) vs {} (gap {:.3} m)",
+                    x.id,
+                    verdict(x),
+                    x.gap_m,
+                    verdict(y),
+                    y.gap_m
+                ),
+                None => format!(
+                    "{} candidates vs {}",
+                    a.candidates.len(),
+                    b.candidates.len()
+                ),
+            }
+        }
+        // Both memberships recorded, and the aspects that have their own words elsewhere:
+        // the first differing path and its two values.
+        Aspect::Memberships | Aspect::Constraints | Aspect::Events | Aspect::Cpu => format!(
+            "{}{} vs {}",
+            match path.path.trim_start_matches('.') {
+                "" => String::new(),
+                p => format!("{p}: "),
+            },
+            brief(&path.a),
+            brief(&path.b)
+        ),
+    }
+}
+
+fn verdict(c: &CandidateMsg) -> String {
+    match (c.accepted, c.reason) {
+        (true, _) => "critical".into(),
+        (false, Some(r)) => serde_json::to_value(r)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default(),
+        (false, None) => "candidate".into(),
+    }
+}
+
+/// The checks of two steps matched by name: `name a vs b` for each that differs (a
+/// violated one marked), then the checks only one run made, with their values.
+pub(crate) fn constraint_changes(x: &ConstraintsMsg, y: &ConstraintsMsg, tol: f64) -> Vec<String> {
+    let mark =
+        |c: &ConstraintCheck| format!("{:.4}{}", c.value, if c.ok { "" } else { " (violated)" });
+    fn find<'m>(m: &'m ConstraintsMsg, name: &str) -> Option<&'m ConstraintCheck> {
+        m.checks.iter().find(|c| c.name == name)
+    }
+    let mut out: Vec<String> = x
+        .checks
+        .iter()
+        .filter_map(|p| {
+            let q = find(y, &p.name)?;
+            (p.ok != q.ok || (p.value - q.value).abs() > tol)
+                .then(|| format!("{} {} vs {}", p.name, mark(p), mark(q)))
+        })
+        .collect();
+    let only = |m: &ConstraintsMsg, other: &ConstraintsMsg, side: &str| -> Option<String> {
+        let names: Vec<String> = m
+            .checks
+            .iter()
+            .filter(|c| find(other, &c.name).is_none())
+            .map(|c| format!("{} {}", c.name, mark(c)))
+            .collect();
+        (!names.is_empty()).then(|| format!("only in {side}: {}", names.join(", ")))
+    };
+    out.extend(only(x, y, "A"));
+    out.extend(only(y, x, "B"));
+    out
+}
+
+/// The constraint checks of one step in A and B in words (`first`: the first differing
+/// JSON path, named when no check differs by name).
+pub(crate) fn constraints_words(
+    ca: Option<&ConstraintsMsg>,
+    cb: Option<&ConstraintsMsg>,
+    first: &PathDiff,
+    tol: f64,
+) -> String {
+    match (ca, cb) {
+        (Some(x), Some(y)) => {
+            let changed = constraint_changes(x, y, tol);
+            if changed.is_empty() {
+                format!(
+                    "{}: {} vs {}",
+                    first.path.trim_start_matches('.'),
+                    brief(&first.a),
+                    brief(&first.b)
+                )
+            } else {
+                changed.join("; ")
+            }
+        }
+        _ => "constraint checks recorded in only one".into(),
+    }
+}
+
+/// The events of one step in A and B: `events ["stall"] vs []`.
+pub(crate) fn events_words(ea: &[&EventMsg], eb: &[&EventMsg]) -> String {
+    let kinds = |e: &[&EventMsg]| -> Vec<&str> { e.iter().map(|e| kind_name(e.kind)).collect() };
+    format!("events {:?} vs {:?}", kinds(ea), kinds(eb))
+}
+
+/// What a run did at a step, in words: `fired VN&AH->LT,H at 0.83, turned 31 deg left`.
+pub(crate) fn action_words(r: &Recording, d: &DecisionMsg) -> String {
+    let mut parts = Vec::new();
+    if let Some(rule) = strongest_rule(&d.fired_rules) {
+        parts.push(format!("fired {rule}"));
+    } else if let Some(p) = &d.potential {
+        parts.push(format!(
+            "felt attraction {:.2} and repulsion {:.2} (total {:.2})",
+            p.attractive[0].hypot(p.attractive[1]),
+            p.repulsive[0].hypot(p.repulsive[1]),
+            p.total[0].hypot(p.total[1])
+        ));
+    } else if d.source == "no_rule_fired" {
+        parts.push("fired no rule".into());
+    }
+    let a_max = r.config.robot.accel_max_mps2;
+    let stall_run = |k: u32| -> u32 {
+        let mut last = k;
+        while r
+            .decisions
+            .iter()
+            .any(|x| x.step == last + 1 && is_stall(x.kind))
+        {
+            last += 1;
+        }
+        last
+    };
+    if is_stall(d.kind) {
+        if parts.is_empty() && (d.outputs.accel - a_max).abs() < 1e-9 {
+            parts.push("kept maximum acceleration".into());
+        }
+        let what = if d.kind == StepKind::StallInfeasible {
+            "had an infeasible plan"
+        } else {
+            "found no free direction"
+        };
+        parts.push(format!(
+            "{what} and stalled for {}",
+            step_range(d.step, stall_run(d.step))
+        ));
+    } else {
+        if parts.is_empty() {
+            if (d.outputs.accel - a_max).abs() < 1e-9 && d.outputs.deviation_deg.abs() < 1e-9 {
+                parts.push("kept maximum acceleration and zero deviation".into());
+            } else {
+                parts.push(format!(
+                    "planned deviation {:.1} deg at {:.4} m/s^2",
+                    d.outputs.deviation_deg, d.outputs.accel
+                ));
+            }
+        }
+        if d.avoidance.correction_applied {
+            parts.push(format!(
+                "was corrected {} by the avoidance",
+                turn_words(d.avoidance.correction_deg)
+            ));
+        }
+        parts.push(format!(
+            "{} at {:.3} m/s^2",
+            heading_words(d),
+            d.final_accel
+        ));
+    }
+    parts.join(", ")
+}
+
+fn fate_words(f: &RunFigures, r: &Recording) -> String {
+    match f.outcome {
+        Outcome::Reached => format!("reached G in {:.1} s", f.travel_time_s),
+        Outcome::Collision => format!(
+            "collided with {} at {:.1} s",
+            r.summary
+                .collision
+                .as_ref()
+                .map(|c| format!("obstacle {}", c.obstacle))
+                .unwrap_or_else(|| "an obstacle".into()),
+            f.travel_time_s
+        ),
+        Outcome::Timeout => format!("timed out {:.2} m from G", f.distance_to_goal_m),
+    }
+}
+
+/// A short account in words of where the runs parted and why one did better.
+pub(crate) fn explanation(a: &Recording, b: &Recording, rep: &DiffReport) -> String {
+    if rep.same {
+        return format!(
+            "the recordings are the same within {} (CPU times {})",
+            rep.tolerance, "ignored"
+        );
+    }
+    let (na, nb) = if a.config.approach != b.config.approach {
+        (a.config.approach.clone(), b.config.approach.clone())
+    } else {
+        ("A".to_string(), "B".to_string())
+    };
+    let mut s = String::new();
+    match &rep.first_divergence {
+        Some(first) => {
+            let k = first.step;
+            let da = a.decisions.iter().find(|d| d.step == k);
+            let db = b.decisions.iter().find(|d| d.step == k);
+            if let (Some(da), Some(db)) = (da, db) {
+                let seen = |d: &DecisionMsg| match d.critical {
+                    Some(c) => format!("obstacle {c} {}", situation_words(d).unwrap_or_default()),
+                    None => "no critical obstacle".into(),
+                };
+                let (sa, sb) = (seen(da), seen(db));
+                if sa == sb {
+                    s += &format!("at step {k} both saw {sa}; ");
+                } else {
+                    s += &format!("at step {k} {na} saw {sa} and {nb} saw {sb}; ");
+                }
+                let what: Vec<&str> = first.fields.iter().map(|f| f.field.name()).collect();
+                s += &format!(
+                    "{na} {}; {nb} {} (differing: {})",
+                    action_words(a, da),
+                    action_words(b, db),
+                    what.join(", ")
+                );
+            }
+        }
+        None if !rep.only_in_a.is_empty() || !rep.only_in_b.is_empty() => {
+            s += &format!(
+                "every common step agrees, but {} has more steps",
+                if rep.only_in_a.is_empty() { &nb } else { &na }
+            );
+        }
+        None => {
+            let t: Vec<&str> = rep
+                .topics
+                .iter()
+                .filter(|t| t.differing > 0)
+                .map(|t| t.topic.as_str())
+                .collect();
+            s += &format!("the decisions agree; messages differ on {}", t.join(", "));
+        }
+    }
+    let c = &rep.consequences;
+    s += &format!(
+        ". In the end {na} {} and {nb} {}",
+        fate_words(&c.a, a),
+        fate_words(&c.b, b)
+    );
+    match c.better.as_deref() {
+        Some(w) => {
+            let (win, lose, fw, fl) = if w == "a" {
+                (&na, &nb, &c.a, &c.b)
+            } else {
+                (&nb, &na, &c.b, &c.a)
+            };
+            s += &format!("; {win} did better");
+            if fw.outcome == Outcome::Reached && fl.outcome == Outcome::Reached {
+                s += &format!(
+                    " by {:.1} s ({} stalls vs {}, path {:.2} m vs {:.2} m)",
+                    fl.travel_time_s - fw.travel_time_s,
+                    fw.stalls,
+                    fl.stalls,
+                    fw.path_length_m,
+                    fl.path_length_m
+                );
+            } else {
+                s += &format!(" ({lose}: {})", fl.outcome);
+            }
+        }
+        None => s += "; neither did better",
+    }
+    s
+}
