@@ -337,10 +337,21 @@ fn issue_14_two_runs_of_one_scenario_hold_one_obstacle_set() {
     );
     let (end_step, last) = labels.last().expect("robot rows");
     assert_eq!(*end_step, i64::from(rb.decisions.len() as u32));
+    // The marker, and its label on a point beside it (clear of G).
+    assert_eq!(last.len(), 2);
     assert_eq!(
-        last[0].as_str(),
+        last[1].as_str(),
         format!("default (ended: {})", rb.summary.outcome)
     );
+    let at = rrd::component_rows::<Position2D>(
+        &ch,
+        "/n16/s1000001/default/scene/robot",
+        Points2D::descriptor_positions().component,
+        "step",
+    );
+    let end = &at.last().expect("robot rows").1[0];
+    assert!((f64::from(end.x()) - rb.summary.final_x).abs() < 1e-4);
+    assert!((f64::from(end.y()) - rb.summary.final_y).abs() < 1e-4);
     assert!(labels[..labels.len() - 1]
         .iter()
         .all(|(_, l)| l[0].as_str() == "default"));

@@ -25,6 +25,8 @@ use crate::record::Recording;
 const HEADING_ARROW_M: f64 = 0.8;
 /// Length of the goal, planned and corrected direction arrows, m.
 const DIRECTION_ARROW_M: f64 = 1.6;
+/// How far below the final pose the `(ended: ...)` label sits, m.
+const END_LABEL_OFFSET_M: f64 = 0.9;
 /// Points on the arc of the search cone.
 const CONE_ARC_POINTS: usize = 32;
 
@@ -366,6 +368,23 @@ pub fn log_robot(rec: &RecordingStream, run: &Run, poses: &Poses) -> Result<usiz
         ),
         (&poses.timed, &timed, None),
     ] {
+        // At the end the marker stays and its label moves onto an invisible point below it,
+        // clear of G where a run that reached the goal ends.
+        let (mut at, mut labels, mut radii, mut lengths) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for (i, (p, _, _)) in list.iter().enumerate() {
+            at.push(p32(p.pos));
+            radii.push(ui(4.0));
+            if Some(i) == end {
+                at.push(p32(p.pos - Vec2::new(0.0, END_LABEL_OFFSET_M)));
+                radii.push(ui(0.0));
+                labels.extend([Text::from(""), Text::from(ended.as_str())]);
+                lengths.push(2);
+            } else {
+                labels.push(Text::from(run.label.as_str()));
+                lengths.push(1);
+            }
+        }
         let n = times.len();
         rows += send(
             rec,
@@ -373,18 +392,12 @@ pub fn log_robot(rec: &RecordingStream, run: &Run, poses: &Poses) -> Result<usiz
             times,
             both(
                 Points2D::update_fields()
-                    .with_positions(list.iter().map(|(p, _, _)| p32(p.pos)))
-                    .with_labels(list.iter().enumerate().map(|(i, _)| {
-                        if Some(i) == end {
-                            ended.clone()
-                        } else {
-                            run.label.clone()
-                        }
-                    }))
-                    .columns_of_unit_batches(),
+                    .with_positions(at)
+                    .with_labels(labels)
+                    .with_radii(radii)
+                    .columns(lengths.iter().copied()),
                 Points2D::update_fields()
                     .with_colors(each(color, n))
-                    .with_radii(each(ui(4.0), n))
                     .with_many_draw_order(each(30.0, n))
                     .columns_of_unit_batches(),
             ),
