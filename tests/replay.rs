@@ -85,7 +85,7 @@ fn rrd_round_trip_of_a_16_obstacle_run() {
         "plots/inputs",
         "plots/outputs/deviation_deg",
         "plots/outputs/accel_mps2",
-        "plots/constraints/steering_rate_dps",
+        "plots/constraints",
         "decision",
         "events",
         "scene/events",
@@ -366,30 +366,35 @@ fn issue_14_constraints_plot_the_ratio_of_value_to_limit() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let r = Recording::read(&mcap).expect("recording");
     let (_, ch) = chunks(&out);
+    let plotted = rrd::component_rows::<Scalar>(
+        &ch,
+        "/n16/s1000001/flc/plots/constraints",
+        Scalars::descriptor_scalars().component,
+        "step",
+    );
+    let names = navrec::replay::plotted_checks(&r);
+    assert!(
+        names.contains(&"steering_rate_dps".to_string()),
+        "{names:?}"
+    );
+    assert_eq!(plotted.len(), r.constraints.len());
     let mut compared = 0;
-    for name in ["steering_rate_dps", "sliding_mps2", "accel_max_mps2"] {
-        let plotted = rrd::component_rows::<Scalar>(
-            &ch,
-            &format!("/n16/s1000001/flc/plots/constraints/{name}"),
-            Scalars::descriptor_scalars().component,
-            "step",
-        );
-        let want: Vec<(i64, f64)> = r
-            .constraints
-            .iter()
-            .filter_map(|m| {
-                let c = m.checks.iter().find(|c| c.name == name)?;
-                Some((i64::from(m.step), c.value / c.limit))
-            })
-            .collect();
-        assert_eq!(plotted.len(), want.len(), "{name}");
-        for ((step, v), (want_step, w)) in plotted.iter().zip(&want) {
-            assert_eq!(step, want_step, "{name}");
-            assert_eq!(v.len(), 1, "{name}: one value a step");
+    for (m, (step, v)) in r.constraints.iter().zip(&plotted) {
+        assert_eq!(*step, i64::from(m.step));
+        assert_eq!(v.len(), names.len(), "one value per check a step");
+        for (name, x) in names.iter().zip(v) {
+            let want = match m.checks.iter().find(|c| &c.name == name) {
+                Some(c) if navrec::replay::LOWER_BOUNDS.contains(&name.as_str()) => {
+                    c.limit / c.value
+                }
+                Some(c) => c.value / c.limit,
+                // A check the step did not make (a straight step makes no turn checks).
+                None => 0.0,
+            };
             assert!(
-                (v[0].0 .0 - w).abs() < 1e-12,
-                "{name} step {step}: {} vs {w}",
-                v[0].0 .0
+                (x.0 .0 - want).abs() < 1e-12,
+                "{name} step {step}: {} vs {want}",
+                x.0 .0
             );
             compared += 1;
         }

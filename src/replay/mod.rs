@@ -21,7 +21,9 @@ use rerun::RecordingStream;
 
 pub use blueprint::layout;
 pub use path::{sample_path, segments, PoseSample, MAX_SAMPLE_SECS};
-pub use plots::{decision_markdown, event_level, limit_ratio, rule_entity, LOWER_BOUNDS};
+pub use plots::{
+    decision_markdown, event_level, limit_ratio, plotted_checks, rule_entity, LOWER_BOUNDS,
+};
 pub use tree::{ScenarioGroup, Tree};
 pub use viewer::{check_viewer, parse_version, viewer_on_path};
 

@@ -53,17 +53,6 @@ pub fn limit_ratio(c: &ConstraintCheck) -> Option<f64> {
     (c.limit != 0.0 && r.is_finite()).then_some(r)
 }
 
-/// Every check name of a run, in name order.
-fn check_names<'a>(run: &Run<'a>) -> Vec<&'a str> {
-    run.rec
-        .constraints
-        .iter()
-        .flat_map(|m| m.checks.iter().map(|c| c.name.as_str()))
-        .collect::<std::collections::BTreeSet<_>>()
-        .into_iter()
-        .collect()
-}
-
 /// Every rule that fires somewhere in the run: entity name -> label.
 fn rule_names(decisions: &[DecisionMsg]) -> BTreeMap<String, String> {
     decisions
@@ -212,33 +201,53 @@ pub fn log_decisions(rec: &RecordingStream, run: &Run) -> Result<usize, ReplayEr
 }
 
 /// Every constraint check of a run as its ratio to its limit ([`limit_ratio`]), one series
-/// per check, at the steps that made it.
+/// per check in one entity, at every step with checks; 0 at a step that did not make the
+/// check (a straight step makes no turn checks: nothing of them is used).
 pub fn log_constraints(rec: &RecordingStream, run: &Run) -> Result<usize, ReplayError> {
-    let mut rows = 0;
-    for name in check_names(run) {
-        let mut times = Times::stepped();
-        let mut values = Vec::new();
-        for m in &run.rec.constraints {
-            if let Some(r) = m
-                .checks
-                .iter()
-                .find(|c| c.name == name)
-                .and_then(limit_ratio)
-            {
-                times.push(m.step, m.t);
-                values.push(r);
-            }
-        }
-        rows += series(
-            rec,
-            &run.ent(&format!("plots/constraints/{}", sanitize(name))),
-            &times,
-            values,
-            &names(run, &[&format!("{name} (value/limit)")]),
-            &[Palette::robot(run.index)],
-        )?;
+    let names_ = plotted_checks(run.rec);
+    if names_.is_empty() {
+        return Ok(0);
     }
-    Ok(rows)
+    let mut times = Times::stepped();
+    let mut values = Vec::new();
+    for m in &run.rec.constraints {
+        times.push(m.step, m.t);
+        values.extend(names_.iter().map(|n| {
+            m.checks
+                .iter()
+                .find(|c| &c.name == n)
+                .and_then(limit_ratio)
+                .unwrap_or(0.0)
+        }));
+    }
+    let labels: Vec<String> = names_
+        .iter()
+        .map(|n| format!("{n} (value/limit)"))
+        .collect();
+    let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
+    let colors: Vec<u32> = (0..labels.len()).map(Palette::rule).collect();
+    series(
+        rec,
+        &run.ent("plots/constraints"),
+        &times,
+        values,
+        &names(run, &labels),
+        &colors,
+    )
+}
+
+/// The checks plotted for a run, in the order of the series of `plots/constraints`.
+pub fn plotted_checks(rec: &crate::record::Recording) -> Vec<String> {
+    let mut names: Vec<String> = rec
+        .constraints
+        .iter()
+        .flat_map(|m| &m.checks)
+        .filter(|c| limit_ratio(c).is_some())
+        .map(|c| c.name.clone())
+        .collect();
+    names.sort();
+    names.dedup();
+    names
 }
 
 /// The line at 1 (the limit) of the constraint plots of a scenario, from its first to its

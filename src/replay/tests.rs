@@ -122,19 +122,14 @@ fn every_decision_becomes_one_row_per_step_entity() {
     assert!(rows
         .values()
         .all(|r| r.timelines.keys().all(|t| t == STEP || t == SIM_TIME)));
-    // Every plotted check: one row per check with a finite ratio.
-    let checks: usize = r
-        .constraints
-        .iter()
-        .flat_map(|c| &c.checks)
-        .filter(|c| limit_ratio(c).is_some())
-        .count();
-    let logged: usize = rows
-        .iter()
-        .filter(|(k, _)| k.starts_with(&format!("{root}/plots/constraints/")))
-        .map(|(_, v)| v.timelines.get(STEP).copied().unwrap_or(0))
-        .sum();
-    assert_eq!(logged, checks);
+    // Every check with a ratio in one entity: a row per step with checks.
+    let e = format!("{root}/plots/constraints");
+    assert_eq!(
+        rows[&e].timelines.get(STEP),
+        Some(&r.constraints.len()),
+        "{e}"
+    );
+    assert!(!plotted_checks(&r).contains(&crate::robot::FIELD_CHECK.to_string()));
 }
 
 #[test]
