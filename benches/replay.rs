@@ -1,6 +1,6 @@
 //! Replay throughput: recorded messages per second into an .rrd, for one 16-obstacle run
-//! (read the MCAP, convert, write and close the .rrd) and for an experiment's worth of
-//! recordings (6 approaches x 4 scenarios through `replay::replay_files`).
+//! (read the MCAP, convert, write and close the .rrd) and for many recordings of several
+//! scenarios (3 built-in approaches x 8 scenarios through `replay::replay_files`).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -50,8 +50,9 @@ fn bench(c: &mut Criterion) {
     });
     // Many files, several scenarios: the case `navrec replay` of an experiment meets.
     let mut files = Vec::new();
-    for approach in Approach::ALL {
-        for seed in 1_000_000..1_000_004 {
+    // The approaches that need no knowledge base file.
+    for approach in [Approach::Default, Approach::Flc, Approach::PotentialField] {
+        for seed in 1_000_000..1_000_008 {
             let p = dir.path().join(format!("{approach}-n16-s{seed}.mcap"));
             record(&p, approach, 16, seed);
             files.push(p);
