@@ -1,5 +1,6 @@
-//! Replay throughput: recorded messages per second into an .rrd, and the time to replay a
-//! 16-obstacle run (read the MCAP, convert, write and close the .rrd).
+//! Replay throughput: recorded messages per second into an .rrd, for one 16-obstacle run
+//! (read the MCAP, convert, write and close the .rrd) and for many recordings of several
+//! scenarios (3 built-in approaches x 8 scenarios through `replay::replay_files`).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -46,6 +47,24 @@ fn bench(c: &mut Criterion) {
             stream.flush_blocking().expect("flush");
             black_box((s, storage.take().len()))
         })
+    });
+    // Many files, several scenarios: the case `navrec replay` of an experiment meets.
+    let mut files = Vec::new();
+    // The approaches that need no knowledge base file.
+    for approach in [Approach::Default, Approach::Flc, Approach::PotentialField] {
+        for seed in 1_000_000..1_000_008 {
+            let p = dir.path().join(format!("{approach}-n16-s{seed}.mcap"));
+            record(&p, approach, 16, seed);
+            files.push(p);
+        }
+    }
+    let messages: u64 = files
+        .iter()
+        .map(|f| Recording::read(f).expect("read").frames.len() as u64)
+        .sum();
+    g.throughput(Throughput::Elements(messages));
+    g.bench_function("24_files_replay_files_to_rrd", |b| {
+        b.iter(|| black_box(replay::replay_files(&files, &out).expect("replay")))
     });
     g.finish();
 }

@@ -15,7 +15,7 @@ use crate::control::{Approach, Controller, ManualFlc, Observation};
 use crate::frame::{Frame, NullSink};
 use crate::math::Vec2;
 use crate::params::{ModelParams, RobotParams};
-use crate::record::{McapSink, Recording};
+use crate::record::McapSink;
 use crate::sim::{self, RunSetup};
 use crate::train::{self, ga::Genome, FitnessKind, TrainOptions};
 use crate::world::{test_seed, Scenario};
@@ -218,34 +218,34 @@ fn training(out: &mut Vec<Figure>) -> Result<(), BenchError> {
 }
 
 fn replay(out: &mut Vec<Figure>, dir: &Path) -> Result<(), BenchError> {
-    let mut recs = Vec::new();
+    let mut files = Vec::new();
     for (k, a) in [Approach::Default, Approach::Flc, Approach::PotentialField]
         .into_iter()
         .enumerate()
     {
         for n in [4, 8, 12, 16] {
-            for i in 0..5 {
+            for i in 0..10 {
                 let mut s = setup(a, n, i)?;
                 s.cpu_timing = false;
                 let path = dir.join(format!("bench-{k}-{n}-{i}.mcap"));
                 let mut sink = McapSink::create(&path)?;
                 sim::run(&s, None, &mut sink, true)?;
                 sink.finish()?;
-                recs.push(Recording::read(&path)?);
+                files.push(path);
             }
         }
     }
     let rrd = dir.join("bench.rrd");
     let t = Instant::now();
-    let stats = crate::replay::replay(&recs, &crate::replay::Target::Save(rrd))?;
+    let stats = crate::replay::replay_files(&files, &rrd)?;
     let secs = t.elapsed().as_secs_f64();
     out.push(figure(
-        "replay --save throughput (messages)",
+        "replay --save throughput (messages, reading included)",
         stats.messages as f64 / secs,
         "msg/s",
         format!(
-            "{} recordings (default, flc, potential-field x N 4-16 x 5 test scenarios), {} messages in {secs:.3} s",
-            stats.recordings, stats.messages
+            "{} recordings (default, flc, potential-field x N 4-16 x 10 test scenarios), {} messages in {secs:.3} s",
+            stats.files, stats.messages
         ),
     ));
     out.push(figure(

@@ -1,7 +1,11 @@
-//! Putting recorded numbers into words: distances and angles as the manual FLC's terms,
-//! sides, step ranges and rule firings.
+//! The words of the analyses, in one place: here the shared ones (distances and angles as
+//! the manual FLC's terms, turns, step ranges, rule firings, event kinds); in `diff` and
+//! `explain` the sentences of each report. The analyses compute; these modules phrase.
 
-use crate::frame::{DecisionMsg, FiredRuleMsg, MembershipsMsg, StepKind, TermValue};
+pub(crate) mod diff;
+pub(crate) mod explain;
+
+use crate::frame::{DecisionMsg, EventKind, FiredRuleMsg, MembershipsMsg, StepKind, TermValue};
 
 /// A distance in the words of the manual FLC's terms (boundaries halfway between the term
 /// peaks 0.1, 0.8, 1.5, 2.2 m).
@@ -41,6 +45,22 @@ pub fn turn_words(deg: f64) -> String {
         format!("{:.0} deg left", -deg)
     } else {
         format!("{:.0} deg right", deg)
+    }
+}
+
+/// What the executed direction did to the heading: `kept its heading`, `turned 12 deg left
+/// toward G` (deviation from the goal line about zero), or `turned 31 deg left` (the
+/// deviation from the goal line).
+pub fn heading_words(d: &DecisionMsg) -> String {
+    // A deviation is taken clockwise (negative = left), so the turn is heading - final.
+    let turn_deg = crate::math::wrap_pi(d.heading - d.final_heading).to_degrees();
+    match (
+        turn_words(turn_deg).as_str(),
+        turn_words(d.final_deviation_deg),
+    ) {
+        ("straight", _) => "kept its heading".into(),
+        (turn, dev) if dev == "straight" => format!("turned {turn} toward G"),
+        (_, dev) => format!("turned {dev}"),
     }
 }
 
@@ -154,6 +174,21 @@ pub fn correction_ranges(mut degs: Vec<f64>, step_deg: f64) -> String {
         })
         .collect();
     format!("{} deg", parts.join(", "))
+}
+
+/// The name of an event kind as recorded (`avoidance_correction`).
+pub(crate) fn kind_name(k: EventKind) -> &'static str {
+    match k {
+        EventKind::Stall => "stall",
+        EventKind::Deadlock => "deadlock",
+        EventKind::InfeasiblePlan => "infeasible_plan",
+        EventKind::NoRuleFired => "no_rule_fired",
+        EventKind::AvoidanceCorrection => "avoidance_correction",
+        EventKind::Collision => "collision",
+        EventKind::IgnoredContact => "ignored_contact",
+        EventKind::GoalReached => "goal_reached",
+        EventKind::Timeout => "timeout",
+    }
 }
 
 #[cfg(test)]
