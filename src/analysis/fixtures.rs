@@ -24,7 +24,7 @@ pub fn decision(step: u32) -> DecisionMsg {
             deviation_deg: 0.0,
             accel: 0.05,
         },
-        source: "no_critical_obstacle".into(),
+        source: DecisionSource::NoCriticalObstacle,
         avoidance: AvoidanceMsg {
             checked: Vec::new(),
             conflicts: Vec::new(),
@@ -34,6 +34,9 @@ pub fn decision(step: u32) -> DecisionMsg {
             no_free_direction: false,
             blocked: Vec::new(),
             min_clearance_m: None,
+            scheme: None,
+            verified: Vec::new(),
+            verify_conflicts: Vec::new(),
         },
         final_heading: 0.0,
         final_deviation_deg: 0.0,

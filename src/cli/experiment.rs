@@ -44,6 +44,9 @@ pub struct ExperimentArgs {
     /// ones in recordings/kb/).
     #[arg(long)]
     pub kb_dir: Option<PathBuf>,
+    /// Eq. 20's early-end penalty when retraining (0 = revision 1's literal Eq. 20).
+    #[arg(long, default_value_t = 200.0)]
+    pub early_end_penalty: f64,
     /// Output directory.
     #[arg(long, short = 'o', default_value = "out/experiment")]
     pub out: PathBuf,
@@ -168,6 +171,7 @@ pub fn run_experiment(
                     quiet: true,
                     model: a.model.clone(),
                     fitness: a.fitness,
+                    early_end_penalty: a.early_end_penalty,
                 };
                 eprintln!("training {ap} for N = {n} on {} scenarios ...", a.train);
                 crate::cli::train::run(args)?;
@@ -276,6 +280,7 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
         model: ModelArgs::default(),
         fitness: FitnessArg::Eq20,
         kb_dir: None,
+        early_end_penalty: 200.0,
         out: a.out.clone(),
         force: false,
     };

@@ -30,6 +30,11 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             "seed": c.seed,
             "obstacles": c.obstacles,
             "avoidance": c.avoidance,
+            "prediction": c.model.prediction,
+            "contacts": c.contacts,
+            "accel_anchor": c.model.accel_anchor,
+            "kb_fitness": c.kb_fitness,
+            "kb_mismatch": c.kb_mismatch,
             "messages": r.frames.len(),
             "summary": s,
             "events": r.events,
@@ -39,7 +44,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     }
     let mut t = format!("{}\n", a.file.display());
     t += &format!(
-        "  approach {} (A{}), N = {}, seed {}, avoidance {}, format v{}, navrec {}\n",
+        "  approach {} (A{}), N = {}, seed {}, avoidance {}, prediction {}, contacts {}, format v{}, navrec {}\n",
         c.approach,
         c.approach_number,
         c.obstacles,
@@ -47,13 +52,28 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             .map(|s| s.to_string())
             .unwrap_or_else(|| "custom".into()),
         c.avoidance,
+        c.model.prediction,
+        c.contacts,
         c.format_version,
         c.navrec_version
     );
+    if c.format_version < crate::frame::FORMAT_VERSION {
+        t += &format!(
+            "  recorded by format v{}: revision 1's model (options not recorded then are shown at their revision-1 values)\n",
+            c.format_version
+        );
+    }
+    if !c.kb_mismatch.is_empty() {
+        t += &format!(
+            "  warning: run under other options than its knowledge base's training: {}\n",
+            c.kb_mismatch.join("; ")
+        );
+    }
     if let Some(id) = &c.kb_id {
         t += &format!(
-            "  knowledge base {id} ({})\n",
-            c.kb_digest.as_deref().unwrap_or("?")
+            "  knowledge base {id} ({}), fitness {}\n",
+            c.kb_digest.as_deref().unwrap_or("?"),
+            c.kb_fitness.as_deref().unwrap_or("eq20 (revision 1)")
         );
     }
     t += &format!(

@@ -63,6 +63,10 @@ pub struct Args {
     /// travel-time (the mean training travel time, failures at the 20-step time).
     #[arg(long, value_enum, default_value_t = FitnessArg::Eq20)]
     pub fitness: FitnessArg,
+    /// Eq. 20's penalty per step not completed by a run that ends before G (0 = revision 1's
+    /// literal Eq. 20, for ablations).
+    #[arg(long, default_value_t = 200.0)]
+    pub early_end_penalty: f64,
 }
 
 /// The GA's objective.
@@ -131,6 +135,13 @@ fn options(a: &Args) -> anyhow::Result<TrainOptions> {
     o.scenarios = a.scenarios;
     o.model = a.model.model();
     o.fitness = a.fitness.into();
+    if !(a.early_end_penalty.is_finite() && a.early_end_penalty >= 0.0) {
+        bail!(
+            "--early-end-penalty {} must be a finite number >= 0",
+            a.early_end_penalty
+        );
+    }
+    o.early_end_penalty = a.early_end_penalty;
     if let Some(v) = a.generations {
         o.ga.generations = v;
     }

@@ -147,6 +147,112 @@ pub struct Report {
     pub table: Vec<Cell>,
     pub missing: Vec<String>,
     pub interesting: Vec<Interesting>,
+    /// "Did training help?" on the training scenarios themselves.
+    pub training: Vec<TrainingRow>,
+}
+
+/// A learned approach on its own training scenarios, next to the manual FLC on the same
+/// scenarios, from the training recordings (`*.train.mcap` whose `/train/result` digest is
+/// the `kb_digest` of the runs): mean effective training travel times (a failed run counts
+/// as the 20-step time plus the failure penalty, 424 s).
+#[derive(Debug, Clone, Serialize)]
+pub struct TrainingRow {
+    pub obstacles: usize,
+    pub approach: String,
+    pub fitness: Option<String>,
+    pub kb_id: String,
+    pub training_recording: String,
+    pub mean_training_time_s: f64,
+    pub training_failures: u32,
+    /// The manual FLC on the same scenarios and model: the first epoch (nominal widths,
+    /// every rule) of the nn-flc training of the same set, if found.
+    pub manual_flc_mean_training_time_s: Option<f64>,
+    pub manual_flc_training_failures: Option<u32>,
+}
+
+/// Every training recording in `dirs`: (path, config, result, first progress message).
+fn training_recordings(
+    dirs: &[PathBuf],
+) -> Vec<(
+    PathBuf,
+    crate::train::TrainConfigMsg,
+    crate::train::TrainResultMsg,
+    Option<crate::train::TrainProgressMsg>,
+)> {
+    use crate::train::topics;
+    let mut out = Vec::new();
+    for d in dirs {
+        let Ok(entries) = std::fs::read_dir(d) else {
+            continue;
+        };
+        let mut paths: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.to_string_lossy().ends_with(".train.mcap"))
+            .collect();
+        paths.sort();
+        for p in paths {
+            let Ok(raw) = crate::record::read_mcap_messages(&p, "training") else {
+                continue;
+            };
+            let first = |topic: &str| raw.messages.iter().find(|m| m.topic == topic);
+            let config = first(topics::CONFIG).and_then(|m| serde_json::from_slice(&m.data).ok());
+            let result = first(topics::RESULT).and_then(|m| serde_json::from_slice(&m.data).ok());
+            let progress =
+                first(topics::PROGRESS).and_then(|m| serde_json::from_slice(&m.data).ok());
+            if let (Some(c), Some(r)) = (config, result) {
+                out.push((p, c, r, progress));
+            }
+        }
+    }
+    out
+}
+
+/// The "did training help?" rows for the learned approaches among `runs`.
+fn training_rows(dir: &Path, recs: &[Recording]) -> Vec<TrainingRow> {
+    let root = PathBuf::from("recordings/kb");
+    let dirs = [dir.to_path_buf(), root.clone(), root.join("travel-time")];
+    let trainings = training_recordings(&dirs);
+    let mut seen = std::collections::BTreeSet::new();
+    let mut rows = Vec::new();
+    for r in recs {
+        let Some(digest) = r.config.kb_digest.as_deref() else {
+            continue;
+        };
+        if !seen.insert((
+            r.config.obstacles,
+            r.config.approach.clone(),
+            digest.to_string(),
+        )) {
+            continue;
+        }
+        let Some((path, config, result, _)) = trainings.iter().find(|t| t.2.kb_digest == digest)
+        else {
+            continue;
+        };
+        // The manual FLC: epoch 1 of an nn-flc training on the same scenarios and model.
+        let manual = trainings.iter().find(|t| {
+            t.1.approach == "nn-flc"
+                && t.1.case == config.case
+                && t.1.training.scenarios == config.training.scenarios
+                && t.1.model == config.model
+        });
+        let first = manual
+            .and_then(|m| m.3.as_ref())
+            .filter(|p| p.iteration == 1);
+        rows.push(TrainingRow {
+            obstacles: r.config.obstacles,
+            approach: r.config.approach.clone(),
+            fitness: r.config.kb_fitness.clone(),
+            kb_id: result.kb_id.clone(),
+            training_recording: path.display().to_string(),
+            mean_training_time_s: result.summary.mean_travel_time_s,
+            training_failures: result.summary.failures,
+            manual_flc_mean_training_time_s: first.map(|p| p.mean_travel_time_s),
+            manual_flc_training_failures: first.map(|p| p.failures),
+        });
+    }
+    rows.sort_by(|a, b| (a.obstacles, &a.approach).cmp(&(b.obstacles, &b.approach)));
+    rows
 }
 
 fn mean_std(v: &[f64]) -> (f64, f64) {
@@ -349,6 +455,7 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
         Err(_) => Vec::new(),
     };
     let interesting = interesting_runs(dir, &runs);
+    let training = training_rows(dir, &recs);
     Ok((
         Report {
             dir: dir.to_path_buf(),
@@ -358,6 +465,7 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
             table,
             missing,
             interesting,
+            training,
         },
         recs,
     ))
@@ -540,6 +648,25 @@ pub fn markdown(r: &Report, plots: &[String]) -> String {
         for p in plots {
             s += &format!("![{p}]({p})\n\n");
         }
+    }
+    if !r.training.is_empty() {
+        s += "## Did training help? On the training scenarios\n\nMean effective travel time on the 100 training scenarios of each case (a failed run counts as 324 s + 100 s), from the training recordings: the kept knowledge base against the manual FLC on the same scenarios and model (epoch 1 of the nn-flc training, nominal widths and every rule).\n\n| N | approach | fitness | knowledge base | training time | failures | manual FLC | failures |\n|---|---|---|---|---|---|---|---|\n";
+        for t in &r.training {
+            s += &format!(
+                "| {} | {} | {} | {} | {:.3} | {} | {} | {} |\n",
+                t.obstacles,
+                t.approach,
+                t.fitness.as_deref().unwrap_or("-"),
+                t.kb_id,
+                t.mean_training_time_s,
+                t.training_failures,
+                opt(t.manual_flc_mean_training_time_s),
+                t.manual_flc_training_failures
+                    .map(|f| f.to_string())
+                    .unwrap_or_else(|| "-".into())
+            );
+        }
+        s += "\n";
     }
     if !r.interesting.is_empty() {
         s += "## Runs worth a look\n\n";

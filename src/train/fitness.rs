@@ -51,6 +51,9 @@ pub struct TrainingSet {
     pub case: usize,
     pub approach: Approach,
     pub fitness: FitnessKind,
+    /// Penalty per step a run that ends before G did not complete (default:
+    /// [`EARLY_END_PENALTY`]; 0 is revision 1's literal Eq. 20).
+    pub early_end_penalty: f64,
     pub robot: RobotParams,
     pub model: ModelParams,
     pub scenarios: Vec<TrainingScenario>,
@@ -92,6 +95,7 @@ impl TrainingSet {
             case,
             approach,
             fitness,
+            early_end_penalty: EARLY_END_PENALTY,
             robot,
             model,
             scenarios,
@@ -246,7 +250,7 @@ impl Aggregate {
                     + a.accel_error
                     + CONFLICT_PENALTY * f64::from(a.conflicts)
                     + INFEASIBLE_PENALTY * f64::from(a.infeasible)
-                    + EARLY_END_PENALTY * f64::from(a.early_end_steps)
+                    + set.early_end_penalty * f64::from(a.early_end_steps)
             }
             // Failures at the 20-step time, without the extra penalty of the epoch choice.
             FitnessKind::TravelTime => {
@@ -435,6 +439,61 @@ mod tests {
                 assert_eq!(first[c][i], direct, "candidate {c} scenario {i}");
             }
         }
+    }
+
+    #[test]
+    fn crashing_early_is_never_cheaper_than_going_on_without_conflicts() {
+        let set = TrainingSet::new(
+            Approach::GaFlc,
+            4,
+            1,
+            ModelParams::default(),
+            FitnessKind::Eq20,
+        )
+        .unwrap();
+        let max_steps = set.model.max_steps;
+        // The worst run that completes its steps without conflicts: every step at the
+        // largest errors (|deviation| 90 deg and zero acceleration: 1 + 1 per step), timing
+        // out after all 20 steps.
+        let worst_clean = RunStats {
+            reached: false,
+            travel_time_s: 324.0,
+            steps: max_steps,
+            planned: max_steps,
+            deviation_abs: f64::from(max_steps),
+            accel_abs: f64::from(max_steps),
+            ..Default::default()
+        };
+        let clean = Aggregate::of(&set, &[worst_clean]).fitness;
+        for k in 1..max_steps {
+            let crash = RunStats {
+                reached: false,
+                travel_time_s: 16.0 * f64::from(k),
+                steps: k,
+                ..Default::default()
+            };
+            let f = Aggregate::of(&set, &[crash]).fitness;
+            assert!(f >= clean, "crash after {k} steps: {f} < {clean}");
+        }
+        // Without the penalty (revision 1's literal Eq. 20) crashing at once was cheapest.
+        let mut literal = TrainingSet::new(
+            Approach::GaFlc,
+            4,
+            1,
+            ModelParams::default(),
+            FitnessKind::Eq20,
+        )
+        .unwrap();
+        literal.early_end_penalty = 0.0;
+        let crash = RunStats {
+            reached: false,
+            steps: 1,
+            ..Default::default()
+        };
+        assert!(
+            Aggregate::of(&literal, &[crash]).fitness
+                < Aggregate::of(&literal, &[worst_clean]).fitness
+        );
     }
 
     #[test]

@@ -266,6 +266,9 @@ pub struct TrainOptions {
     /// The GA's objective (default: eq20; nn-flc minimises its Eq. 18 error either way and
     /// uses it to pick the epoch only through the travel time, so it records it only).
     pub fitness: FitnessKind,
+    /// Eq. 20's penalty per step not completed by a run that ends before G (default: 200,
+    /// revision 2; 0 gives revision 1's literal Eq. 20).
+    pub early_end_penalty: f64,
 }
 
 impl TrainOptions {
@@ -293,6 +296,7 @@ impl TrainOptions {
             ga,
             model: ModelParams::default(),
             fitness: FitnessKind::Eq20,
+            early_end_penalty: EARLY_END_PENALTY,
         }
     }
 
@@ -390,7 +394,7 @@ impl TrainOptions {
             failure_penalty_s: FAILURE_PENALTY_S,
             deviation_scale_deg: DEVIATION_SCALE_DEG,
             fitness: self.fitness,
-            early_end_penalty: EARLY_END_PENALTY,
+            early_end_penalty: self.early_end_penalty,
             model: self.model.clone(),
         }
     }
@@ -443,6 +447,8 @@ pub fn train(
         opts.model.clone(),
         opts.fitness,
     )?;
+    let mut set = set;
+    set.early_end_penalty = opts.early_end_penalty;
     let anchor = opts.model.accel_anchor;
     let mut interrupted = false;
     let mut keep_going = |msg: &TrainProgressMsg| {
