@@ -6,7 +6,6 @@ use anyhow::bail;
 
 use super::{out, Status};
 use crate::analysis::diff::{diff, render, DiffOptions};
-use crate::record::Recording;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -38,8 +37,8 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             a.tolerance
         );
     }
-    let ra = Recording::read(&a.a)?;
-    let rb = Recording::read(&a.b)?;
+    let ra = super::read_recording(&a.a)?;
+    let rb = super::read_recording(&a.b)?;
     let opts = DiffOptions::default()
         .tolerance(a.tolerance)
         .force(a.force)

@@ -4,7 +4,6 @@ use std::path::PathBuf;
 
 use super::{out, Status};
 use crate::analysis::explain::{explain, render};
-use crate::record::Recording;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -19,7 +18,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<Status> {
-    let r = Recording::read(&a.file)?;
+    let r = super::read_recording(&a.file)?;
     let e = explain(&r, a.step)?;
     if a.json {
         out(&(serde_json::to_string_pretty(&e)? + "\n"))?;

@@ -3,7 +3,6 @@
 use std::path::PathBuf;
 
 use super::{out, Status};
-use crate::record::Recording;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -15,7 +14,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<Status> {
-    let r = Recording::read(&a.file)?;
+    let r = super::read_recording(&a.file)?;
     let c = &r.config;
     let s = &r.summary;
     if a.json {

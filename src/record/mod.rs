@@ -1,11 +1,15 @@
 //! MCAP recordings: the pinned writer (chunked, indexed, zstd, JSON messages with JSON
 //! Schemas), written to a temporary file and renamed into place, and the reader that turns
-//! a recording back into typed messages with clear errors for foreign or broken files.
+//! a recording back into typed, checked messages with clear errors for foreign or broken
+//! files.
 
 mod reader;
+pub mod scan;
+pub mod validate;
 mod writer;
 
-pub use reader::{read_mcap_messages, RawMcap, Recording};
+pub use reader::{read_mcap_messages, RawMcap, RawMessage, Recording};
+pub use validate::Problem;
 pub use writer::{McapSink, McapWriter, TopicSpec};
 
 use std::path::PathBuf;
@@ -40,12 +44,16 @@ pub enum RecordingError {
         found: u32,
         supported: u32,
     },
-    #[error("{path}: message on {topic} does not parse: {detail}")]
+    #[error("{path}: {topic} message {index} does not parse: {detail}")]
     BadMessage {
         path: PathBuf,
         topic: String,
+        /// Index among the messages of the topic (0-based).
+        index: usize,
         detail: String,
     },
+    #[error("{path}: {problem}")]
+    Invalid { path: PathBuf, problem: Problem },
     #[error("{path}: recording has no {topic} message")]
     MissingTopic { path: PathBuf, topic: String },
     #[error("MCAP writer: {0}")]

@@ -1,8 +1,10 @@
-//! Reading recordings back: validation of the container (magic, footer, summary, CRCs),
-//! the producer (profile) and the format version, then typed messages.
+//! Reading recordings back: validation of the container (magic, footer, summary, CRCs) with
+//! every size bounded by the file, the producer (profile) and the format version, then typed
+//! messages and their semantic checks.
 
 use std::path::{Path, PathBuf};
 
+use super::validate::{Parts, Problem};
 use super::{RecordingError, PROFILE};
 use crate::frame::*;
 
@@ -24,7 +26,34 @@ pub struct RawMcap {
     pub attachments: Vec<(String, String, Vec<u8>)>,
 }
 
+/// Reads the summary section with every record bounded by the file's length.
+fn read_summary(bytes: &[u8]) -> Result<Option<mcap::Summary>, mcap::McapError> {
+    use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
+    use std::io::{Read, Seek};
+    let mut cursor = std::io::Cursor::new(bytes);
+    let mut reader = SummaryReader::new_with_options(
+        SummaryReaderOptions::default()
+            .with_file_size(bytes.len() as u64)
+            .with_record_length_limit(bytes.len()),
+    );
+    while let Some(event) = reader.next_event() {
+        match event? {
+            SummaryReadEvent::ReadRequest(n) => {
+                let n = n.min(bytes.len());
+                let read = cursor.read(reader.insert(n))?;
+                reader.notify_read(read);
+            }
+            SummaryReadEvent::SeekRequest(to) => {
+                let pos = cursor.seek(to)?;
+                reader.notify_seeked(pos);
+            }
+        }
+    }
+    Ok(reader.finish())
+}
+
 /// Reads and validates any navrec MCAP file (`kind` names what the caller expects).
+/// Every size the reader reserves is bounded by what the file can hold.
 pub fn read_mcap_messages(path: &Path, kind: &'static str) -> Result<RawMcap, RecordingError> {
     let p = || path.to_path_buf();
     let bytes = std::fs::read(path).map_err(|source| RecordingError::Io { path: p(), source })?;
@@ -34,61 +63,56 @@ pub fn read_mcap_messages(path: &Path, kind: &'static str) -> Result<RawMcap, Re
     if bytes.len() < 2 * mcap::MAGIC.len() || !bytes.ends_with(mcap::MAGIC) {
         return Err(RecordingError::Truncated {
             path: p(),
-            detail: format!("{} bytes, no closing magic", bytes.len()),
+            detail: format!(
+                "{} bytes, no closing magic; `navrec recover` keeps its complete chunks",
+                bytes.len()
+            ),
         });
     }
-    let summary = mcap::Summary::read(&bytes).map_err(|e| RecordingError::Truncated {
+    read_summary(&bytes).map_err(|e| RecordingError::Truncated {
         path: p(),
         detail: format!("summary section unreadable: {e}"),
     })?;
-    let mut profile = String::new();
-    let mut library = String::new();
-    if let Ok(mut lr) = mcap::read::LinearReader::new(&bytes) {
-        if let Some(Ok(mcap::records::Record::Header(h))) = lr.next() {
-            profile = h.profile;
-            library = h.library;
+    let scan = super::scan::scan(&bytes, false);
+    if scan.profile != PROFILE {
+        // A reader error before the header is a broken file, not a foreign one.
+        if let (Some((e, _)), true) = (&scan.error, scan.profile.is_empty()) {
+            return Err(RecordingError::Corrupt {
+                path: p(),
+                detail: e.to_string(),
+            });
         }
-    }
-    if profile != PROFILE {
         return Err(RecordingError::Foreign {
             path: p(),
-            profile,
-            library,
+            profile: scan.profile,
+            library: scan.library,
             kind,
         });
     }
-    let mut messages = Vec::new();
-    let stream = mcap::MessageStream::new(&bytes).map_err(|e| RecordingError::Corrupt {
-        path: p(),
-        detail: e.to_string(),
-    })?;
-    for m in stream {
-        let m = m.map_err(|e| RecordingError::Corrupt {
+    if let Some((e, at)) = scan.error {
+        return Err(RecordingError::Corrupt {
             path: p(),
-            detail: e.to_string(),
-        })?;
-        messages.push(RawMessage {
-            topic: m.channel.topic.clone(),
-            log_time: m.log_time,
-            data: m.data.into_owned(),
+            detail: format!(
+                "{e} (within the first {at} bytes; {} messages before it are intact, `navrec recover` keeps them)",
+                scan.messages.len()
+            ),
         });
     }
-    let mut attachments = Vec::new();
-    if let Some(s) = summary {
-        for idx in &s.attachment_indexes {
-            let a = mcap::read::attachment(&bytes, idx).map_err(|e| RecordingError::Corrupt {
-                path: p(),
-                detail: e.to_string(),
-            })?;
-            attachments.push((a.name, a.media_type, a.data.into_owned()));
-        }
-    }
+    let messages = scan
+        .messages
+        .into_iter()
+        .map(|m| RawMessage {
+            topic: m.topic,
+            log_time: m.log_time,
+            data: m.data,
+        })
+        .collect();
     Ok(RawMcap {
         path: p(),
-        profile,
-        library,
+        profile: scan.profile,
+        library: scan.library,
         messages,
-        attachments,
+        attachments: scan.attachments,
     })
 }
 
@@ -108,14 +132,19 @@ pub struct Recording {
     /// Log times in ns, parallel to `frames`.
     pub log_times: Vec<u64>,
     pub attachments: Vec<(String, String, Vec<u8>)>,
+    /// Inconsistencies found when reading that leave the rest usable.
+    pub warnings: Vec<Problem>,
 }
 
 impl Recording {
-    /// Reads a run recording.
+    /// Reads a run recording: the container (see [`read_mcap_messages`]), then every message
+    /// checked by [`super::validate`]. Warnings (inconsistencies the analyses survive) are
+    /// kept in `warnings`.
     pub fn read(path: &Path) -> Result<Self, RecordingError> {
         let raw = read_mcap_messages(path, "run")?;
         let p = || path.to_path_buf();
-        if !raw.messages.iter().any(|m| m.topic == topics::CONFIG) {
+        let count = |topic: &str| raw.messages.iter().filter(|m| m.topic == topic).count();
+        if count(topics::CONFIG) == 0 {
             if raw.messages.iter().any(|m| m.topic.starts_with("/train/")) {
                 return Err(RecordingError::Foreign {
                     path: p(),
@@ -135,37 +164,75 @@ impl Recording {
                 serde_json::from_slice(&m.data).map_err(|e| RecordingError::BadMessage {
                     path: p(),
                     topic: m.topic.clone(),
+                    index: 0,
                     detail: e.to_string(),
                 })?;
             let found = v
                 .get("format_version")
                 .and_then(|x| x.as_u64())
-                .unwrap_or(0) as u32;
-            if found > FORMAT_VERSION {
+                .unwrap_or(0);
+            if found > u64::from(FORMAT_VERSION) {
                 return Err(RecordingError::NewerFormat {
                     path: p(),
-                    found,
+                    found: u32::try_from(found).unwrap_or(u32::MAX),
                     supported: FORMAT_VERSION,
+                });
+            }
+        }
+        for topic in [topics::CONFIG, topics::SUMMARY] {
+            let n = count(topic);
+            if n > 1 {
+                return Err(RecordingError::Invalid {
+                    path: p(),
+                    problem: Problem {
+                        topic,
+                        index: 1,
+                        field: "(whole message)".into(),
+                        detail: format!(
+                            "{n} {topic} messages; a recording has exactly one, so which one holds is unknown"
+                        ),
+                    },
                 });
             }
         }
         let mut frames = Vec::with_capacity(raw.messages.len());
         let mut log_times = Vec::with_capacity(raw.messages.len());
+        let mut per_topic: std::collections::BTreeMap<&str, usize> = Default::default();
         for m in &raw.messages {
-            match Frame::from_json(&m.topic, &m.data) {
-                Some(Ok(f)) => {
-                    frames.push(f);
-                    log_times.push(m.log_time);
-                }
-                Some(Err(e)) => {
-                    return Err(RecordingError::BadMessage {
-                        path: p(),
-                        topic: m.topic.clone(),
-                        detail: e.to_string(),
-                    })
-                }
-                None => {} // unknown topics are skipped (forward compatible)
+            let index = {
+                let n = per_topic.entry(m.topic.as_str()).or_default();
+                *n += 1;
+                *n - 1
+            };
+            let bad = |detail: String| RecordingError::BadMessage {
+                path: p(),
+                topic: m.topic.clone(),
+                index,
+                detail,
+            };
+            let frame = match Frame::from_json(&m.topic, &m.data) {
+                Some(Ok(f)) => f,
+                Some(Err(e)) => return Err(bad(e.to_string())),
+                None => continue, // unknown topics are skipped (forward compatible)
+            };
+            let value: serde_json::Value =
+                serde_json::from_slice(&m.data).map_err(|e| bad(e.to_string()))?;
+            if let Some((field, x)) = super::validate::oversized_number(&value) {
+                return Err(RecordingError::Invalid {
+                    path: p(),
+                    problem: Problem {
+                        topic: frame.topic(),
+                        index,
+                        field,
+                        detail: format!(
+                            "{x} is out of range (magnitude above {:e})",
+                            super::validate::MAX_MAGNITUDE
+                        ),
+                    },
+                });
             }
+            frames.push(frame);
+            log_times.push(m.log_time);
         }
         let mut config = None;
         let mut summary = None;
@@ -190,6 +257,16 @@ impl Recording {
             path: p(),
             topic: topics::SUMMARY.into(),
         })?;
+        let warnings = super::validate::check(&Parts {
+            config: &config,
+            obstacles: &obstacles,
+            states: &states,
+            decisions: &decisions,
+            constraints: &constraints,
+            events: &events,
+            summary: &summary,
+        })
+        .map_err(|problem| RecordingError::Invalid { path: p(), problem })?;
         Ok(Self {
             path: p(),
             config,
@@ -202,6 +279,7 @@ impl Recording {
             frames,
             log_times,
             attachments: raw.attachments,
+            warnings,
         })
     }
 }

@@ -1,0 +1,273 @@
+//! Semantic checks of a decoded run recording: every number within a sane magnitude, times
+//! not negative, the approach name known and its number matching it, obstacle ids that exist,
+//! one `/run/config` and one `/run/summary`. A problem that makes the file unusable is an
+//! error naming topic, message index and field; an inconsistency the analyses survive is a
+//! warning.
+
+use std::collections::BTreeSet;
+
+use serde_json::Value;
+
+use crate::control::Approach;
+use crate::frame::*;
+
+/// Largest magnitude of any recorded number (seeds and CPU times excepted): far above any
+/// physical quantity of the model (a 20 m field, speeds below 1 m/s, runs of minutes).
+pub const MAX_MAGNITUDE: f64 = 1e9;
+
+/// A problem at one field of one message.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    pub topic: &'static str,
+    /// Index of the message among the messages of its topic (0-based).
+    pub index: usize,
+    pub field: String,
+    pub detail: String,
+}
+
+impl std::fmt::Display for Problem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} message {}, field {}: {}",
+            self.topic, self.index, self.field, self.detail
+        )
+    }
+}
+
+fn problem(topic: &'static str, index: usize, field: &str, detail: String) -> Problem {
+    Problem {
+        topic,
+        index,
+        field: field.to_string(),
+        detail,
+    }
+}
+
+/// The first number in `v` whose magnitude exceeds [`MAX_MAGNITUDE`], as (JSON path, value).
+pub fn oversized_number(v: &Value) -> Option<(String, f64)> {
+    fn walk(v: &Value, path: &mut String, key: &str) -> Option<(String, f64)> {
+        match v {
+            Value::Number(n) => {
+                let exempt = key == "seed" || key.starts_with("cpu_time_ns");
+                let x = n.as_f64().unwrap_or(f64::INFINITY);
+                (!exempt && !(x.abs() <= MAX_MAGNITUDE)).then(|| (path.clone(), x))
+            }
+            Value::Array(a) => a.iter().enumerate().find_map(|(i, x)| {
+                let len = path.len();
+                path.push_str(&format!("[{i}]"));
+                let r = walk(x, path, key);
+                path.truncate(len);
+                r
+            }),
+            Value::Object(m) => m.iter().find_map(|(k, x)| {
+                let len = path.len();
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+                let r = walk(x, path, k);
+                path.truncate(len);
+                r
+            }),
+            _ => None,
+        }
+    }
+    walk(v, &mut String::new(), "")
+}
+
+/// The parts of a recording the checks look at.
+pub struct Parts<'a> {
+    pub config: &'a RunConfig,
+    pub obstacles: &'a [ObstaclesMsg],
+    pub states: &'a [RobotStateMsg],
+    pub decisions: &'a [DecisionMsg],
+    pub constraints: &'a [ConstraintsMsg],
+    pub events: &'a [EventMsg],
+    pub summary: &'a SummaryMsg,
+}
+
+/// Checks a decoded recording: `Err` with the first fatal problem, else the warnings.
+pub fn check(r: &Parts) -> Result<Vec<Problem>, Problem> {
+    let c = r.config;
+    let cfg = |field: &str, detail: String| problem(topics::CONFIG, 0, field, detail);
+    let approach = Approach::ALL
+        .iter()
+        .copied()
+        .find(|a| a.name() == c.approach)
+        .ok_or_else(|| {
+            cfg(
+                "approach",
+                format!("unknown approach '{}'", c.approach.escape_debug()),
+            )
+        })?;
+    if c.approach_number != approach.number() {
+        return Err(cfg(
+            "approach_number",
+            format!(
+                "{} does not match approach {} (A{})",
+                c.approach_number,
+                approach.name(),
+                approach.number()
+            ),
+        ));
+    }
+    if c.obstacles != c.scenario.obstacles.len() {
+        return Err(cfg(
+            "obstacles",
+            format!(
+                "{} but the scenario has {} obstacles",
+                c.obstacles,
+                c.scenario.obstacles.len()
+            ),
+        ));
+    }
+    for (field, v) in [
+        ("robot.dt_secs", c.robot.dt_secs),
+        ("robot.radius_m", c.robot.radius_m),
+        ("robot.speed_max_mps", c.robot.speed_max_mps),
+        ("model.field_m", c.model.field_m),
+        ("model.substep_secs", c.model.substep_secs),
+    ] {
+        if !(v > 0.0) {
+            return Err(cfg(field, format!("{v} must be positive")));
+        }
+    }
+    c.scenario
+        .validate(&c.model, c.robot.radius_m)
+        .map_err(|e| cfg("scenario", e.to_string()))?;
+    let ids: BTreeSet<u32> = c.scenario.obstacles.iter().map(|o| o.id).collect();
+    let known = |topic, index, field: &str, id: u32| {
+        if ids.contains(&id) {
+            Ok(())
+        } else {
+            Err(problem(
+                topic,
+                index,
+                field,
+                format!("obstacle {id} is not in the scenario"),
+            ))
+        }
+    };
+    let time = |topic, index, t: f64| {
+        if t >= 0.0 {
+            Ok(())
+        } else {
+            Err(problem(topic, index, "t", format!("negative time {t}")))
+        }
+    };
+    for (i, m) in r.obstacles.iter().enumerate() {
+        time(topics::OBSTACLES, i, m.t)?;
+        for (k, o) in m.obstacles.iter().enumerate() {
+            known(topics::OBSTACLES, i, &format!("obstacles[{k}].id"), o.id)?;
+            if !(o.radius > 0.0) {
+                return Err(problem(
+                    topics::OBSTACLES,
+                    i,
+                    &format!("obstacles[{k}].radius"),
+                    format!("{} must be positive", o.radius),
+                ));
+            }
+        }
+    }
+    for (i, m) in r.states.iter().enumerate() {
+        time(topics::ROBOT_STATE, i, m.t)?;
+    }
+    for (i, d) in r.decisions.iter().enumerate() {
+        let topic = topics::DECISION;
+        time(topic, i, d.t)?;
+        if let Some(id) = d.critical {
+            known(topic, i, "critical", id)?;
+        }
+        for (k, c) in d.candidates.iter().enumerate() {
+            known(topic, i, &format!("candidates[{k}].id"), c.id)?;
+        }
+        for (k, id) in d.avoidance.checked.iter().enumerate() {
+            known(topic, i, &format!("avoidance.checked[{k}]"), *id)?;
+        }
+        for (k, id) in d.avoidance.conflicts.iter().enumerate() {
+            known(topic, i, &format!("avoidance.conflicts[{k}]"), *id)?;
+        }
+        for (k, b) in d.avoidance.blocked.iter().enumerate() {
+            for (j, id) in b.obstacles.iter().enumerate() {
+                known(
+                    topic,
+                    i,
+                    &format!("avoidance.blocked[{k}].obstacles[{j}]"),
+                    *id,
+                )?;
+            }
+        }
+        for (k, f) in d.fired_rules.iter().enumerate() {
+            if f.rule >= 20 {
+                return Err(problem(
+                    topic,
+                    i,
+                    &format!("fired_rules[{k}].rule"),
+                    format!("{} is not a rule of the 4 x 5 table (0-19)", f.rule),
+                ));
+            }
+        }
+    }
+    for (i, m) in r.constraints.iter().enumerate() {
+        time(topics::CONSTRAINTS, i, m.t)?;
+    }
+    for (i, e) in r.events.iter().enumerate() {
+        time(topics::EVENTS, i, e.t)?;
+        if let Some(id) = e.obstacle {
+            known(topics::EVENTS, i, "obstacle", id)?;
+        }
+    }
+    let s = r.summary;
+    if !(s.travel_time_s >= 0.0) {
+        return Err(problem(
+            topics::SUMMARY,
+            0,
+            "travel_time_s",
+            format!("negative time {}", s.travel_time_s),
+        ));
+    }
+    if let Some(col) = &s.collision {
+        known(topics::SUMMARY, 0, "collision.obstacle", col.obstacle)?;
+    }
+    Ok(warnings(r))
+}
+
+/// Inconsistencies the analyses survive.
+fn warnings(r: &Parts) -> Vec<Problem> {
+    let mut w = Vec::new();
+    let s = r.summary;
+    if s.steps as usize != r.decisions.len() {
+        w.push(problem(
+            topics::SUMMARY,
+            0,
+            "steps",
+            format!(
+                "{} but the recording has {} decisions",
+                s.steps,
+                r.decisions.len()
+            ),
+        ));
+    }
+    if s.outcome == Outcome::Collision && s.collision.is_none() {
+        w.push(problem(
+            topics::SUMMARY,
+            0,
+            "collision",
+            "outcome is collision but no collision is described".into(),
+        ));
+    }
+    if let Some(i) = r.decisions.windows(2).position(|p| p[1].step <= p[0].step) {
+        w.push(problem(
+            topics::DECISION,
+            i + 1,
+            "step",
+            format!(
+                "{} after {}: steps are not increasing",
+                r.decisions[i + 1].step,
+                r.decisions[i].step
+            ),
+        ));
+    }
+    w
+}
