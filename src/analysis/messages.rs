@@ -120,8 +120,9 @@ pub(crate) fn brief(v: &Value) -> String {
             .to_string(),
         other => {
             let s = other.to_string();
-            if s.len() > 80 {
-                format!("{}...", &s[..77])
+            if s.chars().count() > 80 {
+                // By characters: a byte slice could cut a non-ASCII character in half.
+                format!("{}...", s.chars().take(77).collect::<String>())
             } else {
                 s
             }
@@ -238,5 +239,20 @@ pub(crate) fn states_diff(a: &[RobotStateMsg], b: &[RobotStateMsg], tol: f64) ->
         count_b: b.len(),
         differing,
         first,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn brief_cuts_long_non_ascii_strings_at_a_character_boundary() {
+        // Regression: `&s[..77]` panicked when byte 77 fell inside a multi-byte character.
+        let v = Value::String("é".repeat(100));
+        let b = brief(&v);
+        assert!(b.ends_with("..."));
+        assert_eq!(b.chars().count(), 80);
+        assert_eq!(brief(&Value::String("short".into())), "\"short\"");
     }
 }
