@@ -10,6 +10,11 @@ use crate::robot::{Phase, Segment};
 pub const MAX_SAMPLE_SECS: f64 = 1.0;
 /// Largest heading change between two samples on an arc or a rotation, deg.
 pub const MAX_SAMPLE_TURN_DEG: f64 = 2.0;
+/// Most samples of one segment (a recorded run needs a few hundred at most; a hand-edited
+/// huge `turn_rate` or `t` must not allocate without bound).
+pub const MAX_SEGMENT_SAMPLES: usize = 10_000;
+/// Most samples of a whole path: above it every segment gets proportionally fewer.
+pub const MAX_PATH_SAMPLES: usize = 1_000_000;
 
 /// One sampled pose of the robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,13 +43,28 @@ pub fn segments(states: &[RobotStateMsg], t_end: f64) -> Vec<Segment> {
 /// [`MAX_SAMPLE_TURN_DEG`] apart in heading, plus the end of the last segment. Samples are
 /// in time order; a segment's first sample is its recorded start state.
 pub fn sample_path(segments: &[Segment], max_dt: f64) -> Vec<PoseSample> {
-    let mut out = Vec::new();
-    for s in segments {
-        let mut dt = max_dt.max(1e-3);
-        if s.turn_rate_rps != 0.0 {
-            dt = dt.min(MAX_SAMPLE_TURN_DEG.to_radians() / s.turn_rate_rps.abs());
+    let counts: Vec<usize> = segments
+        .iter()
+        .map(|s| {
+            let mut dt = max_dt.max(1e-3);
+            if s.turn_rate_rps != 0.0 {
+                dt = dt.min(MAX_SAMPLE_TURN_DEG.to_radians() / s.turn_rate_rps.abs());
+            }
+            // NaN and infinity end up as 1 and MAX_SEGMENT_SAMPLES.
+            ((s.duration / dt).ceil().max(1.0) as usize).min(MAX_SEGMENT_SAMPLES)
+        })
+        .collect();
+    let total = counts.iter().fold(0usize, |a, &n| a.saturating_add(n));
+    let scale = |n: usize| {
+        if total <= MAX_PATH_SAMPLES {
+            n
+        } else {
+            (n as f64 * MAX_PATH_SAMPLES as f64 / total as f64).max(1.0) as usize
         }
-        let n = (s.duration / dt).ceil().max(1.0) as usize;
+    };
+    let mut out = Vec::with_capacity(total.min(MAX_PATH_SAMPLES) + 1);
+    for (s, &n) in segments.iter().zip(&counts) {
+        let n = scale(n);
         for k in 0..n {
             let tau = s.duration * k as f64 / n as f64;
             out.push(sample(s, tau));
@@ -119,6 +139,29 @@ mod tests {
         }
         let end = p.last().map(|s| s.pos).unwrap_or_default();
         assert!((end - Vec2::new(2.0, 2.0)).norm() < 1e-9, "{end:?}");
+    }
+
+    #[test]
+    fn huge_turn_rates_and_times_are_sampled_boundedly() {
+        let st = [
+            state(0.0, [0.0, 0.0, 0.0], [0.5, 0.0, 1e300], Phase::Turn),
+            state(1e300, [1.0, 1.0, 0.0], [0.5, 0.0, f64::NAN], Phase::Turn),
+            state(
+                f64::INFINITY,
+                [1.0, 1.0, 0.0],
+                [0.5, 0.0, 0.0],
+                Phase::Stopped,
+            ),
+        ];
+        let segs = segments(&st, f64::INFINITY);
+        let p = sample_path(&segs, MAX_SAMPLE_SECS);
+        assert!(
+            p.len() <= 2 * MAX_SEGMENT_SAMPLES + 1,
+            "{} samples",
+            p.len()
+        );
+        let many = vec![segs[0]; 1000];
+        assert!(sample_path(&many, MAX_SAMPLE_SECS).len() <= MAX_PATH_SAMPLES + 1001);
     }
 
     #[test]
