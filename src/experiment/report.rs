@@ -8,6 +8,7 @@ use anyhow::{bail, Context};
 use serde::Serialize;
 
 use super::{Plan, MANIFEST};
+use crate::control::Approach;
 use crate::frame::Outcome;
 use crate::record::Recording;
 
@@ -119,6 +120,13 @@ pub struct Interesting {
     pub replay: String,
 }
 
+/// A recording of the directory that the report leaves out, and why.
+#[derive(Debug, Clone, Serialize)]
+pub struct Skipped {
+    pub file: String,
+    pub reason: String,
+}
+
 /// The whole report.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
@@ -128,7 +136,74 @@ pub struct Report {
     pub runs: Vec<RunRow>,
     pub table: Vec<Cell>,
     pub missing: Vec<String>,
+    /// Recordings left out: unreadable, or a second copy of a run.
+    pub skipped: Vec<Skipped>,
+    /// Warnings of the recordings read (`file: problem`).
+    pub warnings: Vec<String>,
     pub interesting: Vec<Interesting>,
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|f| f.to_string_lossy().to_string())
+        .unwrap_or_default()
+}
+
+/// Reads every recording; those that cannot be read, and second copies of a run, are
+/// returned with the reason. Readable recordings of different configurations are an error.
+fn read_all(files: &[PathBuf]) -> anyhow::Result<(Vec<Recording>, Vec<Skipped>)> {
+    let mut recs: Vec<Recording> = Vec::with_capacity(files.len());
+    let mut skipped = Vec::new();
+    let mut seen: BTreeMap<(String, String), String> = BTreeMap::new();
+    for f in files {
+        let skip = |reason: String| Skipped {
+            file: file_name(f),
+            reason,
+        };
+        let r = match Recording::read(f) {
+            Ok(r) => r,
+            Err(e) => {
+                skipped.push(skip(e.to_string()));
+                continue;
+            }
+        };
+        // Same format version and the same robot and model parameters everywhere: a table
+        // over mixed configurations would compare unlike runs, so that is an error.
+        if let Some(first) = recs.first() {
+            if r.config.format_version != first.config.format_version {
+                bail!(
+                    "recordings from different format versions: {} is v{}, {} is v{}",
+                    first.path.display(),
+                    first.config.format_version,
+                    r.path.display(),
+                    r.config.format_version
+                );
+            }
+            if r.config.model != first.config.model || r.config.robot != first.config.robot {
+                let what = config_difference(&first.config, &r.config);
+                bail!(
+                    "recordings with different configurations: {} and {} differ in {what}",
+                    first.path.display(),
+                    r.path.display()
+                );
+            }
+        }
+        // One run counts once, whatever its file is called.
+        let key = (
+            r.config.approach.clone(),
+            serde_json::to_string(&r.config.scenario).unwrap_or_default(),
+        );
+        if let Some(other) = seen.get(&key) {
+            skipped.push(skip(format!(
+                "the same run ({} on the same scenario) as {other}",
+                r.config.approach
+            )));
+            continue;
+        }
+        seen.insert(key, file_name(f));
+        recs.push(r);
+    }
+    Ok((recs, skipped))
 }
 
 fn mean_std(v: &[f64]) -> (f64, f64) {
@@ -177,31 +252,27 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
             dir.display()
         );
     }
-    let mut recs = Vec::with_capacity(files.len());
-    for f in &files {
-        recs.push(Recording::read(f)?);
-    }
-    // Same format version and the same robot and model parameters everywhere.
-    let first = &recs[0];
-    for r in &recs[1..] {
-        if r.config.format_version != first.config.format_version {
-            bail!(
-                "recordings from different format versions: {} is v{}, {} is v{}",
-                first.path.display(),
-                first.config.format_version,
-                r.path.display(),
-                r.config.format_version
-            );
-        }
-        if r.config.model != first.config.model || r.config.robot != first.config.robot {
-            let what = config_difference(&first.config, &r.config);
-            bail!(
-                "recordings with different configurations: {} and {} differ in {what}",
-                first.path.display(),
-                r.path.display()
-            );
-        }
-    }
+    let (recs, skipped) = read_all(&files)?;
+    let Some(first) = recs.first() else {
+        let reasons: Vec<String> = skipped
+            .iter()
+            .map(|s| format!("  {}: {}", s.file, s.reason))
+            .collect();
+        bail!(
+            "none of the {} recordings in {} can be read:\n{}",
+            files.len(),
+            dir.display(),
+            reasons.join("\n")
+        );
+    };
+    let warnings: Vec<String> = recs
+        .iter()
+        .flat_map(|r| {
+            r.warnings
+                .iter()
+                .map(|w| format!("{}: {w}", file_name(&r.path)))
+        })
+        .collect();
     let time_limit = first.config.model.time_limit(&first.config.robot);
     let runs: Vec<RunRow> = recs
         .iter()
@@ -216,13 +287,13 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
                 (Outcome::Collision, _) => "collision".into(),
             };
             RunRow {
-                file: r
-                    .path
-                    .file_name()
-                    .map(|f| f.to_string_lossy().to_string())
-                    .unwrap_or_default(),
+                file: file_name(&r.path),
                 approach: r.config.approach.clone(),
-                approach_number: r.config.approach_number,
+                // From the name (the reader checked that the recorded number matches it).
+                approach_number: Approach::ALL
+                    .iter()
+                    .find(|a| a.name() == r.config.approach)
+                    .map_or(r.config.approach_number, |a| a.number()),
                 obstacles: r.config.obstacles,
                 seed: r.config.seed,
                 outcome: s.outcome,
@@ -265,7 +336,7 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
             let paper = PAPER_TABLE2
                 .iter()
                 .find(|(pn, _)| *pn == n)
-                .and_then(|(_, v)| v.get(num as usize - 1))
+                .and_then(|(_, v)| v.get(usize::from(num).checked_sub(1)?))
                 .copied();
             let count = |k: &str| rows.iter().filter(|r| r.failure == k).count();
             Cell {
@@ -291,20 +362,22 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
             }
         })
         .collect();
+    let mut warnings = warnings;
     let missing = match std::fs::read_to_string(dir.join(MANIFEST)) {
-        Ok(text) => {
-            let plan: Plan = serde_json::from_str(&text).with_context(|| {
-                format!(
-                    "{} is not a valid experiment manifest",
-                    dir.join(MANIFEST).display()
-                )
-            })?;
-            plan.runs
+        Ok(text) => match serde_json::from_str::<Plan>(&text) {
+            Ok(plan) => plan
+                .runs
                 .iter()
                 .filter(|r| !dir.join(&r.file).exists())
                 .map(|r| r.file.clone())
-                .collect()
-        }
+                .collect(),
+            Err(e) => {
+                warnings.push(format!(
+                    "{MANIFEST} is not a valid experiment manifest ({e}); missing runs are not listed"
+                ));
+                Vec::new()
+            }
+        },
         Err(_) => Vec::new(),
     };
     let interesting = interesting_runs(dir, &runs);
@@ -316,6 +389,8 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
             runs,
             table,
             missing,
+            skipped,
+            warnings,
             interesting,
         },
         recs,
@@ -430,6 +505,23 @@ pub fn markdown(r: &Report, plots: &[String]) -> String {
             r.missing.join(", ")
         );
     }
+    if !r.skipped.is_empty() {
+        s += &format!(
+            "**{} recordings are left out of this report:**\n\n",
+            r.skipped.len()
+        );
+        for k in &r.skipped {
+            s += &format!("- `{}`: {}\n", k.file, k.reason);
+        }
+        s += "\n";
+    }
+    if !r.warnings.is_empty() {
+        s += "Warnings:\n\n";
+        for w in &r.warnings {
+            s += &format!("- {w}\n");
+        }
+        s += "\n";
+    }
     let ns: Vec<usize> = {
         let mut v: Vec<usize> = r.table.iter().map(|c| c.obstacles).collect();
         v.dedup();
@@ -482,73 +574,135 @@ pub fn markdown(r: &Report, plots: &[String]) -> String {
     s
 }
 
-/// Writes `report.md`, `report.json`, `table2.csv`, `runs.csv` and the plots into `dir`.
+/// A CSV file as bytes, through the `csv` crate (quoting fields that need it, e.g. a file
+/// name with a comma or a quote).
+fn csv_bytes(header: &[&str], rows: &[Vec<String>]) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header)?;
+    for r in rows {
+        w.write_record(r)?;
+    }
+    w.into_inner()
+        .map_err(|e| anyhow::anyhow!("cannot build CSV: {}", e.error()))
+}
+
+const TABLE2_HEADER: [&str; 19] = [
+    "obstacles",
+    "approach_number",
+    "approach",
+    "runs",
+    "reached",
+    "mean_s",
+    "std_s",
+    "mean_with_failures_s",
+    "std_with_failures_s",
+    "paper_mean_s",
+    "paper_std_s",
+    "diff_mean_s",
+    "timeouts",
+    "collisions",
+    "collisions_from_behind",
+    "stalls",
+    "deadlocks",
+    "cpu_median_us",
+    "cpu_p99_us",
+];
+
+const RUNS_HEADER: [&str; 14] = [
+    "file",
+    "obstacles",
+    "approach_number",
+    "approach",
+    "seed",
+    "outcome",
+    "failure",
+    "travel_time_s",
+    "time_with_failures_s",
+    "steps",
+    "stalls",
+    "deadlocks",
+    "ignored_contacts",
+    "path_length_m",
+];
+
+/// Writes `report.md`, `report.json`, `table2.csv`, `runs.csv` and the plots into `dir`,
+/// each file atomically.
 pub fn write(dir: &Path) -> anyhow::Result<Report> {
     let (report, recs) = build(dir)?;
     let plots = super::plots::write_all(dir, &report, &recs)?;
-    let atomic = |name: &str, text: String| -> anyhow::Result<()> {
-        let p = dir.join(name);
-        let tmp = dir.join(format!(".{name}.partial"));
-        std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-        std::fs::rename(&tmp, &p).with_context(|| format!("cannot write {}", p.display()))?;
-        Ok(())
-    };
-    atomic("report.md", markdown(&report, &plots))?;
-    atomic("report.json", serde_json::to_string_pretty(&report)? + "\n")?;
-    let mut t = String::from("obstacles,approach_number,approach,runs,reached,mean_s,std_s,mean_with_failures_s,std_with_failures_s,paper_mean_s,paper_std_s,diff_mean_s,timeouts,collisions,collisions_from_behind,stalls,deadlocks,cpu_median_us,cpu_p99_us\n");
-    for c in &report.table {
-        let o = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_default();
-        t += &format!(
-            "{},{},{},{},{},{},{},{:.6},{:.6},{},{},{},{},{},{},{},{},{:.3},{:.3}\n",
-            c.obstacles,
-            c.approach_number,
-            c.approach,
-            c.runs,
-            c.reached,
-            o(c.mean_s),
-            o(c.std_s),
-            c.mean_with_failures_s,
-            c.std_with_failures_s,
-            o(c.paper_mean_s),
-            o(c.paper_std_s),
-            o(c.diff_mean_s),
-            c.timeouts,
-            c.collisions,
-            c.collisions_from_behind,
-            c.stalls,
-            c.deadlocks,
-            c.cpu_median_us,
-            c.cpu_p99_us
-        );
-    }
-    atomic("table2.csv", t)?;
-    let mut t = String::from("file,obstacles,approach_number,approach,seed,outcome,failure,travel_time_s,time_with_failures_s,steps,stalls,deadlocks,ignored_contacts,path_length_m\n");
-    for r in &report.runs {
-        t += &format!(
-            "{},{},{},{},{},{},{},{:.6},{:.6},{},{},{},{},{:.6}\n",
-            r.file,
-            r.obstacles,
-            r.approach_number,
-            r.approach,
-            r.seed.map(|s| s.to_string()).unwrap_or_default(),
-            r.outcome,
-            r.failure,
-            r.travel_time_s,
-            r.time_with_failures_s,
-            r.steps,
-            r.stalls,
-            r.deadlocks,
-            r.ignored_contacts,
-            r.path_length_m
-        );
-    }
-    atomic("runs.csv", t)?;
+    let atomic = |name: &str, bytes: &[u8]| crate::atomic::write(&dir.join(name), bytes);
+    atomic("report.md", markdown(&report, &plots).as_bytes())?;
+    atomic(
+        "report.json",
+        (serde_json::to_string_pretty(&report)? + "\n").as_bytes(),
+    )?;
+    let o = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_default();
+    let rows: Vec<Vec<String>> = report
+        .table
+        .iter()
+        .map(|c| {
+            vec![
+                c.obstacles.to_string(),
+                c.approach_number.to_string(),
+                c.approach.clone(),
+                c.runs.to_string(),
+                c.reached.to_string(),
+                o(c.mean_s),
+                o(c.std_s),
+                format!("{:.6}", c.mean_with_failures_s),
+                format!("{:.6}", c.std_with_failures_s),
+                o(c.paper_mean_s),
+                o(c.paper_std_s),
+                o(c.diff_mean_s),
+                c.timeouts.to_string(),
+                c.collisions.to_string(),
+                c.collisions_from_behind.to_string(),
+                c.stalls.to_string(),
+                c.deadlocks.to_string(),
+                format!("{:.3}", c.cpu_median_us),
+                format!("{:.3}", c.cpu_p99_us),
+            ]
+        })
+        .collect();
+    atomic("table2.csv", &csv_bytes(&TABLE2_HEADER, &rows)?)?;
+    let rows: Vec<Vec<String>> = report
+        .runs
+        .iter()
+        .map(|r| {
+            vec![
+                r.file.clone(),
+                r.obstacles.to_string(),
+                r.approach_number.to_string(),
+                r.approach.clone(),
+                r.seed.map(|s| s.to_string()).unwrap_or_default(),
+                r.outcome.to_string(),
+                r.failure.clone(),
+                format!("{:.6}", r.travel_time_s),
+                format!("{:.6}", r.time_with_failures_s),
+                r.steps.to_string(),
+                r.stalls.to_string(),
+                r.deadlocks.to_string(),
+                r.ignored_contacts.to_string(),
+                format!("{:.6}", r.path_length_m),
+            ]
+        })
+        .collect();
+    atomic("runs.csv", &csv_bytes(&RUNS_HEADER, &rows)?)?;
     Ok(report)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn csv_fields_with_commas_and_quotes_are_quoted() {
+        let b = csv_bytes(&["file", "n"], &[vec!["a,\"b\".mcap".into(), "1".into()]]).unwrap();
+        assert_eq!(
+            String::from_utf8(b).unwrap(),
+            "file,n\n\"a,\"\"b\"\".mcap\",1\n"
+        );
+    }
 
     #[test]
     fn statistics() {
