@@ -2,8 +2,6 @@
 //! recordings plus a report computed from them.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 use anyhow::{bail, Context};
 
@@ -115,7 +113,9 @@ fn prepare_dir(dir: &Path, force: bool, replace_own: bool) -> anyhow::Result<()>
     Ok(())
 }
 
-/// Runs an experiment; returns (report, interrupted).
+/// Runs an experiment; returns (report, interrupted). Ctrl-C stops it cleanly: during a
+/// training (`--retrain`) before any run is recorded with the cut-short knowledge base,
+/// during the runs after the runs in progress; the report covers what was recorded.
 pub fn run_experiment(
     a: &ExperimentArgs,
     replace_own: bool,
@@ -142,16 +142,25 @@ pub fn run_experiment(
         .approaches
         .clone()
         .unwrap_or_else(|| Approach::ALL.to_vec());
+    // One scope for the whole experiment: a Ctrl-C during a training also stops the runs.
+    let _scope = crate::interrupt::Scope::begin();
     let mut templates = Vec::new();
+    let mut trained = Vec::new();
     for &n in &a.obstacles {
         for &ap in &approaches {
             let t = if a.retrain && ap.is_learned() {
                 // Train with the paper's budgets into the output directory, then load it.
                 let kb = a.out.join(format!("{}-n{n}.json", ap.name()));
+                let seed = a.seed.checked_add(1).with_context(|| {
+                    format!(
+                        "--seed {} is too large (the training seed is seed + 1)",
+                        a.seed
+                    )
+                })?;
                 let args = crate::cli::train::Args {
                     approach: ap,
                     obstacles: n,
-                    seed: a.seed + 1,
+                    seed,
                     output: Some(kb.clone()),
                     generations: None,
                     population: None,
@@ -164,7 +173,16 @@ pub fn run_experiment(
                     quiet: true,
                 };
                 eprintln!("training {ap} for N = {n} on {} scenarios ...", a.train);
-                crate::cli::train::run(args)?;
+                let status = crate::cli::train::run(args)?;
+                if matches!(status, Status::Interrupted) || crate::interrupt::requested() {
+                    return Err(super::Interrupted(format!(
+                        "interrupted during the training of {ap} for N = {n}: no run was recorded (a knowledge base whose training was cut short is never used). Finished trainings: {}. The cut-short knowledge base {} is marked interrupted.",
+                        if trained.is_empty() { "none".to_string() } else { trained.join(", ") },
+                        kb.display()
+                    ))
+                    .into());
+                }
+                trained.push(format!("{ap} N={n}"));
                 ApproachTemplate::load(ap, n, Some(&kb), &robot, &model)?
             } else {
                 ApproachTemplate::load(ap, n, None, &robot, &model)?
@@ -172,12 +190,8 @@ pub fn run_experiment(
             templates.push((ap, n, t));
         }
     }
-    let plan = Plan::new(a.obstacles.clone(), a.test, a.seed, approaches, model);
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
-    }
+    let plan = Plan::new(a.obstacles.clone(), a.test, a.seed, approaches, model)?;
+    let stop = crate::interrupt::flag();
     let bar = indicatif::ProgressBar::new(plan.runs.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -187,7 +201,7 @@ pub fn run_experiment(
     );
     bar.set_message("recording");
     let started = std::time::Instant::now();
-    let done = experiment::execute(&plan, &a.out, &templates, &stop, &|_| bar.inc(1))?;
+    let done = experiment::execute(&plan, &a.out, &templates, stop, &|_| bar.inc(1))?;
     bar.finish_and_clear();
     eprintln!(
         "recorded {} of {} runs into {} in {:.2} s",
@@ -206,10 +220,14 @@ pub fn run_experiment(
 }
 
 pub fn experiment(a: ExperimentArgs) -> anyhow::Result<Status> {
-    let (r, _) = run_experiment(&a, false)?;
+    let (r, interrupted) = run_experiment(&a, false)?;
     out(&format!("report: {}\n", a.out.join("report.md").display()))?;
     summarise(&r)?;
-    Ok(Status::Ok)
+    Ok(if interrupted {
+        Status::Interrupted
+    } else {
+        Status::Ok
+    })
 }
 
 fn summarise(r: &report::Report) -> anyhow::Result<()> {
@@ -263,8 +281,11 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
         out: a.out.clone(),
         force: false,
     };
-    let (r, _) = run_experiment(&args, true)?;
+    let (r, interrupted) = run_experiment(&args, true)?;
     summarise(&r)?;
+    if interrupted {
+        return Ok(Status::Interrupted);
+    }
     let d = a.out.display();
     let seed = crate::world::test_seed(0);
     let n = a.obstacles;
@@ -276,8 +297,7 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
             crate::record::Recording::read(&a.out.join(experiment::run_file_name(*ap, n, seed)))
         })
         .collect::<Result<_, _>>()?;
-    crate::replay::replay(&recs, &crate::replay::Target::Save(rrd.clone()))
-        .context("writing the demo .rrd")?;
+    super::replay::save_rrd(&recs, &rrd).context("writing the demo .rrd")?;
     let mut guide = format!(
         "\nnavrec demo finished in {:.1} s. What was written to {d}/:\n",
         started.elapsed().as_secs_f64()

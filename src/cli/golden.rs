@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{out, Status};
 use crate::analysis::diff::{diff, DiffOptions};
+use crate::atomic::TempFile;
 use crate::control::Approach;
 use crate::params::ModelParams;
 use crate::record::Recording;
@@ -107,10 +108,13 @@ impl Manifest {
             .with_context(|| format!("{} is not a valid golden manifest", p.display()))
     }
 
-    fn save(&self, dir: &Path) -> anyhow::Result<()> {
-        let p = dir.join(MANIFEST);
-        std::fs::write(&p, serde_json::to_string_pretty(self)? + "\n")
-            .with_context(|| format!("cannot write {}", p.display()))
+    /// The manifest staged as a temporary file, to commit with the goldens.
+    fn stage(&self, dir: &Path) -> anyhow::Result<TempFile> {
+        let t = TempFile::new(&dir.join(MANIFEST))?;
+        let text = serde_json::to_string_pretty(self)? + "\n";
+        std::fs::write(t.path(), text)
+            .with_context(|| format!("cannot write {}", t.path().display()))?;
+        Ok(t)
     }
 
     pub fn entries(&self) -> anyhow::Result<Vec<Entry>> {
@@ -209,25 +213,23 @@ fn bless(dir: &Path, approaches: &[Approach]) -> anyhow::Result<Status> {
     if entries.is_empty() {
         bail!("nothing to bless: the manifest has no runs");
     }
-    // Record everything first, so a failing approach leaves manifest and goldens untouched.
-    let staging = dir.join(format!(".bless-{}", std::process::id()));
-    std::fs::create_dir_all(&staging)
-        .with_context(|| format!("cannot create {}", staging.display()))?;
-    let recorded = entries
-        .iter()
-        .try_for_each(|e| record_entry(e, &staging.join(e.file_name())));
-    if let Err(err) = recorded {
-        let _ = std::fs::remove_dir_all(&staging);
-        return Err(err);
-    }
+    // Record everything to temporary files first, so a failing approach (or Ctrl-C) leaves
+    // manifest and goldens untouched; then replace them all together.
+    let mut staged = Vec::with_capacity(entries.len() + 1);
     for e in &entries {
-        let name = e.file_name();
-        std::fs::rename(staging.join(&name), dir.join(&name))
-            .with_context(|| format!("cannot move {name} into {}", dir.display()))?;
-        out(&format!("blessed  {name}\n"))?;
+        let t = TempFile::new(&dir.join(e.file_name()))?;
+        record_entry(e, t.path())?;
+        staged.push(t);
     }
-    let _ = std::fs::remove_dir_all(&staging);
-    m.save(dir)?;
+    staged.push(m.stage(dir)?);
+    for p in crate::atomic::commit_all(staged)? {
+        if p.file_name().is_some_and(|n| n != MANIFEST) {
+            out(&format!(
+                "blessed  {}\n",
+                p.file_name().unwrap_or_default().to_string_lossy()
+            ))?;
+        }
+    }
     Ok(Status::Ok)
 }
 

@@ -9,6 +9,7 @@ mod fuzzy;
 mod golden;
 mod inspect;
 pub mod record;
+mod recover;
 mod replay;
 mod scenario;
 mod schemas;
@@ -33,6 +34,9 @@ pub struct Cli {
 pub enum Command {
     /// Simulate one run of one approach on one scenario and record it to MCAP.
     Record(record::Args),
+    /// Keep every complete chunk of a recording that was cut off (a killed run or training)
+    /// and write it as a valid recording.
+    Recover(recover::Args),
     /// Evaluate the manual FLC for one input and print its full trace.
     Fuzzy(fuzzy::Args),
     /// Read a recording back and print its configuration, outcome and events.
@@ -69,6 +73,21 @@ pub enum Status {
     Interrupted,
 }
 
+/// An interruption (Ctrl-C) that ended a command before it had anything to show: its
+/// message says what was finished (exit 130).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct Interrupted(pub String);
+
+/// Reads a run recording and prints its warnings on stderr.
+pub fn read_recording(path: &std::path::Path) -> anyhow::Result<crate::record::Recording> {
+    let r = crate::record::Recording::read(path)?;
+    for w in &r.warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    Ok(r)
+}
+
 /// Writes to stdout, treating a closed pipe as success.
 pub fn out(text: &str) -> anyhow::Result<()> {
     let mut stdout = std::io::stdout().lock();
@@ -91,8 +110,13 @@ pub fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
+    // Ctrl-C outside a long command's scope removes temporary files and exits 130.
+    if let Err(e) = crate::interrupt::install() {
+        eprintln!("warning: Ctrl-C will not stop cleanly: {e}");
+    }
     let result = match cli.command {
         Command::Record(a) => record::run(a),
+        Command::Recover(a) => recover::run(a),
         Command::Fuzzy(a) => fuzzy::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Replay(a) => replay::run(a),
@@ -111,6 +135,10 @@ pub fn main() -> ExitCode {
         Ok(Status::Different) => ExitCode::from(1),
         Ok(Status::Interrupted) => ExitCode::from(130),
         Err(e) => {
+            if let Some(i) = e.downcast_ref::<Interrupted>() {
+                eprintln!("{i}");
+                return ExitCode::from(130);
+            }
             if let Some(io) = e.downcast_ref::<std::io::Error>() {
                 if io.kind() == std::io::ErrorKind::BrokenPipe {
                     return ExitCode::SUCCESS;

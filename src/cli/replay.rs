@@ -1,6 +1,6 @@
 //! `navrec replay`: stream recordings to a Rerun viewer or save them as an .rrd.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
@@ -30,7 +30,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let recs = a
         .files
         .iter()
-        .map(|f| Recording::read(f))
+        .map(|f| super::read_recording(f))
         .collect::<Result<Vec<_>, _>>()?;
     let target = match (a.connect, a.save) {
         (Some(url), _) => Target::Connect(url),
@@ -38,7 +38,10 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         _ => Target::Spawn,
     };
     let started = std::time::Instant::now();
-    let stats = replay::replay(&recs, &target).context("replay failed")?;
+    let stats = match &target {
+        Target::Save(p) => save_rrd(&recs, p),
+        t => replay::replay(&recs, t).context("replay failed"),
+    }?;
     let to = match &target {
         Target::Spawn => "the spawned viewer".to_string(),
         Target::Connect(u) => u.clone(),
@@ -53,4 +56,12 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         started.elapsed().as_secs_f64()
     );
     Ok(Status::Ok)
+}
+
+/// Replays `recs` into the .rrd file `path` atomically: the stream goes to a temporary file
+/// in the same folder, which is renamed into place once the stream is flushed and closed.
+pub fn save_rrd(recs: &[Recording], path: &Path) -> anyhow::Result<replay::ReplayStats> {
+    crate::atomic::write_with(path, |tmp| {
+        replay::replay(recs, &Target::Save(tmp.to_path_buf())).context("replay failed")
+    })
 }

@@ -41,8 +41,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
                 .with_context(|| format!("cannot create {}", dir.display()))?;
             for (name, s) in schemas {
                 let p = dir.join(&name);
-                std::fs::write(&p, serde_json::to_string_pretty(&s)? + "\n")
-                    .with_context(|| format!("cannot write {}", p.display()))?;
+                crate::atomic::write(&p, (serde_json::to_string_pretty(&s)? + "\n").as_bytes())?;
             }
         }
         None => {

@@ -2,7 +2,6 @@
 //! its knowledge base (JSON) and training recording (`<KB>.train.mcap`).
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -56,9 +55,6 @@ pub struct Args {
     #[arg(long, short = 'q')]
     pub quiet: bool,
 }
-
-/// Set by Ctrl-C; a second Ctrl-C exits at once.
-static STOP: AtomicBool = AtomicBool::new(false);
 
 /// The training recording's path for a knowledge-base path: `X.json` -> `X.train.mcap`.
 pub fn recording_path(kb: &Path) -> PathBuf {
@@ -127,20 +123,6 @@ fn options(a: &Args) -> anyhow::Result<TrainOptions> {
     Ok(o)
 }
 
-/// Writes `text` to `path` through a temporary file in the same directory.
-fn write_atomically(path: &Path, text: &[u8]) -> anyhow::Result<()> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_else(|| "kb.json".into());
-    let tmp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("cannot write {}", path.display())
-    })
-}
-
 fn progress_bar(total: usize, quiet: bool) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(
         Some(total as u64),
@@ -188,14 +170,11 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         .with_context(|| format!("cannot create training recording {}", rec_path.display()))?;
     let config = opts.config();
     writer.write(topics::CONFIG, 0.0, &serde_json::to_vec(&config)?)?;
-
-    if let Err(e) = ctrlc::set_handler(|| {
-        if STOP.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-    }) {
-        eprintln!("warning: Ctrl-C will not stop training cleanly: {e}");
-    }
+    writer.flush()?;
+    // Ctrl-C stops between iterations; the flag is this training's own (a scope opened by
+    // an experiment around it is shared, so its Ctrl-C stops both).
+    let _scope = crate::interrupt::Scope::begin();
+    let stop = crate::interrupt::flag();
     let unit = if opts.approach == Approach::NnFlc {
         "epoch"
     } else {
@@ -212,9 +191,14 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             "best {:.4} mean {:.4} | T {:.1} s, {} failures",
             m.best_fitness, m.mean_fitness, m.mean_travel_time_s, m.failures
         ));
+        // Each iteration goes to the file at once (its own chunk), so a killed training
+        // leaves its progress for `navrec recover`.
         let r = serde_json::to_vec(m)
             .map_err(anyhow::Error::from)
-            .and_then(|b| Ok(writer.write(topics::PROGRESS, m.iteration as f64, &b)?));
+            .and_then(|b| {
+                writer.write(topics::PROGRESS, m.iteration as f64, &b)?;
+                Ok(writer.flush()?)
+            });
         match r {
             Ok(()) => true,
             Err(e) => {
@@ -229,9 +213,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
                 .num_threads(n.max(1))
                 .build()
                 .context("cannot start the worker threads")?;
-            pool.install(|| train::train(&opts, &STOP, &mut on_progress))
+            pool.install(|| train::train(&opts, stop, &mut on_progress))
         }
-        None => train::train(&opts, &STOP, &mut on_progress),
+        None => train::train(&opts, stop, &mut on_progress),
     };
     bar.finish_and_clear();
     let trained = trained?;
@@ -239,7 +223,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         return Err(e.context(format!("cannot write {}", rec_path.display())));
     }
     let text = trained.kb.to_json()?;
-    write_atomically(&kb_path, text.as_bytes())?;
+    crate::atomic::write(&kb_path, text.as_bytes())?;
     let digest = kb::digest(text.as_bytes());
     let result = TrainResultMsg {
         kb_id: trained.kb.id.clone(),
@@ -277,8 +261,12 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         &digest[..12],
         rec_path.display()
     ))?;
-    if s.interrupted && STOP.load(Ordering::SeqCst) {
-        eprintln!("interrupted: kept the best knowledge base found so far");
+    if s.interrupted && crate::interrupt::requested() {
+        eprintln!(
+            "interrupted after {} of {} {unit}s: kept the best knowledge base found so far (marked interrupted)",
+            s.iterations_run,
+            opts.iterations()
+        );
         return Ok(Status::Interrupted);
     }
     Ok(Status::Ok)

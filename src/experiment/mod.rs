@@ -14,7 +14,7 @@ use crate::control::Approach;
 use crate::params::{ModelParams, RobotParams};
 use crate::record::McapSink;
 use crate::setup::ApproachTemplate;
-use crate::world::{test_seed, Scenario};
+use crate::world::{checked_test_seed, Scenario};
 
 /// File name of the experiment manifest in the output directory.
 pub const MANIFEST: &str = "experiment.json";
@@ -42,19 +42,24 @@ pub struct PlannedRun {
 }
 
 impl Plan {
-    /// The runs of an experiment, in a fixed order.
+    /// The runs of an experiment, in a fixed order. Fails (rather than wrap into the
+    /// training seeds) when `seed + i` overflows.
     pub fn new(
         obstacles: Vec<usize>,
         test_scenarios: u64,
         seed: u64,
         approaches: Vec<Approach>,
         model: ModelParams,
-    ) -> Self {
+    ) -> anyhow::Result<Self> {
         let mut runs = Vec::new();
         for &n in &obstacles {
             for i in 0..test_scenarios {
+                let s = checked_test_seed(seed, i).ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "seed {seed} with {test_scenarios} test scenarios overflows the test seeds (1000000 + seed + i must fit in 64 bits); use a smaller --seed"
+                    )
+                })?;
                 for &a in &approaches {
-                    let s = test_seed(seed + i);
                     runs.push(PlannedRun {
                         file: run_file_name(a, n, s),
                         approach: a,
@@ -64,7 +69,7 @@ impl Plan {
                 }
             }
         }
-        Self {
+        Ok(Self {
             navrec_version: env!("CARGO_PKG_VERSION").into(),
             obstacles,
             test_scenarios,
@@ -72,7 +77,7 @@ impl Plan {
             approaches,
             model,
             runs,
-        }
+        })
     }
 }
 
@@ -99,9 +104,9 @@ pub fn execute(
     progress: &(dyn Fn(&PlannedRun) + Sync),
 ) -> anyhow::Result<Executed> {
     let robot = RobotParams::default();
-    std::fs::write(
-        dir.join(MANIFEST),
-        serde_json::to_string_pretty(plan)? + "\n",
+    crate::atomic::write(
+        &dir.join(MANIFEST),
+        (serde_json::to_string_pretty(plan)? + "\n").as_bytes(),
     )?;
     let results: Vec<anyhow::Result<Option<PathBuf>>> = plan
         .runs

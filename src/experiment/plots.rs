@@ -47,7 +47,8 @@ fn err<E: std::fmt::Debug>(e: E) -> String {
     format!("{e:?}")
 }
 
-/// Renders `draw` into `<stem>.png` and `<stem>.svg`; returns the PNG file name.
+/// Renders `draw` into `<stem>.png` and `<stem>.svg` (each written atomically); returns the
+/// PNG file name.
 fn both(
     dir: &Path,
     stem: &str,
@@ -57,14 +58,14 @@ fn both(
 ) -> anyhow::Result<String> {
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        draw_png(root).map_err(|e| anyhow::anyhow!("plot {stem}.png: {e}"))?;
-    }
-    {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
-        draw(root).map_err(|e| anyhow::anyhow!("plot {stem}.svg: {e}"))?;
-    }
+    crate::atomic::write_with(&png, |tmp| {
+        let root = BitMapBackend::new(tmp, size).into_drawing_area();
+        draw_png(root).map_err(|e| anyhow::anyhow!("plot {stem}.png: {e}"))
+    })?;
+    crate::atomic::write_with(&svg, |tmp| {
+        let root = SVGBackend::new(tmp, size).into_drawing_area();
+        draw(root).map_err(|e| anyhow::anyhow!("plot {stem}.svg: {e}"))
+    })?;
     Ok(format!("{stem}.png"))
 }
 
@@ -108,7 +109,12 @@ pub fn write_all(dir: &Path, report: &Report, recs: &[Recording]) -> anyhow::Res
     )?);
     for &n in &ns {
         for a in [Approach::NnFlc, Approach::GaFlc, Approach::GaAnfis] {
-            if let Some((path, progress)) = training_progress(dir, a, n) {
+            let digest = recs
+                .iter()
+                .filter(|r| r.config.approach == a.name() && r.config.obstacles == n)
+                .find_map(|r| r.config.kb_digest.as_deref());
+            let found = digest.and_then(|d| training_progress(dir, a, n, d));
+            if let Some((path, progress)) = found {
                 let stem = format!("training_{}_n{n}", a.name());
                 let source = path.display().to_string();
                 out.push(plot_both!(dir, &stem, (820, 760), |root| training(
@@ -416,30 +422,38 @@ fn cpu<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, report: &Report) -> PRe
     root.present().map_err(err)
 }
 
-/// The `/train/progress` messages of the training recording of (approach, N): the one
-/// written by `experiment --retrain` into `dir`, else the shipped one.
+/// The `/train/progress` messages of the training run that produced the knowledge base with
+/// SHA-256 `kb_digest` (as `/run/config` records it): the training recording in `dir` (written
+/// by `experiment --retrain`) or the shipped one of (approach, N) whose `/train/result` names
+/// that digest. File names are only where to look, never what decides.
 fn training_progress(
     dir: &Path,
     a: Approach,
     n: usize,
+    kb_digest: &str,
 ) -> Option<(std::path::PathBuf, Vec<TrainProgressMsg>)> {
-    let local = dir.join(format!("{}-n{n}.train.mcap", a.name()));
-    let shipped = crate::train::kb::find_shipped(a, n)
-        .ok()
-        .map(|p| p.with_extension("train.mcap"));
-    let path = if local.is_file() {
-        local
-    } else {
-        shipped.filter(|p| p.is_file())?
-    };
-    let raw = crate::record::read_mcap_messages(&path, "training").ok()?;
-    let progress: Vec<TrainProgressMsg> = raw
-        .messages
-        .iter()
-        .filter(|m| m.topic == crate::train::topics::PROGRESS)
-        .filter_map(|m| serde_json::from_slice(&m.data).ok())
+    let mut candidates: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.to_string_lossy().ends_with(".train.mcap"))
         .collect();
-    (!progress.is_empty()).then_some((path, progress))
+    candidates.sort();
+    if let Ok(kb) = crate::train::kb::find_shipped(a, n) {
+        candidates.push(kb.with_extension("train.mcap"));
+    }
+    candidates.into_iter().find_map(|path| {
+        let raw = crate::record::read_mcap_messages(&path, "training").ok()?;
+        let topic = |t: &'static str| raw.messages.iter().filter(move |m| m.topic == t);
+        let result: crate::train::TrainResultMsg = topic(crate::train::topics::RESULT)
+            .find_map(|m| serde_json::from_slice(&m.data).ok())?;
+        if result.kb_digest != kb_digest {
+            return None;
+        }
+        let progress: Vec<TrainProgressMsg> = topic(crate::train::topics::PROGRESS)
+            .filter_map(|m| serde_json::from_slice(&m.data).ok())
+            .collect();
+        (!progress.is_empty()).then_some((path, progress))
+    })
 }
 
 /// The paper's Figs. 16-18 for one training run: deviation error, acceleration error and

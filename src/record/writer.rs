@@ -1,5 +1,6 @@
 //! The pinned MCAP writer. Every option that could change the bytes is fixed here: zstd at
-//! the default level, one compression thread, a 1 MiB chunk size, the library string.
+//! the default level, one compression thread, a 1 MiB chunk size, the library string. The
+//! file is written through [`crate::atomic::TempFile`] and committed on `finish`.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -7,6 +8,7 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use super::{RecordingError, PROFILE};
+use crate::atomic::TempFile;
 use crate::frame::{schemas, Frame, FrameSink};
 
 /// A topic to declare: name, schema name, JSON Schema.
@@ -16,13 +18,15 @@ pub struct TopicSpec {
     pub schema: serde_json::Value,
 }
 
-/// An MCAP file being written to `<dir>/.<name>.partial`, renamed to its path on `finish`.
-/// Dropped without `finish`, it removes the partial file and leaves any existing file alone.
+/// An MCAP file being written to `<dir>/.<name>.<pid>.<n>.partial`, renamed to its path on
+/// `finish`. Dropped without `finish`, it removes the partial file and leaves any existing
+/// file alone. A process killed while writing leaves the partial file, whose complete chunks
+/// `navrec recover` keeps (see [`McapWriter::flush`]).
 pub struct McapWriter {
     writer: Option<mcap::Writer<BufWriter<File>>>,
     channels: BTreeMap<String, u16>,
     sequence: u32,
-    tmp: PathBuf,
+    tmp: Option<TempFile>,
     path: PathBuf,
 }
 
@@ -42,33 +46,13 @@ impl McapWriter {
             path: path.to_path_buf(),
             source,
         };
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().to_string())
-            .unwrap_or_else(|| "recording.mcap".into());
-        let dir = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        if !dir.is_dir() {
-            return Err(io(std::io::Error::new(
-                std::io::ErrorKind::NotFound,
-                format!("directory {} does not exist", dir.display()),
-            )));
-        }
-        if path.is_dir() {
-            return Err(io(std::io::Error::new(
-                std::io::ErrorKind::IsADirectory,
-                "output path is a directory",
-            )));
-        }
-        let tmp = dir.join(format!(".{name}.{}.partial", std::process::id()));
-        let file = File::create(&tmp).map_err(io)?;
+        let tmp = TempFile::new(path).map_err(|e| io(e.source))?;
+        let file = tmp.create().map_err(|e| io(e.source))?;
         let mut w = Self {
             writer: None,
             channels: BTreeMap::new(),
             sequence: 0,
-            tmp,
+            tmp: Some(tmp),
             path: path.to_path_buf(),
         };
         let mut writer = write_options().create(BufWriter::new(file))?;
@@ -84,13 +68,22 @@ impl McapWriter {
 
     /// Writes one message at simulated time `t` seconds.
     pub fn write(&mut self, topic: &str, t_secs: f64, data: &[u8]) -> Result<(), RecordingError> {
+        self.write_at_ns(topic, (t_secs.max(0.0) * 1e9).round() as u64, data)
+    }
+
+    /// Writes one message with its log time in nanoseconds (as another file recorded it).
+    pub fn write_at_ns(
+        &mut self,
+        topic: &str,
+        log_time: u64,
+        data: &[u8],
+    ) -> Result<(), RecordingError> {
         let cid = *self
             .channels
             .get(topic)
             .ok_or_else(|| RecordingError::UnknownTopic(topic.to_string()))?;
-        let log_time = (t_secs.max(0.0) * 1e9).round() as u64;
         let seq = self.sequence;
-        self.sequence += 1;
+        self.sequence = self.sequence.wrapping_add(1);
         if let Some(w) = self.writer.as_mut() {
             w.write_to_known_channel(
                 &mcap::records::MessageHeader {
@@ -101,6 +94,15 @@ impl McapWriter {
                 },
                 data,
             )?;
+        }
+        Ok(())
+    }
+
+    /// Closes the current chunk and writes it to the file, so that what was written so far
+    /// survives the process being killed (`navrec recover` reads it back).
+    pub fn flush(&mut self) -> Result<(), RecordingError> {
+        if let Some(w) = self.writer.as_mut() {
+            w.flush()?;
         }
         Ok(())
     }
@@ -141,30 +143,20 @@ impl McapWriter {
 
     /// Finishes the file and renames it into place; returns the final path.
     pub fn finish(mut self) -> Result<PathBuf, RecordingError> {
-        let io = |p: &Path, source| RecordingError::Io {
-            path: p.to_path_buf(),
-            source,
-        };
-        if let Some(mut w) = self.writer.take() {
+        let tmp = self.tmp.take();
+        if let (Some(mut w), Some(tmp)) = (self.writer.take(), tmp) {
             w.finish()?;
             let buf = w.into_inner();
-            let file = buf
-                .into_inner()
-                .map_err(|e| io(&self.tmp, e.into_error()))?;
-            file.sync_all().map_err(|e| io(&self.tmp, e))?;
+            buf.into_inner().map_err(|e| RecordingError::Io {
+                path: tmp.path().to_path_buf(),
+                source: e.into_error(),
+            })?;
+            tmp.commit().map_err(|e| RecordingError::Io {
+                path: e.path,
+                source: e.source,
+            })?;
         }
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| io(&self.path, e))?;
         Ok(self.path.clone())
-    }
-}
-
-impl Drop for McapWriter {
-    fn drop(&mut self) {
-        if self.writer.is_some() {
-            // Not finished: discard the partial file, never touch the destination.
-            self.writer = None;
-            let _ = std::fs::remove_file(&self.tmp);
-        }
     }
 }
 

@@ -31,6 +31,12 @@ pub fn test_seed(i: u64) -> u64 {
     TEST_SEED_BASE + i
 }
 
+/// [`test_seed`] of `offset + i`, or `None` where that would overflow (and wrap into the
+/// training seeds).
+pub fn checked_test_seed(offset: u64, i: u64) -> Option<u64> {
+    offset.checked_add(i)?.checked_add(TEST_SEED_BASE)
+}
+
 /// One moving obstacle at t = 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
