@@ -26,32 +26,6 @@ pub struct RawMcap {
     pub attachments: Vec<(String, String, Vec<u8>)>,
 }
 
-/// Reads the summary section with every record bounded by the file's length.
-fn read_summary(bytes: &[u8]) -> Result<Option<mcap::Summary>, mcap::McapError> {
-    use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
-    use std::io::{Read, Seek};
-    let mut cursor = std::io::Cursor::new(bytes);
-    let mut reader = SummaryReader::new_with_options(
-        SummaryReaderOptions::default()
-            .with_file_size(bytes.len() as u64)
-            .with_record_length_limit(bytes.len()),
-    );
-    while let Some(event) = reader.next_event() {
-        match event? {
-            SummaryReadEvent::ReadRequest(n) => {
-                let n = n.min(bytes.len());
-                let read = cursor.read(reader.insert(n))?;
-                reader.notify_read(read);
-            }
-            SummaryReadEvent::SeekRequest(to) => {
-                let pos = cursor.seek(to)?;
-                reader.notify_seeked(pos);
-            }
-        }
-    }
-    Ok(reader.finish())
-}
-
 /// Reads and validates any navrec MCAP file (`kind` names what the caller expects).
 /// Every size the reader reserves is bounded by what the file can hold.
 pub fn read_mcap_messages(path: &Path, kind: &'static str) -> Result<RawMcap, RecordingError> {
@@ -69,10 +43,8 @@ pub fn read_mcap_messages(path: &Path, kind: &'static str) -> Result<RawMcap, Re
             ),
         });
     }
-    read_summary(&bytes).map_err(|e| RecordingError::Truncated {
-        path: p(),
-        detail: format!("summary section unreadable: {e}"),
-    })?;
+    // One linear pass reads the data and the summary section (every record checked before
+    // the mcap crate parses it), through footer and closing magic.
     let scan = super::scan::scan(&bytes, false);
     if scan.profile != PROFILE {
         // A reader error before the header is a broken file, not a foreign one.

@@ -65,7 +65,7 @@ pub struct Scan {
     /// Whether the data-end record was reached.
     pub data_end: bool,
     /// The first error, and how many bytes of the file had been handed to the reader then.
-    pub error: Option<(mcap::McapError, usize)>,
+    pub error: Option<(String, usize)>,
     /// Bytes read when the last record before the error was complete.
     pub intact_bytes: usize,
 }
@@ -91,8 +91,14 @@ pub fn scan(bytes: &[u8], skip_end_magic: bool) -> Scan {
                 pos += n;
                 continue;
             }
-            Ok(LinearReadEvent::Record { data, opcode }) => mcap::parse_record(opcode, data),
-            Err(e) => Err(e),
+            Ok(LinearReadEvent::Record { data, opcode }) => match strings_fit(opcode, data) {
+                true => mcap::parse_record(opcode, data).map_err(|e| e.to_string()),
+                false => Err(format!(
+                    "record (opcode {opcode:#04x}, {} bytes) holds a string longer than itself",
+                    data.len()
+                )),
+            },
+            Err(e) => Err(e.to_string()),
         };
         let record = match record {
             Ok(r) => r,
@@ -102,7 +108,7 @@ pub fn scan(bytes: &[u8], skip_end_magic: bool) -> Scan {
             }
         };
         if let Err(e) = add(&mut out, record) {
-            out.error = Some((e, pos));
+            out.error = Some((e.to_string(), pos));
             break;
         }
         out.intact_bytes = pos;
@@ -111,6 +117,60 @@ pub fn scan(bytes: &[u8], skip_end_magic: bool) -> Scan {
         }
     }
     out
+}
+
+/// Whether every string of a record fits in its body. The mcap crate reserves a string's
+/// claimed length before reading it, so a flipped bit in a length prefix would reserve up to
+/// 4 GiB; this walks the layouts of the records that hold strings (MCAP spec) first.
+fn strings_fit(opcode: u8, body: &[u8]) -> bool {
+    use mcap::records::op;
+    struct Cur<'a>(&'a [u8]);
+    impl Cur<'_> {
+        fn skip(&mut self, n: usize) -> Option<()> {
+            self.0 = self.0.get(n..)?;
+            Some(())
+        }
+        fn u32(&mut self) -> Option<usize> {
+            let b: [u8; 4] = self.0.get(..4)?.try_into().ok()?;
+            self.0 = &self.0[4..];
+            usize::try_from(u32::from_le_bytes(b)).ok()
+        }
+        fn string(&mut self) -> Option<()> {
+            let n = self.u32()?;
+            self.skip(n)
+        }
+        fn string_map(&mut self) -> Option<()> {
+            let n = self.u32()?;
+            let mut m = Cur(self.0.get(..n)?);
+            while !m.0.is_empty() {
+                m.string()?;
+                m.string()?;
+            }
+            self.skip(n)
+        }
+    }
+    let mut c = Cur(body);
+    let ok = match opcode {
+        op::HEADER => c.string().and_then(|_| c.string()),
+        op::SCHEMA => c.skip(2).and_then(|_| c.string()).and_then(|_| c.string()),
+        op::CHANNEL => c
+            .skip(4)
+            .and_then(|_| c.string())
+            .and_then(|_| c.string())
+            .and_then(|_| c.string_map()),
+        op::CHUNK_INDEX => c.skip(32).and_then(|_| {
+            let n = c.u32()?;
+            c.skip(n)?;
+            c.skip(8)?;
+            c.string()
+        }),
+        op::ATTACHMENT => c.skip(16).and_then(|_| c.string()).and_then(|_| c.string()),
+        op::ATTACHMENT_INDEX => c.skip(40).and_then(|_| c.string()).and_then(|_| c.string()),
+        op::METADATA => c.string().and_then(|_| c.string_map()),
+        op::METADATA_INDEX => c.skip(16).and_then(|_| c.string()),
+        _ => Some(()),
+    };
+    ok.is_some()
 }
 
 fn add(out: &mut Scan, record: Record) -> Result<(), mcap::McapError> {
