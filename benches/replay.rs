@@ -1,5 +1,6 @@
 //! Replay throughput: recorded messages per second into an .rrd, and the time to replay a
-//! 16-obstacle run (read the MCAP, convert, write and close the .rrd).
+//! 16-obstacle run (read the MCAP, convert, write and close the .rrd), and the time to refuse
+//! a truncated recording.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -46,6 +47,14 @@ fn bench(c: &mut Criterion) {
             stream.flush_blocking().expect("flush");
             black_box((s, storage.take().len()))
         })
+    });
+    // How fast bad input is refused (was a wall-clock assertion in tests/replay.rs).
+    let bytes = std::fs::read(&mcap).expect("read");
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).expect("write");
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("refuse_truncated_recording", |b| {
+        b.iter(|| black_box(Recording::read(&cut).is_err()))
     });
     g.finish();
 }

@@ -61,9 +61,10 @@ mod tests {
             let a = k as f64 * 0.7;
             let w = wrap_pi(a);
             assert!(w > -std::f64::consts::PI - 1e-12 && w <= std::f64::consts::PI + 1e-12);
-            assert!(
-                ((a - w) / std::f64::consts::TAU).round() * std::f64::consts::TAU - (a - w) < 1e-9
-            );
+            // a - w is a whole number of turns (compared by magnitude: a one-sided `< 1e-9`
+            // passed for any w below the right one).
+            let turns = (a - w) / std::f64::consts::TAU;
+            assert!((turns.round() - turns).abs() < 1e-9, "{a} -> {w}");
         }
     }
 

@@ -221,7 +221,11 @@ fn every_step_satisfies_its_constraints_or_is_flagged() {
             }
         }
     }
-    eprintln!("{flagged} rejected plans seen");
+    // The check must have had something to check: these seeds do produce rejected plans.
+    assert!(
+        flagged > 0,
+        "no rejected plan in 45 runs at N = 16: the test checks nothing"
+    );
 }
 
 #[test]
@@ -252,9 +256,13 @@ fn the_official_python_reader_accepts_recordings() {
         .arg(&p)
         .output()
         .expect("python3");
+    // Skipped only on a developer's machine without the package; in CI (env CI set) or with
+    // NAVREC_REQUIRE_PYTHON_MCAP a missing package fails the test.
+    let required = std::env::var_os("CI").is_some()
+        || std::env::var_os("NAVREC_REQUIRE_PYTHON_MCAP").is_some();
     if !o.status.success()
         && String::from_utf8_lossy(&o.stderr).contains("No module named 'mcap'")
-        && std::env::var_os("NAVREC_REQUIRE_PYTHON_MCAP").is_none()
+        && !required
     {
         eprintln!("SKIPPED: the Python `mcap` package is not installed (pip install -r tests/requirements.txt)");
         return;

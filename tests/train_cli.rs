@@ -350,16 +350,20 @@ fn ctrl_c_keeps_the_best_knowledge_base_and_a_readable_recording() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // The partial recording appears once the handler is about to be installed; give the
-    // run a moment to get into its generations.
-    let t0 = std::time::Instant::now();
+    // The partial recording appears before the training starts; give the run a moment to
+    // get into its generations. (No wall-clock limit: a training that ends early is caught
+    // by try_wait.)
+    let mut child = child;
     while !std::fs::read_dir(d).unwrap().any(|e| {
         e.unwrap()
             .file_name()
             .to_string_lossy()
             .ends_with(".partial")
     }) {
-        assert!(t0.elapsed().as_secs() < 60, "training never started");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "training ended before it started"
+        );
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     std::thread::sleep(std::time::Duration::from_millis(1500));

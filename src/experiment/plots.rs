@@ -109,11 +109,16 @@ pub fn write_all(dir: &Path, report: &Report, recs: &[Recording]) -> anyhow::Res
     )?);
     for &n in &ns {
         for a in [Approach::NnFlc, Approach::GaFlc, Approach::GaAnfis] {
+            // The knowledge base the runs used; without runs of the approach, the shipped one.
             let digest = recs
                 .iter()
                 .filter(|r| r.config.approach == a.name() && r.config.obstacles == n)
-                .find_map(|r| r.config.kb_digest.as_deref());
-            let found = digest.and_then(|d| training_progress(dir, a, n, d));
+                .find_map(|r| r.config.kb_digest.clone())
+                .or_else(|| {
+                    let kb = crate::train::kb::find_shipped(a, n).ok()?;
+                    Some(crate::train::kb::digest(&std::fs::read(kb).ok()?))
+                });
+            let found = digest.and_then(|d| training_progress(dir, a, n, &d));
             if let Some((path, progress)) = found {
                 let stem = format!("training_{}_n{n}", a.name());
                 let source = path.display().to_string();

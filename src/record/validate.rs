@@ -1,6 +1,6 @@
 //! Semantic checks of a decoded run recording: every number within a sane magnitude, times
-//! not negative, the approach name known and its number matching it, obstacle ids that exist,
-//! one `/run/config` and one `/run/summary`. A problem that makes the file unusable is an
+//! not negative, the approach name known and its number matching it, obstacle ids that exist
+//! (a warning), one `/run/config` and one `/run/summary`. A problem that makes the file unusable is an
 //! error naming topic, message index and field; an inconsistency the analyses survive is a
 //! warning.
 
@@ -136,18 +136,20 @@ pub fn check(r: &Parts) -> Result<Vec<Problem>, Problem> {
     c.scenario
         .validate(&c.model, c.robot.radius_m)
         .map_err(|e| cfg("scenario", e.to_string()))?;
+    // An obstacle id that is not in the scenario is a warning: the analyses show it as
+    // recorded (a hand-edited file stays comparable).
     let ids: BTreeSet<u32> = c.scenario.obstacles.iter().map(|o| o.id).collect();
-    let known = |topic, index, field: &str, id: u32| {
-        if ids.contains(&id) {
-            Ok(())
-        } else {
-            Err(problem(
+    let unknown_ids = std::cell::RefCell::new(Vec::new());
+    let known = |topic, index, field: &str, id: u32| -> Result<(), Problem> {
+        if !ids.contains(&id) {
+            unknown_ids.borrow_mut().push(problem(
                 topic,
                 index,
                 field,
                 format!("obstacle {id} is not in the scenario"),
-            ))
+            ));
         }
+        Ok(())
     };
     let time = |topic, index, t: f64| {
         if t >= 0.0 {
@@ -230,7 +232,11 @@ pub fn check(r: &Parts) -> Result<Vec<Problem>, Problem> {
     if let Some(col) = &s.collision {
         known(topics::SUMMARY, 0, "collision.obstacle", col.obstacle)?;
     }
-    Ok(warnings(r))
+    let mut w = unknown_ids.into_inner();
+    // One warning per kind is enough to say the file was edited.
+    w.truncate(3);
+    w.extend(warnings(r));
+    Ok(w)
 }
 
 /// Inconsistencies the analyses survive.

@@ -1,0 +1,289 @@
+//! Regression tests of issue 12 (hardening): recover, report over damaged directories,
+//! semantic validation, checked seeds, atomic outputs and Ctrl-C.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+
+use common::*;
+use navrec::frame::Frame;
+use navrec::record::Recording;
+
+fn partial_files(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".partial"))
+        .collect()
+}
+
+#[test]
+fn recover_keeps_the_complete_chunks_of_a_cut_recording() {
+    let d = tmpdir();
+    let good = record_cli(d.path(), "flc", 16, 1000001);
+    let bytes = std::fs::read(&good).unwrap();
+    let cut = d.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 9 / 10]).unwrap();
+    let fixed = d.path().join("fixed.mcap");
+    let o = navrec(&[
+        "recover",
+        cut.to_str().unwrap(),
+        "-o",
+        fixed.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(stdout(&o).contains("recovered"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("lost"), "{}", stdout(&o));
+    let raw = navrec::record::read_mcap_messages(&fixed, "run").expect("a valid file");
+    let orig = navrec::record::read_mcap_messages(&good, "run").unwrap();
+    assert!(!raw.messages.is_empty() && raw.messages.len() <= orig.messages.len());
+    // What was kept is exactly the start of the original.
+    for (a, b) in raw.messages.iter().zip(&orig.messages) {
+        assert_eq!(
+            (&a.topic, a.log_time, &a.data),
+            (&b.topic, b.log_time, &b.data)
+        );
+    }
+    // A complete file loses nothing.
+    let again = d.path().join("again.mcap");
+    let o = navrec(&[
+        "recover",
+        good.to_str().unwrap(),
+        "-o",
+        again.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(stdout(&o).contains("nothing lost"), "{}", stdout(&o));
+    assert_eq!(
+        Recording::read(&again).unwrap().frames,
+        Recording::read(&good).unwrap().frames
+    );
+    // Not MCAP at all.
+    let o = navrec(&[
+        "recover",
+        "Cargo.toml",
+        "-o",
+        d.path().join("x.mcap").to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+}
+
+#[test]
+fn a_killed_training_leaves_its_progress_recoverable() {
+    let d = tmpdir();
+    let kb = d.path().join("kb.json");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_navrec"))
+        .args([
+            "train",
+            "-a",
+            "ga-flc",
+            "-n",
+            "4",
+            "--generations",
+            "100000",
+            "--population",
+            "10",
+            "--scenarios",
+            "3",
+            "-q",
+            "-o",
+            kb.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until a few generations are in the partial file, then kill -9 (no cleanup).
+    let partial = loop {
+        assert!(child.try_wait().unwrap().is_none(), "training ended early");
+        let found = partial_files(d.path());
+        if let Some(p) = found.first() {
+            let p = d.path().join(p);
+            if std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0) > 20_000 {
+                break p;
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let fixed = d.path().join("fixed.train.mcap");
+    let o = navrec(&[
+        "recover",
+        partial.to_str().unwrap(),
+        "-o",
+        fixed.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("iterations were recovered"),
+        "{}",
+        stdout(&o)
+    );
+    let raw = navrec::record::read_mcap_messages(&fixed, "training").unwrap();
+    let progress = raw
+        .messages
+        .iter()
+        .filter(|m| m.topic == navrec::train::topics::PROGRESS)
+        .count();
+    assert!(progress >= 1, "no progress recovered");
+}
+
+#[test]
+fn report_lists_unreadable_recordings_and_counts_a_run_once() {
+    let d = tmpdir();
+    let a = record_cli(d.path(), "flc", 4, 1000000);
+    record_cli(d.path(), "default", 4, 1000000);
+    // A copy of a run under another name, and a broken file.
+    std::fs::copy(&a, d.path().join("copy, of flc.mcap")).unwrap();
+    std::fs::write(d.path().join("broken.mcap"), b"not an mcap file").unwrap();
+    let o = navrec(&["report", d.path().to_str().unwrap(), "--json"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["runs"].as_array().unwrap().len(), 2, "{v}");
+    let skipped = v["skipped"].as_array().unwrap();
+    assert_eq!(skipped.len(), 2, "{skipped:?}");
+    let text = serde_json::to_string(skipped).unwrap();
+    assert!(text.contains("not an MCAP file"), "{text}");
+    assert!(text.contains("the same run"), "{text}");
+    let md = std::fs::read_to_string(d.path().join("report.md")).unwrap();
+    assert!(
+        md.contains("broken.mcap") && md.contains("left out"),
+        "{md}"
+    );
+    // CSV through the csv crate: a file name with a comma would be quoted.
+    let csv = std::fs::read_to_string(d.path().join("runs.csv")).unwrap();
+    assert!(csv.lines().count() == 3, "{csv}");
+    assert!(partial_files(d.path()).is_empty());
+}
+
+fn edited(dir: &Path, name: &str, edit: impl Fn(&mut Vec<Frame>)) -> std::path::PathBuf {
+    let mut frames = frames_of(&setup(navrec::control::Approach::Flc, 4, 1000000));
+    edit(&mut frames);
+    let p = dir.join(name);
+    write(&p, &frames);
+    p
+}
+
+#[test]
+fn recordings_with_inconsistent_content_are_refused_naming_topic_index_and_field() {
+    let d = tmpdir();
+    let wrong_number = edited(d.path(), "n.mcap", |f| {
+        if let Frame::Config(c) = &mut f[0] {
+            c.approach_number = 0;
+        }
+    });
+    let e = Recording::read(&wrong_number).unwrap_err().to_string();
+    assert!(
+        e.contains("/run/config message 0, field approach_number") && e.contains("n.mcap"),
+        "{e}"
+    );
+    let twice = edited(d.path(), "twice.mcap", |f| {
+        let s = f.last().unwrap().clone();
+        f.push(s);
+    });
+    let e = Recording::read(&twice).unwrap_err().to_string();
+    assert!(e.contains("2 /run/summary messages"), "{e}");
+    let huge = edited(d.path(), "huge.mcap", |f| {
+        for x in f.iter_mut() {
+            if let Frame::RobotState(s) = x {
+                s.turn_rate = 1e300;
+                break;
+            }
+        }
+    });
+    let e = Recording::read(&huge).unwrap_err().to_string();
+    assert!(e.contains("/robot/state message 0, field turn_rate"), "{e}");
+    // A non-ASCII knowledge-base id reaches diff's brief(): no panic.
+    let accented = edited(d.path(), "accented.mcap", |f| {
+        if let Frame::Config(c) = &mut f[0] {
+            c.kb_id = Some("é".repeat(120));
+        }
+    });
+    let o = navrec(&[
+        "diff",
+        accented.to_str().unwrap(),
+        wrong_number.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    let plain = edited(d.path(), "plain.mcap", |_| {});
+    let o = navrec(&["diff", accented.to_str().unwrap(), plain.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+}
+
+#[test]
+fn a_seed_that_would_overflow_is_a_clear_error() {
+    let d = tmpdir();
+    let out = d.path().join("exp");
+    let o = navrec(&[
+        "experiment",
+        "-n",
+        "4",
+        "--test",
+        "2",
+        "--seed",
+        &u64::MAX.to_string(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("overflows"), "{}", stderr(&o));
+}
+
+#[test]
+fn ctrl_c_during_a_retraining_experiment_records_nothing_and_leaves_no_temporary_file() {
+    let d = tmpdir();
+    let out = d.path().join("exp");
+    let child = Command::new(env!("CARGO_BIN_EXE_navrec"))
+        .args([
+            "experiment",
+            "-n",
+            "16",
+            "--retrain",
+            "--test",
+            "1",
+            "--approaches",
+            "ga-anfis",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut child = child;
+    // Wait for the training recording to be open, then interrupt.
+    loop {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "experiment ended early"
+        );
+        if out.is_dir() && !partial_files(&out).is_empty() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let ok = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted during the training"), "{err}");
+    assert!(partial_files(&out).is_empty(), "{:?}", partial_files(&out));
+    let runs: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".mcap") && !n.ends_with(".train.mcap"))
+        .collect();
+    assert!(
+        runs.is_empty(),
+        "runs recorded with a cut-short KB: {runs:?}"
+    );
+}
