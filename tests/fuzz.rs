@@ -570,7 +570,7 @@ fn exercise(
     let _ = std::fs::remove_dir_all(&rdir);
     std::fs::create_dir_all(&rdir).unwrap();
     std::fs::copy(&input.path, rdir.join("run.mcap")).unwrap();
-    if i % 400 == 0 {
+    if i.is_multiple_of(400) {
         let _ = navrec::experiment::report::write(&rdir);
         tally.plotted += 1;
     } else {
@@ -579,7 +579,7 @@ fn exercise(
     tally.reported += 1;
     lap(tally, 3, &mut since);
     // replay to a file (for a sample: a Rerun stream costs tens of ms)
-    if i % 50 == 0 || (!r.warnings.is_empty() && i % 5 == 0) {
+    if i.is_multiple_of(50) || (!r.warnings.is_empty() && i.is_multiple_of(5)) {
         let rrd = dir.join(format!("replay-{}.rrd", i % 8));
         let target = navrec::replay::Target::Save(rrd.clone());
         let _ = navrec::replay::replay(std::slice::from_ref(&r), &target);

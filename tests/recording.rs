@@ -8,7 +8,6 @@ use navrec::frame::*;
 use navrec::math::Vec2;
 use navrec::params::ModelParams;
 use navrec::record::{McapSink, Recording};
-use navrec::robot::Segment;
 use navrec::world::Scenario;
 
 fn run_frames(approach: Approach, n: usize, seed: u64) -> Vec<Frame> {

@@ -256,6 +256,12 @@ fn summarise(r: &report::Report) -> anyhow::Result<()> {
 
 pub fn report(a: ReportArgs) -> anyhow::Result<Status> {
     let r = report::write(&a.dir)?;
+    for k in &r.skipped {
+        eprintln!("left out {}: {}", k.file, k.reason);
+    }
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
+    }
     if a.json {
         out(&(serde_json::to_string_pretty(&r)? + "\n"))?;
     } else {

@@ -51,7 +51,7 @@ pub fn oversized_number(v: &Value) -> Option<(String, f64)> {
             Value::Number(n) => {
                 let exempt = key == "seed" || key.starts_with("cpu_time_ns");
                 let x = n.as_f64().unwrap_or(f64::INFINITY);
-                (!exempt && !(x.abs() <= MAX_MAGNITUDE)).then(|| (path.clone(), x))
+                (!exempt && (x.is_nan() || x.abs() > MAX_MAGNITUDE)).then(|| (path.clone(), x))
             }
             Value::Array(a) => a.iter().enumerate().find_map(|(i, x)| {
                 let len = path.len();
@@ -129,7 +129,7 @@ pub fn check(r: &Parts) -> Result<Vec<Problem>, Problem> {
         ("model.field_m", c.model.field_m),
         ("model.substep_secs", c.model.substep_secs),
     ] {
-        if !(v > 0.0) {
+        if v.is_nan() || v <= 0.0 {
             return Err(cfg(field, format!("{v} must be positive")));
         }
     }
@@ -162,7 +162,7 @@ pub fn check(r: &Parts) -> Result<Vec<Problem>, Problem> {
         time(topics::OBSTACLES, i, m.t)?;
         for (k, o) in m.obstacles.iter().enumerate() {
             known(topics::OBSTACLES, i, &format!("obstacles[{k}].id"), o.id)?;
-            if !(o.radius > 0.0) {
+            if o.radius.is_nan() || o.radius <= 0.0 {
                 return Err(problem(
                     topics::OBSTACLES,
                     i,
@@ -221,7 +221,7 @@ pub fn check(r: &Parts) -> Result<Vec<Problem>, Problem> {
         }
     }
     let s = r.summary;
-    if !(s.travel_time_s >= 0.0) {
+    if s.travel_time_s.is_nan() || s.travel_time_s < 0.0 {
         return Err(problem(
             topics::SUMMARY,
             0,
