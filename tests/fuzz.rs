@@ -2,8 +2,8 @@
 //! `recordings/` into at least 10,000 damaged or hand-edited files (bit flips, truncation at
 //! any offset, valid MCAP files whose JSON values are NaN, huge, negative, of the wrong type,
 //! missing or duplicated, non-ASCII strings, duplicated or missing config and summary) and
-//! feeds each to what `inspect`, `explain`, `diff`, `replay --save` and `report` call, in
-//! process. None may panic (caught with `catch_unwind`), hang (a watchdog), or allocate more
+//! feeds each to what `inspect`, `explain`, `diff`, `replay --save`, `report` and (for the
+//! damaged containers) `recover` call, in process. None may panic (caught with `catch_unwind`), hang (a watchdog), or allocate more
 //! than a fixed bound (a counting global allocator); each ends in success, warnings or a
 //! clear error. A handful of cases also go through the binary.
 //!
@@ -522,6 +522,14 @@ fn exercise(
         *since = std::time::Instant::now();
     };
     let mut since = clock;
+    if !input.valid_container {
+        // What `navrec recover` reads: a pass that keeps what precedes the damage.
+        let bytes = std::fs::read(&input.path).map_err(|e| e.to_string())?;
+        let s = scan(&bytes, true);
+        if s.messages.len() > base.messages.len() + 1 {
+            return Err(format!("recover scan found {} messages", s.messages.len()));
+        }
+    }
     let read = Recording::read(&input.path);
     lap(tally, 1, &mut since);
     let r = match read {
