@@ -287,3 +287,28 @@ fn ctrl_c_during_a_retraining_experiment_records_nothing_and_leaves_no_temporary
         "runs recorded with a cut-short KB: {runs:?}"
     );
 }
+
+#[test]
+fn golden_bless_replaces_all_goldens_or_none() {
+    let d = tmpdir();
+    let manifest =
+        r#"{"approaches": ["flc", "ga-anfis"], "obstacles": [4, 5], "seeds": [1000000]}"#;
+    std::fs::write(d.path().join("manifest.json"), manifest).unwrap();
+    let old = d.path().join("flc-n4-s1000000.mcap");
+    std::fs::write(&old, b"old golden").unwrap();
+    // ga-anfis has no knowledge base for N = 5: the last entry fails after the others were
+    // recorded, and nothing may change.
+    let o = navrec(&["golden", "bless", "--dir", d.path().to_str().unwrap()]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert_eq!(std::fs::read(&old).unwrap(), b"old golden");
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("manifest.json")).unwrap(),
+        manifest
+    );
+    let names: Vec<String> = std::fs::read_dir(d.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
