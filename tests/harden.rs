@@ -312,3 +312,23 @@ fn golden_bless_replaces_all_goldens_or_none() {
         .collect();
     assert_eq!(names.len(), 2, "{names:?}");
 }
+
+#[test]
+fn a_string_length_claiming_gigabytes_is_an_error_not_an_allocation() {
+    // Regression (found by tests/fuzz.rs): the mcap crate reserves a string's claimed length
+    // before reading it; a flipped bit in the header's profile length asked for 2 GiB.
+    let d = tmpdir();
+    let good = record_cli(d.path(), "flc", 4, 1000000);
+    let mut bytes = std::fs::read(&good).unwrap();
+    // magic (8), opcode (1), record length (8), then the profile's u32 length.
+    bytes[8 + 1 + 8 + 3] = 0x7f;
+    let bad = d.path().join("bad.mcap");
+    std::fs::write(&bad, bytes).unwrap();
+    let o = navrec(&["inspect", bad.to_str().unwrap()]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("bad.mcap") && stderr(&o).contains("string longer than itself"),
+        "{}",
+        stderr(&o)
+    );
+}
