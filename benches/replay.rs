@@ -1,6 +1,7 @@
 //! Replay throughput: recorded messages per second into an .rrd, for one 16-obstacle run
 //! (read the MCAP, convert, write and close the .rrd) and for many recordings of several
-//! scenarios (3 built-in approaches x 8 scenarios through `replay::replay_files`).
+//! scenarios (3 built-in approaches x 8 scenarios through `replay::replay_files`); and the
+//! time to refuse a truncated recording.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -65,6 +66,14 @@ fn bench(c: &mut Criterion) {
     g.throughput(Throughput::Elements(messages));
     g.bench_function("24_files_replay_files_to_rrd", |b| {
         b.iter(|| black_box(replay::replay_files(&files, &out).expect("replay")))
+    });
+    // How fast bad input is refused (was a wall-clock assertion in tests/replay.rs).
+    let bytes = std::fs::read(&mcap).expect("read");
+    let cut = dir.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).expect("write");
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("refuse_truncated_recording", |b| {
+        b.iter(|| black_box(Recording::read(&cut).is_err()))
     });
     g.finish();
 }

@@ -1,10 +1,11 @@
 //! `navrec replay`: stream recordings to a Rerun viewer or save them as an .rrd.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
 use super::Status;
+use crate::record::Recording;
 use crate::replay::{self, Target};
 
 #[derive(Debug, clap::Args)]
@@ -28,12 +29,20 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<Status> {
     let started = std::time::Instant::now();
     let recs = replay::read_all(&a.files)?;
+    for r in &recs {
+        for w in &r.warnings {
+            eprintln!("warning: {}: {w}", r.path.display());
+        }
+    }
     let target = match (a.connect, a.save) {
         (Some(url), _) => Target::Connect(url),
         (_, Some(p)) => Target::Save(p),
         _ => Target::Spawn,
     };
-    let stats = replay::replay(&recs, &target).context("replay failed")?;
+    let stats = match &target {
+        Target::Save(p) => save_rrd(&recs, p),
+        t => replay::replay(&recs, t).context("replay failed"),
+    }?;
     let to = match &target {
         Target::Spawn => "the spawned viewer".to_string(),
         Target::Connect(u) => u.clone(),
@@ -45,4 +54,12 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         started.elapsed().as_secs_f64()
     );
     Ok(Status::Ok)
+}
+
+/// Replays `recs` into the .rrd file `path` atomically: the stream goes to a temporary file
+/// in the same folder, which is renamed into place once the stream is flushed and closed.
+pub fn save_rrd(recs: &[Recording], path: &Path) -> anyhow::Result<replay::ReplayStats> {
+    crate::atomic::write_with(path, |tmp| {
+        replay::replay(recs, &Target::Save(tmp.to_path_buf())).context("replay failed")
+    })
 }
