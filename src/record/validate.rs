@@ -11,7 +11,8 @@ use serde_json::Value;
 use crate::control::Approach;
 use crate::frame::*;
 
-/// Largest magnitude of any recorded number (seeds and CPU times excepted): far above any
+/// Largest magnitude of any recorded number (seeds, CPU times and the potential field's
+/// forces excepted): far above any
 /// physical quantity of the model (a 20 m field, speeds below 1 m/s, runs of minutes).
 pub const MAX_MAGNITUDE: f64 = 1e9;
 
@@ -49,7 +50,11 @@ pub fn oversized_number(v: &Value) -> Option<(String, f64)> {
     fn walk(v: &Value, path: &mut String, key: &str) -> Option<(String, f64)> {
         match v {
             Value::Number(n) => {
-                let exempt = key == "seed" || key.starts_with("cpu_time_ns");
+                // The potential field's forces grow as 1 / d^2 near an obstacle: legitimately
+                // huge, and only ever shown, never used to size anything.
+                let exempt = key == "seed"
+                    || key.starts_with("cpu_time_ns")
+                    || path.starts_with("potential.");
                 let x = n.as_f64().unwrap_or(f64::INFINITY);
                 (!exempt && (x.is_nan() || x.abs() > MAX_MAGNITUDE)).then(|| (path.clone(), x))
             }
@@ -276,4 +281,22 @@ fn warnings(r: &Parts) -> Vec<Problem> {
         ));
     }
     w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn potential_field_forces_near_contact_are_not_out_of_range() {
+        // Seen in an experiment: a repulsion of -3.99e9 at a surface gap of ~1 mm (issue
+        // found when the validator made `report` leave two real runs out).
+        let v: Value = serde_json::json!({
+            "step": 4,
+            "potential": { "repulsive": [-3_987_755_605.11, 12.0], "attractive": [1.0, 1.0] },
+        });
+        assert_eq!(oversized_number(&v), None);
+        let v: Value = serde_json::json!({ "step": 4, "x": 2.0e12 });
+        assert_eq!(oversized_number(&v).map(|p| p.0), Some("x".to_string()));
+    }
 }
