@@ -192,3 +192,94 @@ fn paper_contact_policy_ignores_an_obstacle_hitting_a_stationary_robot() {
         .iter()
         .any(|f| matches!(f, Frame::Event(e) if e.kind == EventKind::IgnoredContact)));
 }
+
+#[test]
+fn the_robot_stops_at_g_within_a_millimetre() {
+    // Issue 12: the final approach without a turn stopped up to ~3 cm beside G.
+    let m = ModelParams::default();
+    let mut reached = 0;
+    for seed in 0..24 {
+        let sc = Scenario::generate(4, seed, &m).unwrap();
+        for approach in [Approach::Default, Approach::Flc] {
+            let r = run(
+                &setup(approach, sc.clone()),
+                None,
+                &mut crate::frame::NullSink,
+                false,
+            )
+            .unwrap();
+            if r.summary.outcome == Outcome::Reached {
+                reached += 1;
+                assert!(
+                    r.summary.distance_to_goal_m < 1e-3,
+                    "{approach} seed {seed}: {} m from G",
+                    r.summary.distance_to_goal_m
+                );
+            }
+        }
+    }
+    assert!(reached > 20, "only {reached} runs reached G");
+}
+
+#[test]
+fn after_a_collision_the_last_state_is_the_state_at_contact() {
+    // Issue 12: the last /robot/state kept the step's starting heading and speed.
+    let m = ModelParams::default();
+    let mut checked = 0;
+    for seed in 0..40 {
+        let sc = Scenario::generate(16, seed, &m).unwrap();
+        let mut s = setup(Approach::Default, sc);
+        s.model.contacts = crate::params::ContactPolicy::All;
+        let mut frames = Vec::new();
+        let r = run(&s, None, &mut frames, true).unwrap();
+        let Some(c) = r.summary.collision else {
+            continue;
+        };
+        let states: Vec<&RobotStateMsg> = frames
+            .iter()
+            .filter_map(|f| match f {
+                Frame::RobotState(s) => Some(s),
+                _ => None,
+            })
+            .collect();
+        let (last, before) = (states[states.len() - 1], states[states.len() - 2]);
+        assert_eq!(last.phase, Phase::Stopped);
+        assert_eq!((last.x, last.y, last.t), (c.x, c.y, c.t));
+        // The segment that ran into the obstacle, evaluated at the contact.
+        let seg = before.segment(c.t - before.t);
+        let (_, heading, speed) = seg.at(c.t - before.t);
+        assert!((last.theta - heading).abs() < 1e-9, "seed {seed}");
+        assert!((last.speed - speed).abs() < 1e-9, "seed {seed}");
+        checked += 1;
+    }
+    assert!(checked > 0, "no collision in 40 scenarios");
+}
+
+#[test]
+fn a_no_free_direction_stall_records_its_plan_as_rejected() {
+    // Issue 12: the checks of the plan a stall did not run were recorded with
+    // plan_rejected = false.
+    let m = ModelParams::default();
+    let mut stalls = 0;
+    for seed in 0..30 {
+        let sc = Scenario::generate(16, seed, &m).unwrap();
+        let mut frames = Vec::new();
+        run(&setup(Approach::Default, sc), None, &mut frames, true).unwrap();
+        let mut kinds = std::collections::BTreeMap::new();
+        for f in &frames {
+            match f {
+                Frame::Decision(d) => {
+                    kinds.insert(d.step, d.kind);
+                }
+                Frame::Constraints(c) => {
+                    if kinds.get(&c.step) == Some(&StepKind::StallNoFreeDirection) {
+                        assert!(c.plan_rejected, "seed {seed} step {}", c.step);
+                        stalls += 1;
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    assert!(stalls > 0, "no stall in 30 scenarios");
+}
