@@ -9,14 +9,15 @@ use navrec::control::Approach;
 use navrec::frame::FrameSink;
 use navrec::params::ModelParams;
 use navrec::record::{McapSink, Recording};
-use navrec::setup::builtin_setup;
+
 use navrec::sim;
 use navrec::world::Scenario;
 
 fn record(approach: Approach, seed: u64, path: &Path) {
     let model = ModelParams::default();
     let scenario = Scenario::generate(16, seed, &model).expect("scenario");
-    let mut setup = builtin_setup(approach, scenario, model).expect("setup");
+    let mut setup = navrec::sim::RunSetup::builtin(approach, scenario, Default::default(), model)
+        .expect("setup");
     setup.cpu_timing = false;
     let mut frames = Vec::new();
     sim::run(&setup, None, &mut frames, true).expect("run");

@@ -16,7 +16,8 @@ use navrec::world::Scenario;
 fn record(path: &Path, approach: Approach, n: usize, seed: u64) {
     let model = ModelParams::default();
     let scenario = Scenario::generate(n, seed, &model).expect("scenario");
-    let mut setup = navrec::setup::builtin_setup(approach, scenario, model).expect("setup");
+    let mut setup = navrec::sim::RunSetup::builtin(approach, scenario, Default::default(), model)
+        .expect("setup");
     setup.cpu_timing = false;
     let mut sink = McapSink::create(path).expect("sink");
     navrec::sim::run(&setup, None, &mut sink, true).expect("run");

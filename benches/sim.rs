@@ -18,7 +18,8 @@ fn bench(c: &mut Criterion) {
 
     let model = ModelParams::default();
     let sc = Scenario::generate(16, test_seed(0), &model).expect("scenario");
-    let mut setup = navrec::setup::builtin_setup(Approach::Flc, sc, model).expect("setup");
+    let mut setup = navrec::sim::RunSetup::builtin(Approach::Flc, sc, Default::default(), model)
+        .expect("setup");
     setup.cpu_timing = false;
     let dir = tempfile::tempdir().expect("tempdir");
     let path = dir.path().join("bench.mcap");

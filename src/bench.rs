@@ -61,7 +61,7 @@ fn setup(approach: Approach, n: usize, i: u64) -> Result<RunSetup, BenchError> {
     let controller = match approach {
         Approach::Flc => Controller::Flc(Box::new(ManualFlc::manual())),
         Approach::PotentialField => {
-            Controller::PotentialField(crate::setup::potential_field(&robot, &model))
+            Controller::PotentialField(crate::control::PotentialField::from_model(&robot, &model))
         }
         _ => Controller::Default,
     };

@@ -1,9 +1,13 @@
 //! navrec: a log-first simulator of the car-like robot of Hui, Mahendar and Pratihar (2006)
 //! navigating among moving obstacles with six approaches, recording every decision to MCAP.
 //!
-//! Layers, lower never importing higher: `math params atomic interrupt` -> `fuzzy world
-//! robot` -> `control` -> `frame sim` -> `train record` -> `replay analysis experiment`
-//! -> `setup cli`.
+//! The layers, lowest first, one per line (`src/layers.txt`, which `tests/layers.rs` checks
+//! against every `crate::` path outside test code): a module may use modules of its own
+//! line or of lines above it, never of a line below.
+//!
+//! ```text
+#![doc = include_str!("layers.txt")]
+//! ```
 
 pub mod analysis;
 pub mod atomic;
@@ -19,7 +23,6 @@ pub mod params;
 pub mod record;
 pub mod replay;
 pub mod robot;
-pub mod setup;
 pub mod sim;
 pub mod train;
 pub mod words;

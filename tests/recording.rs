@@ -12,7 +12,9 @@ use navrec::world::Scenario;
 
 fn run_frames(approach: Approach, n: usize, seed: u64) -> Vec<Frame> {
     let sc = Scenario::generate(n, seed, &ModelParams::default()).unwrap();
-    let mut setup = navrec::setup::builtin_setup(approach, sc, ModelParams::default()).unwrap();
+    let mut setup =
+        navrec::sim::RunSetup::builtin(approach, sc, Default::default(), ModelParams::default())
+            .unwrap();
     setup.cpu_timing = false;
     let mut frames = Vec::new();
     navrec::sim::run(&setup, None, &mut frames, true).unwrap();

@@ -5,13 +5,13 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 
+use super::options::FitnessArg;
 use super::options::ModelArgs;
-use super::train::FitnessArg;
 use super::{out, Status};
 use crate::control::Approach;
 use crate::experiment::{self, report, Plan};
 use crate::params::RobotParams;
-use crate::setup::ApproachTemplate;
+use crate::train::template::ApproachTemplate;
 
 #[derive(Debug, clap::Args)]
 pub struct ExperimentArgs {
@@ -164,27 +164,15 @@ pub fn run_experiment(
                         a.seed
                     )
                 })?;
-                let args = crate::cli::train::Args {
-                    approach: ap,
-                    obstacles: n,
-                    seed,
-                    output: Some(kb.clone()),
-                    generations: None,
-                    population: None,
-                    crossover_prob: None,
-                    mutation_prob: None,
-                    epochs: None,
-                    learning_rate: None,
-                    scenarios: a.train as usize,
-                    threads: None,
-                    quiet: true,
-                    model: a.model.clone(),
-                    fitness: a.fitness,
-                    early_end_penalty: a.early_end_penalty,
-                };
+                let mut opts = crate::train::TrainOptions::paper(ap, n, seed);
+                opts.scenarios = a.train as usize;
+                opts.model = model.clone();
+                opts.fitness = a.fitness.into();
+                opts.early_end_penalty = a.early_end_penalty;
+                opts.validate()?;
                 eprintln!("training {ap} for N = {n} on {} scenarios ...", a.train);
-                let status = crate::cli::train::run(args)?;
-                if matches!(status, Status::Interrupted) || crate::interrupt::requested() {
+                let files = crate::experiment::training::train_to_files(&opts, &kb, None, |_| {})?;
+                if files.trained.summary.interrupted || crate::interrupt::requested() {
                     return Err(super::Interrupted(format!(
                         "interrupted during the training of {ap} for N = {n}: no run was recorded (a knowledge base whose training was cut short is never used). Finished trainings: {}. The cut-short knowledge base {} is marked interrupted.",
                         if trained.is_empty() { "none".to_string() } else { trained.join(", ") },
@@ -324,7 +312,7 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
             crate::record::Recording::read(&a.out.join(experiment::run_file_name(*ap, n, seed)))
         })
         .collect::<Result<_, _>>()?;
-    super::replay::save_rrd(&recs, &rrd).context("writing the demo .rrd")?;
+    crate::replay::save(&recs, &rrd).context("writing the demo .rrd")?;
     let mut guide = format!(
         "\nnavrec demo finished in {:.1} s. What was written to {d}/:\n",
         started.elapsed().as_secs_f64()

@@ -115,3 +115,19 @@ impl ModelArgs {
         }
     }
 }
+
+/// The GA's objective.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FitnessArg {
+    Eq20,
+    TravelTime,
+}
+
+impl From<FitnessArg> for crate::train::FitnessKind {
+    fn from(f: FitnessArg) -> Self {
+        match f {
+            FitnessArg::Eq20 => crate::train::FitnessKind::Eq20,
+            FitnessArg::TravelTime => crate::train::FitnessKind::TravelTime,
+        }
+    }
+}

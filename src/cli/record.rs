@@ -8,8 +8,7 @@ use super::options::ModelArgs;
 use super::{out, Status};
 use crate::control::Approach;
 use crate::params::ModelParams;
-use crate::record::McapSink;
-use crate::sim::{self, RunSetup};
+use crate::sim::RunSetup;
 use crate::world::Scenario;
 
 #[derive(Debug, clap::Args)]
@@ -57,19 +56,19 @@ pub fn load_scenario(
     Ok(s)
 }
 
-/// Builds the setup of a run from approach, scenario and options.
+/// Builds the setup of a run from approach, scenario and options, printing the warning of a
+/// knowledge base trained under other options.
 pub fn make_setup(
     approach: Approach,
     scenario: Scenario,
     model: ModelParams,
     kb: Option<&Path>,
 ) -> anyhow::Result<RunSetup> {
-    let robot = crate::params::RobotParams::default();
-    let t = crate::setup::ApproachTemplate::load(approach, scenario.case, kb, &robot, &model)?;
-    if let Some(w) = t.mismatch_warning() {
+    let (setup, warning) = crate::train::template::run_setup(approach, scenario, model, kb)?;
+    if let Some(w) = warning {
         eprintln!("{w}");
     }
-    Ok(t.setup(scenario, &robot, &model))
+    Ok(setup)
 }
 
 /// Default output path of a run.
@@ -78,15 +77,6 @@ pub fn default_output(approach: Approach, n: usize, seed: Option<u64>) -> PathBu
         .map(|s| format!("s{s}"))
         .unwrap_or_else(|| "custom".into());
     PathBuf::from("recordings").join(format!("{}-n{n}-{seed}.mcap", approach.name()))
-}
-
-/// Runs and records; returns the summary and the written path.
-pub fn record_to(setup: &RunSetup, path: &Path) -> anyhow::Result<crate::frame::SummaryMsg> {
-    let mut sink = McapSink::create(path)
-        .with_context(|| format!("cannot create recording {}", path.display()))?;
-    let result = sim::run(setup, None, &mut sink, true)?;
-    sink.finish()?;
-    Ok(result.summary)
 }
 
 /// One-line summary.
@@ -133,7 +123,8 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             p
         }
     };
-    let summary = record_to(&setup, &path)?;
+    let summary = crate::record::record_run(&setup, &path)
+        .with_context(|| format!("cannot record {}", path.display()))?;
     if a.json {
         let v = serde_json::json!({
             "approach": a.approach.name(),

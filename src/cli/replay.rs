@@ -1,11 +1,10 @@
 //! `navrec replay`: stream recordings to a Rerun viewer or save them as an .rrd.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::Context;
 
 use super::Status;
-use crate::record::Recording;
 use crate::replay::{self, Target};
 
 #[derive(Debug, clap::Args)]
@@ -40,7 +39,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         _ => Target::Spawn,
     };
     let stats = match &target {
-        Target::Save(p) => save_rrd(&recs, p),
+        Target::Save(p) => replay::save(&recs, p).context("replay failed"),
         t => replay::replay(&recs, t).context("replay failed"),
     }?;
     let to = match &target {
@@ -54,12 +53,4 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         started.elapsed().as_secs_f64()
     );
     Ok(Status::Ok)
-}
-
-/// Replays `recs` into the .rrd file `path` atomically: the stream goes to a temporary file
-/// in the same folder, which is renamed into place once the stream is flushed and closed.
-pub fn save_rrd(recs: &[Recording], path: &Path) -> anyhow::Result<replay::ReplayStats> {
-    crate::atomic::write_with(path, |tmp| {
-        replay::replay(recs, &Target::Save(tmp.to_path_buf())).context("replay failed")
-    })
 }

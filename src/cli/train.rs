@@ -1,16 +1,15 @@
 //! `navrec train`: train a learned approach on the training scenarios of a case and write
 //! its knowledge base (JSON) and training recording (`<KB>.train.mcap`).
 
-use super::options::ModelArgs;
-use std::path::{Path, PathBuf};
+use super::options::{FitnessArg, ModelArgs};
+use std::path::PathBuf;
 
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::{out, Status};
 use crate::control::Approach;
-use crate::record::{McapWriter, TopicSpec};
-use crate::train::{self, kb, topics, TrainOptions, TrainProgressMsg, TrainResultMsg};
+use crate::train::{kb, TrainOptions};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -68,34 +67,10 @@ pub struct Args {
     pub early_end_penalty: f64,
 }
 
-/// The GA's objective.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum FitnessArg {
-    Eq20,
-    TravelTime,
-}
+pub use crate::experiment::training::recording_path;
 
-impl From<FitnessArg> for train::FitnessKind {
-    fn from(f: FitnessArg) -> Self {
-        match f {
-            FitnessArg::Eq20 => train::FitnessKind::Eq20,
-            FitnessArg::TravelTime => train::FitnessKind::TravelTime,
-        }
-    }
-}
-
-/// The training recording's path for a knowledge-base path: `X.json` -> `X.train.mcap`.
-pub fn recording_path(kb: &Path) -> PathBuf {
-    let stem = match kb.extension() {
-        Some(e) if e == "json" => kb.with_extension(""),
-        _ => kb.to_path_buf(),
-    };
-    let mut s = stem.into_os_string();
-    s.push(".train.mcap");
-    PathBuf::from(s)
-}
-
-fn options(a: &Args) -> anyhow::Result<TrainOptions> {
+/// The training options of the arguments.
+pub fn options(a: &Args) -> anyhow::Result<TrainOptions> {
     if !a.approach.is_learned() {
         bail!(
             "approach {} is not trained; train nn-flc, ga-flc or ga-anfis",
@@ -190,28 +165,6 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             p
         }
     };
-    if kb_path.is_dir() {
-        bail!("output {} is a directory", kb_path.display());
-    }
-    let rec_path = recording_path(&kb_path);
-    let specs: Vec<TopicSpec> = train::schemas()
-        .into_iter()
-        .map(|(topic, name, schema)| TopicSpec {
-            topic: topic.into(),
-            schema_name: name.into(),
-            schema,
-        })
-        .collect();
-    // Created first, so that an unwritable output fails before any training.
-    let mut writer = McapWriter::create(&rec_path, &specs)
-        .with_context(|| format!("cannot create training recording {}", rec_path.display()))?;
-    let config = opts.config();
-    writer.write(topics::CONFIG, 0.0, &serde_json::to_vec(&config)?)?;
-    writer.flush()?;
-    // Ctrl-C stops between iterations; the flag is this training's own (a scope opened by
-    // an experiment around it is shared, so its Ctrl-C stops both).
-    let _scope = crate::interrupt::Scope::begin();
-    let stop = crate::interrupt::flag();
     let unit = if opts.approach == Approach::NnFlc {
         "epoch"
     } else {
@@ -219,65 +172,16 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     };
     let bar = progress_bar(opts.iterations(), a.quiet);
     bar.set_prefix(format!("{} N={}", opts.approach, opts.case));
-    let mut write_error: Option<anyhow::Error> = None;
-    let mut last = 0usize;
-    let mut on_progress = |m: &TrainProgressMsg| -> bool {
-        last = m.iteration;
+    let files = crate::experiment::training::train_to_files(&opts, &kb_path, a.threads, |m| {
         bar.set_position(m.iteration as u64);
         bar.set_message(format!(
             "best {:.4} mean {:.4} | T {:.1} s, {} failures",
             m.best_fitness, m.mean_fitness, m.mean_travel_time_s, m.failures
         ));
-        // Each iteration goes to the file at once (its own chunk), so a killed training
-        // leaves its progress for `navrec recover`.
-        let r = serde_json::to_vec(m)
-            .map_err(anyhow::Error::from)
-            .and_then(|b| {
-                writer.write(topics::PROGRESS, m.iteration as f64, &b)?;
-                Ok(writer.flush()?)
-            });
-        match r {
-            Ok(()) => true,
-            Err(e) => {
-                write_error = Some(e);
-                false
-            }
-        }
-    };
-    let trained = match a.threads {
-        Some(n) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(n.max(1))
-                .build()
-                .context("cannot start the worker threads")?;
-            pool.install(|| train::train(&opts, stop, &mut on_progress))
-        }
-        None => train::train(&opts, stop, &mut on_progress),
-    };
+    });
     bar.finish_and_clear();
-    let trained = trained?;
-    if let Some(e) = write_error {
-        return Err(e.context(format!("cannot write {}", rec_path.display())));
-    }
-    let text = trained.kb.to_json()?;
-    crate::atomic::write(&kb_path, text.as_bytes())?;
-    let digest = kb::digest(text.as_bytes());
-    let result = TrainResultMsg {
-        kb_id: trained.kb.id.clone(),
-        kb_digest: digest.clone(),
-        summary: trained.summary.clone(),
-    };
-    writer.write(
-        topics::RESULT,
-        (last + 1) as f64,
-        &serde_json::to_vec(&result)?,
-    )?;
-    let attach_name = kb_path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_else(|| "kb.json".into());
-    writer.attach(&attach_name, "application/json", text.as_bytes())?;
-    writer.finish()?;
+    let files = files?;
+    let (trained, digest, rec_path) = (&files.trained, &files.digest, &files.recording_path);
     let s = &trained.summary;
     out(&format!(
         "{} N={} seed={}: {} {unit}s{}, kept {unit} {} (objective {:.6}, Eq. 20 fitness {:.6}), mean training travel time {:.3} s, {} failures of {} runs; {} runs simulated, {} reused -> {} ({}), {}\n",

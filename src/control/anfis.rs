@@ -2,7 +2,7 @@
 
 use super::{Observation, PlannerOutput};
 use crate::control::flc::{term_values, ANGLE_TERMS, DISTANCE_TERMS};
-use crate::frame::{FiredRuleMsg, MembershipsMsg};
+use crate::control::trace::{FiredRuleMsg, MembershipsMsg};
 use crate::fuzzy::anfis::{Tsk, TskInference};
 
 /// The ANFIS planner.

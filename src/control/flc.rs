@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 pub use crate::params::AccelAnchor;
 
 use super::{Observation, PlannerOutput};
-use crate::frame::{AreaCentre, FiredRuleMsg, MembershipsMsg, TermValue};
+use crate::control::trace::{AreaCentre, FiredRuleMsg, MembershipsMsg, TermValue};
 use crate::fuzzy::{Inference, Mamdani, Rule, Variable};
 
 /// Distance terms.

@@ -5,10 +5,11 @@
 pub mod anfis;
 pub mod flc;
 pub mod potential;
+pub mod trace;
 
 use serde::{Deserialize, Serialize};
 
-use crate::frame::{FiredRuleMsg, MembershipsMsg, PotentialMsg};
+use crate::control::trace::{FiredRuleMsg, MembershipsMsg, PotentialMsg};
 use crate::math::Vec2;
 
 pub use flc::{AccelAnchor, FlcParams, ManualFlc};
@@ -150,7 +151,33 @@ pub enum Controller {
     PotentialField(PotentialField),
 }
 
+/// Why an approach has no built-in controller.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BuiltinError {
+    #[error(
+        "approach {approach} needs a trained knowledge base (--kb FILE); none is available yet"
+    )]
+    NeedsKnowledgeBase { approach: Approach },
+}
+
 impl Controller {
+    /// The controller of a non-learning approach (default, flc, potential-field) under the
+    /// given robot and model parameters.
+    pub fn builtin(
+        approach: Approach,
+        robot: &crate::params::RobotParams,
+        model: &crate::params::ModelParams,
+    ) -> Result<Controller, BuiltinError> {
+        Ok(match approach {
+            Approach::Default => Controller::Default,
+            Approach::Flc => Controller::Flc(Box::new(ManualFlc::manual())),
+            Approach::PotentialField => {
+                Controller::PotentialField(PotentialField::from_model(robot, model))
+            }
+            a => return Err(BuiltinError::NeedsKnowledgeBase { approach: a }),
+        })
+    }
+
     /// Plans deviation (deg) and acceleration for an observation with a critical obstacle.
     /// `accel_max` is the default rule's acceleration.
     pub fn plan(&self, obs: &Observation, accel_max: f64) -> PlannerOutput {

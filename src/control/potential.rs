@@ -2,7 +2,7 @@
 //! attraction to the goal and a hyperbolic repulsion from the critical obstacle.
 
 use super::{Observation, PlannerOutput};
-use crate::frame::PotentialMsg;
+use crate::control::trace::PotentialMsg;
 use crate::math::{bearing, controller_angle_deg};
 
 /// Gains of the potential field (documented in docs/MODEL.md).
@@ -23,6 +23,23 @@ pub struct PotentialField {
 }
 
 impl PotentialField {
+    /// The planner with the model's gains (SPEC 11): d0 = R_ext, the acceleration range of
+    /// the robot, deviations within the avoidance's largest correction.
+    pub fn from_model(
+        robot: &crate::params::RobotParams,
+        model: &crate::params::ModelParams,
+    ) -> Self {
+        Self {
+            xi_att: model.pf_xi_att,
+            xi_rep: model.pf_xi_rep,
+            d0_m: model.extended_radius(robot),
+            accel_gain: model.pf_accel_gain,
+            accel_min: robot.accel_min_mps2,
+            accel_max: robot.accel_max_mps2,
+            max_deviation_deg: model.avoidance_max_deg,
+        }
+    }
+
     /// Plans from the resultant force.
     pub fn plan(&self, obs: &Observation) -> PlannerOutput {
         let to_goal = obs.goal - obs.robot;

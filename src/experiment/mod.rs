@@ -3,6 +3,7 @@
 
 pub mod plots;
 pub mod report;
+pub mod training;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -13,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::control::Approach;
 use crate::params::{ModelParams, RobotParams};
 use crate::record::McapSink;
-use crate::setup::ApproachTemplate;
+use crate::train::template::ApproachTemplate;
 use crate::world::{checked_test_seed, Scenario};
 
 /// File name of the experiment manifest in the output directory.

@@ -251,8 +251,8 @@ fn travel_time<DB: DrawingBackend>(
 
 /// Robot path of a recording, sampled along its exact segments (the replay's sampling).
 pub fn robot_path(r: &Recording) -> Vec<(f64, f64)> {
-    let segments = crate::replay::path::segments(&r.states, r.summary.travel_time_s);
-    crate::replay::path::sample_path(&segments, crate::replay::path::MAX_SAMPLE_SECS)
+    let segments = crate::record::path::segments(&r.states, r.summary.travel_time_s);
+    crate::record::path::sample_path(&segments, crate::record::path::MAX_SAMPLE_SECS)
         .iter()
         .map(|p| (p.pos.x, p.pos.y))
         .collect()

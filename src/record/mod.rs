@@ -3,6 +3,7 @@
 //! a recording back into typed, checked messages with clear errors for foreign or broken
 //! files.
 
+pub mod path;
 mod reader;
 pub mod scan;
 pub mod validate;
@@ -62,4 +63,15 @@ pub enum RecordingError {
     Json(#[from] serde_json::Error),
     #[error("unknown topic {0} (no channel was declared for it)")]
     UnknownTopic(String),
+}
+
+/// Simulates a run and records it to `path` (temp file, fsync, rename); the summary.
+pub fn record_run(
+    setup: &crate::sim::RunSetup,
+    path: &std::path::Path,
+) -> Result<crate::frame::SummaryMsg, RecordingError> {
+    let mut sink = McapSink::create(path)?;
+    let result = crate::sim::run(setup, None, &mut sink, true)?;
+    sink.finish()?;
+    Ok(result.summary)
 }

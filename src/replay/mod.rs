@@ -6,7 +6,7 @@
 
 mod blueprint;
 mod columns;
-pub mod path;
+pub use crate::record::path;
 mod plots;
 pub mod rrd;
 mod scene;
@@ -303,8 +303,14 @@ pub fn replay(recs: &[Recording], target: &Target) -> Result<ReplayStats, Replay
     Ok(stats)
 }
 
+/// Replays recordings into an .rrd at `path`, written to a temporary file in its folder and
+/// renamed once the stream is flushed and closed (never a half-written .rrd).
+pub fn save(recs: &[Recording], path: &std::path::Path) -> anyhow::Result<ReplayStats> {
+    crate::atomic::write_with(path, |tmp| replay(recs, &Target::Save(tmp.to_path_buf())))
+}
+
 /// Reads the recordings at `files` (in parallel) and replays them into the .rrd file `out`:
-/// the library entry point of `navrec replay --save` and of benchmarks.
+/// the library entry point of benchmarks.
 pub fn replay_files(files: &[PathBuf], out: &Path) -> Result<ReplayStats, ReplayError> {
     let recs = read_all(files)?;
     replay(&recs, &Target::Save(out.to_path_buf()))

@@ -8,7 +8,13 @@ use crate::world::Scenario;
 fn record(dir: &Path, approach: Approach, n: usize, seed: u64, name: &str) -> Recording {
     let model = ModelParams::default();
     let scenario = Scenario::generate(n, seed, &model).expect("scenario");
-    let mut setup = crate::setup::builtin_setup(approach, scenario, model).expect("setup");
+    let mut setup = crate::sim::RunSetup::builtin(
+        approach,
+        scenario,
+        crate::params::RobotParams::default(),
+        model,
+    )
+    .expect("setup");
     setup.cpu_timing = false;
     let path = dir.join(name);
     let mut sink = McapSink::create(&path).expect("sink");

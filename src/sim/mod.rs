@@ -52,6 +52,21 @@ impl RunSetup {
         }
     }
 
+    /// A run of a non-learning approach (default, flc, potential-field) under `model` and
+    /// `robot`.
+    pub fn builtin(
+        approach: Approach,
+        scenario: Scenario,
+        robot: RobotParams,
+        model: ModelParams,
+    ) -> Result<Self, crate::control::BuiltinError> {
+        let controller = Controller::builtin(approach, &robot, &model)?;
+        let mut s = RunSetup::new(approach, controller, scenario);
+        s.model = model;
+        s.robot = robot;
+        Ok(s)
+    }
+
     /// Obstacle trajectory long enough for any run of this setup.
     pub fn trajectory(&self) -> ObstacleTrajectory {
         let horizon = self.model.time_limit(&self.robot) + self.robot.dt_secs;

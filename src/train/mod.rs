@@ -13,6 +13,7 @@ pub mod fitness;
 pub mod flc;
 pub mod ga;
 pub mod kb;
+pub mod template;
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};

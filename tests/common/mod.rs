@@ -10,7 +10,7 @@ use navrec::control::Approach;
 use navrec::frame::{Frame, FrameSink};
 use navrec::params::ModelParams;
 use navrec::record::McapSink;
-use navrec::setup::builtin_setup;
+
 use navrec::sim::{self, RunSetup};
 use navrec::world::Scenario;
 
@@ -18,7 +18,7 @@ use navrec::world::Scenario;
 pub fn setup(approach: Approach, n: usize, seed: u64) -> RunSetup {
     let model = ModelParams::default();
     let scenario = Scenario::generate(n, seed, &model).expect("scenario");
-    let mut s = builtin_setup(approach, scenario, model).expect("setup");
+    let mut s = RunSetup::builtin(approach, scenario, Default::default(), model).expect("setup");
     s.cpu_timing = false;
     s
 }

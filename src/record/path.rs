@@ -1,6 +1,7 @@
 //! The robot's motion between recorded states, rebuilt exactly from the recorded phase
 //! boundaries (straight with constant acceleration, arc at constant speed, rotation in place)
 //! and sampled densely enough that arcs look like arcs.
+//! It sits below replay and the report, which both sample recorded paths.
 
 use crate::frame::RobotStateMsg;
 use crate::math::Vec2;

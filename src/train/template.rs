@@ -1,59 +1,39 @@
-//! Building a ready-to-run [`RunSetup`] from an approach, a scenario and options: the one
-//! place that knows which controller each approach uses.
+//! An approach ready to run on many scenarios of a case N: its controller (built in, or from
+//! a knowledge base, loaded once) and the knowledge base's identity, fitness and the model
+//! options it was trained under (a run under other options is flagged, SPEC 9).
 
-use crate::control::{Approach, Controller, ManualFlc, PotentialField};
+use std::path::Path;
+
+use crate::control::{Approach, BuiltinError, Controller};
 use crate::params::{ModelParams, RobotParams};
 use crate::sim::RunSetup;
 use crate::world::Scenario;
 
-/// Why a setup could not be built.
+use super::kb::KbError;
+
+/// Why an approach template could not be built.
 #[derive(Debug, thiserror::Error)]
-pub enum SetupError {
-    #[error(
-        "approach {approach} needs a trained knowledge base (--kb FILE); none is available yet"
-    )]
-    NeedsKnowledgeBase { approach: Approach },
+pub enum TemplateError {
+    #[error("--kb is only for the learned approaches (nn-flc, ga-flc, ga-anfis), not {approach}")]
+    KbForBuiltin { approach: Approach },
+    #[error(transparent)]
+    Builtin(#[from] BuiltinError),
+    #[error(transparent)]
+    Kb(#[from] KbError),
 }
 
-/// The potential-field planner with the model's gains.
-pub fn potential_field(robot: &RobotParams, model: &ModelParams) -> PotentialField {
-    PotentialField {
-        xi_att: model.pf_xi_att,
-        xi_rep: model.pf_xi_rep,
-        d0_m: model.extended_radius(robot),
-        accel_gain: model.pf_accel_gain,
-        accel_min: robot.accel_min_mps2,
-        accel_max: robot.accel_max_mps2,
-        max_deviation_deg: model.avoidance_max_deg,
-    }
-}
-
-/// The controller of a non-learning approach.
-pub fn builtin_controller(
-    approach: Approach,
-    robot: &RobotParams,
-    model: &ModelParams,
-) -> Result<Controller, SetupError> {
-    Ok(match approach {
-        Approach::Default => Controller::Default,
-        Approach::Flc => Controller::Flc(Box::new(ManualFlc::manual())),
-        Approach::PotentialField => Controller::PotentialField(potential_field(robot, model)),
-        a => return Err(SetupError::NeedsKnowledgeBase { approach: a }),
-    })
-}
-
-/// A setup for a non-learning approach with default parameters.
-pub fn builtin_setup(
+/// The setup of one run of `approach` on `scenario` under `model` (the shipped knowledge base
+/// for N, or `kb`), with the warning to show when the knowledge base was trained under other
+/// options (robot parameters at their defaults).
+pub fn run_setup(
     approach: Approach,
     scenario: Scenario,
     model: ModelParams,
-) -> Result<RunSetup, SetupError> {
+    kb: Option<&Path>,
+) -> Result<(RunSetup, Option<String>), TemplateError> {
     let robot = RobotParams::default();
-    let controller = builtin_controller(approach, &robot, &model)?;
-    let mut s = RunSetup::new(approach, controller, scenario);
-    s.model = model;
-    s.robot = robot;
-    Ok(s)
+    let t = ApproachTemplate::load(approach, scenario.case, kb, &robot, &model)?;
+    Ok((t.setup(scenario, &robot, &model), t.mismatch_warning()))
 }
 
 /// A loaded knowledge base: its controller, id and digest, and the options it was trained
@@ -63,7 +43,7 @@ pub struct LoadedKb {
     pub id: String,
     pub digest: String,
     pub model: ModelParams,
-    pub fitness: crate::train::FitnessKind,
+    pub fitness: super::FitnessKind,
 }
 
 /// The model options of a run that differ from those a knowledge base was trained under,
@@ -98,16 +78,16 @@ pub fn kb_mismatch(trained: &ModelParams, run: &ModelParams) -> Vec<String> {
 pub fn load_kb(
     approach: Approach,
     n: usize,
-    path: Option<&std::path::Path>,
-) -> anyhow::Result<LoadedKb> {
+    path: Option<&Path>,
+) -> Result<LoadedKb, TemplateError> {
     if !approach.is_learned() {
-        anyhow::bail!("approach {approach} does not use a knowledge base");
+        return Err(TemplateError::KbForBuiltin { approach });
     }
     let path = match path {
         Some(p) => p.to_path_buf(),
-        None => crate::train::kb::find_shipped(approach, n)?,
+        None => super::kb::find_shipped(approach, n)?,
     };
-    let loaded = crate::train::kb::load(&path, approach)?;
+    let loaded = super::kb::load(&path, approach)?;
     Ok(LoadedKb {
         controller: loaded.controller,
         model: loaded.kb.training.model.clone(),
@@ -135,12 +115,12 @@ impl ApproachTemplate {
     pub fn load(
         approach: Approach,
         n: usize,
-        kb: Option<&std::path::Path>,
+        kb: Option<&Path>,
         robot: &RobotParams,
         model: &ModelParams,
-    ) -> anyhow::Result<Self> {
+    ) -> Result<Self, TemplateError> {
         if kb.is_some() && !approach.is_learned() {
-            anyhow::bail!("--kb is only for the learned approaches (nn-flc, ga-flc, ga-anfis), not {approach}");
+            return Err(TemplateError::KbForBuiltin { approach });
         }
         if approach.is_learned() {
             let l = load_kb(approach, n, kb)?;
@@ -155,7 +135,7 @@ impl ApproachTemplate {
         } else {
             Ok(Self {
                 approach,
-                controller: builtin_controller(approach, robot, model)?,
+                controller: Controller::builtin(approach, robot, model)?,
                 kb_id: None,
                 kb_digest: None,
                 kb_mismatch: Vec::new(),

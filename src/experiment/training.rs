@@ -1,0 +1,124 @@
+//! Training into files: the knowledge base and its training recording (`X.json` and
+//! `X.train.mcap`, written one iteration per chunk so that a killed training can be
+//! recovered). What `navrec train` and `navrec experiment --retrain` both run.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+
+use crate::record::{McapWriter, TopicSpec};
+use crate::train::{self, kb, topics, TrainOptions, TrainProgressMsg, TrainResultMsg, Trained};
+
+/// The training recording's path for a knowledge-base path: `X.json` -> `X.train.mcap`.
+pub fn recording_path(kb: &Path) -> PathBuf {
+    let stem = match kb.extension() {
+        Some(e) if e == "json" => kb.with_extension(""),
+        _ => kb.to_path_buf(),
+    };
+    let mut s = stem.into_os_string();
+    s.push(".train.mcap");
+    PathBuf::from(s)
+}
+
+/// What a training wrote.
+pub struct TrainedFiles {
+    pub trained: Trained,
+    pub kb_path: PathBuf,
+    pub recording_path: PathBuf,
+    /// SHA-256 of the knowledge-base file.
+    pub digest: String,
+}
+
+/// Trains `opts` and writes the knowledge base to `kb_path` and the training recording
+/// beside it. `threads` sets the worker threads (default: all); `on_progress` sees every
+/// iteration. Ctrl-C (the process's one handler, `crate::interrupt`) stops between
+/// iterations; the best knowledge base so far is written, marked interrupted.
+pub fn train_to_files(
+    opts: &TrainOptions,
+    kb_path: &Path,
+    threads: Option<usize>,
+    mut on_progress: impl FnMut(&TrainProgressMsg) + Send,
+) -> anyhow::Result<TrainedFiles> {
+    if kb_path.is_dir() {
+        bail!("output {} is a directory", kb_path.display());
+    }
+    let rec_path = recording_path(kb_path);
+    let specs: Vec<TopicSpec> = train::schemas()
+        .into_iter()
+        .map(|(topic, name, schema)| TopicSpec {
+            topic: topic.into(),
+            schema_name: name.into(),
+            schema,
+        })
+        .collect();
+    // Created first, so that an unwritable output fails before any training.
+    let mut writer = McapWriter::create(&rec_path, &specs)
+        .with_context(|| format!("cannot create training recording {}", rec_path.display()))?;
+    let config = opts.config();
+    writer.write(topics::CONFIG, 0.0, &serde_json::to_vec(&config)?)?;
+    writer.flush()?;
+    // Ctrl-C stops between iterations; the flag is this training's own (a scope opened by
+    // an experiment around it is shared, so its Ctrl-C stops both).
+    let _scope = crate::interrupt::Scope::begin();
+    let stop = crate::interrupt::flag();
+    let mut write_error: Option<anyhow::Error> = None;
+    let mut last = 0usize;
+    let mut progress = |m: &TrainProgressMsg| -> bool {
+        last = m.iteration;
+        on_progress(m);
+        // Each iteration goes to the file at once (its own chunk), so a killed training
+        // leaves its progress for `navrec recover`.
+        let r = serde_json::to_vec(m)
+            .map_err(anyhow::Error::from)
+            .and_then(|b| {
+                writer.write(topics::PROGRESS, m.iteration as f64, &b)?;
+                Ok(writer.flush()?)
+            });
+        match r {
+            Ok(()) => true,
+            Err(e) => {
+                write_error = Some(e);
+                false
+            }
+        }
+    };
+    let trained = match threads {
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n.max(1))
+                .build()
+                .context("cannot start the worker threads")?;
+            pool.install(|| train::train(opts, stop, &mut progress))
+        }
+        None => train::train(opts, stop, &mut progress),
+    };
+    let trained = trained?;
+    if let Some(e) = write_error {
+        return Err(e.context(format!("cannot write {}", rec_path.display())));
+    }
+    let text = trained.kb.to_json()?;
+    crate::atomic::write(kb_path, text.as_bytes())?;
+    let digest = kb::digest(text.as_bytes());
+    let result = TrainResultMsg {
+        kb_id: trained.kb.id.clone(),
+        kb_digest: digest.clone(),
+        summary: trained.summary.clone(),
+    };
+    writer.write(
+        topics::RESULT,
+        (last + 1) as f64,
+        &serde_json::to_vec(&result)?,
+    )?;
+    let attach_name = kb_path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_else(|| "kb.json".into());
+    writer.attach(&attach_name, "application/json", text.as_bytes())?;
+    writer.finish()?;
+    Ok(TrainedFiles {
+        trained,
+        kb_path: kb_path.to_path_buf(),
+        recording_path: rec_path,
+        digest,
+    })
+}
