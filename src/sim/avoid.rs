@@ -56,25 +56,23 @@ pub fn conflicts_of(
     // both the margin and the running minimum can neither conflict nor lower the minimum, so
     // skipping it leaves every result bit-identical. The obstacle of the smallest bound goes
     // first to set the minimum early.
-    let bounds: Vec<f64> = checked.iter().map(|&i| bound(i)).collect();
-    let first = (0..checked.len()).min_by(|&a, &b| bounds[a].total_cmp(&bounds[b]));
-    let first_clear = first.map(|k| exact(checked[k]));
-    if let Some(c) = first_clear {
-        min_clear = c;
-    }
-    for (k, &i) in checked.iter().enumerate() {
-        let c = if Some(k) == first {
-            first_clear.unwrap_or(f64::INFINITY)
-        } else if bounds[k] > min_clear && bounds[k] >= margin {
-            continue;
-        } else {
-            exact(i)
-        };
+    // In order of increasing bound, so that the minimum falls early and more obstacles are
+    // skipped; the minimum does not depend on the order, and the conflicts are reported in
+    // the order of `checked`.
+    let mut order: Vec<(f64, usize)> = checked.iter().map(|&i| (bound(i), i)).collect();
+    order.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for (b, i) in order {
+        if b > min_clear && b >= margin {
+            // Every later obstacle has a larger bound: none can conflict or lower the minimum.
+            break;
+        }
+        let c = exact(i);
         min_clear = min_clear.min(c);
         if c < margin {
             conflicts.push(i);
         }
     }
+    conflicts.sort_by_key(|&i| checked.iter().position(|&j| j == i));
     (conflicts, min_clear)
 }
 
