@@ -1,0 +1,40 @@
+//! The kinematic and dynamic constraint checks of a planned step (SPEC 4): value, limit,
+//! whether it holds.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// One constraint check: its value against its limit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ConstraintCheck {
+    /// Name, e.g. `steering_rate_dps`.
+    pub name: String,
+    /// Value the plan reaches.
+    pub value: f64,
+    /// The limit (upper bound unless the name ends in `_min`).
+    pub limit: f64,
+    pub ok: bool,
+}
+
+impl ConstraintCheck {
+    pub(crate) fn upper(name: &str, value: f64, limit: f64) -> Self {
+        Self {
+            name: name.to_string(),
+            value,
+            limit,
+            ok: value <= limit + 1e-9,
+        }
+    }
+    pub(crate) fn lower(name: &str, value: f64, limit: f64) -> Self {
+        Self {
+            name: name.to_string(),
+            value,
+            limit,
+            ok: value >= limit - 1e-9,
+        }
+    }
+}
+
+/// Names of the kinematic/dynamic checks (all but the field check).
+pub const FIELD_CHECK: &str = "field_clearance_m";

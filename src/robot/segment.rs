@@ -1,0 +1,99 @@
+//! The robot's state and one piece of its motion: a straight line with constant
+//! acceleration, an arc at constant speed, a rotation in place or standing still, evaluated
+//! exactly.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use crate::math::{unit, wrap_pi, Vec2};
+
+/// Motion phase of a segment (recorded on `/robot/state`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    /// Initial rotation in place toward the goal (dT/4).
+    Alignment,
+    /// Rotation in place from rest toward a new direction.
+    Rotation,
+    /// Slowing down (before a turn, or to a lower cruise speed).
+    Deceleration,
+    /// Circular arc at constant speed.
+    Turn,
+    /// Speeding up at the planned acceleration.
+    Acceleration,
+    /// Constant speed.
+    Cruise,
+    /// Braking to stop at the goal.
+    FinalApproach,
+    /// Standing still for the step (a stall).
+    Stationary,
+    /// The run is over (a terminal state sample).
+    Stopped,
+}
+
+/// Pose and speed of the robot at a decision point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotState {
+    pub pos: Vec2,
+    pub heading_rad: f64,
+    pub speed_mps: f64,
+}
+
+/// One piece of motion: a straight line with constant acceleration, an arc at constant
+/// speed, a rotation in place or standing still.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    pub phase: Phase,
+    pub t0: f64,
+    pub duration: f64,
+    pub p0: Vec2,
+    pub heading0_rad: f64,
+    pub v0_mps: f64,
+    pub accel_mps2: f64,
+    pub turn_rate_rps: f64,
+}
+
+impl Segment {
+    /// Pose and speed `tau` seconds into the segment (exact).
+    pub fn at(&self, tau: f64) -> (Vec2, f64, f64) {
+        self.at_dir(tau, unit(self.heading0_rad))
+    }
+
+    /// [`Segment::at`] with the unit vector of the start heading given (`unit(heading0_rad)`,
+    /// computed once by callers that evaluate a segment many times; the same numbers).
+    pub fn at_dir(&self, tau: f64, dir0: Vec2) -> (Vec2, f64, f64) {
+        let tau = tau.clamp(0.0, self.duration);
+        let w = self.turn_rate_rps;
+        if w != 0.0 && self.v0_mps > 0.0 {
+            let th = self.heading0_rad + w * tau;
+            let r = self.v0_mps / w;
+            let p = self.p0 + Vec2::new(r * (th.sin() - dir0.y), r * (dir0.x - th.cos()));
+            (p, wrap_pi(th), self.v0_mps)
+        } else if w != 0.0 {
+            (self.p0, wrap_pi(self.heading0_rad + w * tau), 0.0)
+        } else {
+            let s = self.v0_mps * tau + 0.5 * self.accel_mps2 * tau * tau;
+            let v = (self.v0_mps + self.accel_mps2 * tau).max(0.0);
+            (self.p0 + dir0 * s, self.heading0_rad, v)
+        }
+    }
+
+    /// Pose and speed at the end.
+    pub fn end(&self) -> (Vec2, f64, f64) {
+        self.at(self.duration)
+    }
+
+    /// Path length covered.
+    pub fn length(&self) -> f64 {
+        if self.turn_rate_rps != 0.0 {
+            self.v0_mps * self.duration
+        } else {
+            self.v0_mps * self.duration + 0.5 * self.accel_mps2 * self.duration.powi(2)
+        }
+    }
+
+    /// Largest speed in the segment.
+    pub fn max_speed(&self) -> f64 {
+        self.v0_mps.max(self.end().2)
+    }
+}

@@ -1,0 +1,406 @@
+//! The step planner (SPEC 5): the exact segments of one time step for a new direction and
+//! acceleration (alignment aside), with the turn, the speed change, the cruise and the final
+//! approach that stops at G, and the checks of SPEC 4.
+
+use super::{ConstraintCheck, Phase, RobotState, Segment, StepPlan, FIELD_CHECK};
+use crate::math::{bearing, unit, wrap_pi, Vec2};
+use crate::params::{ModelParams, RobotParams};
+
+/// Everything the step planner needs besides the state.
+pub struct StepRequest {
+    pub t0: f64,
+    /// New direction of motion, rad.
+    pub heading_rad: f64,
+    /// Planned acceleration a_k, m/s^2.
+    pub accel_mps2: f64,
+    /// If set, the step is the final approach and stops at this point.
+    pub stop_at: Option<Vec2>,
+}
+
+/// Builds the exact motion of one step (SPEC 5) and checks it against SPEC 4.
+pub fn plan_step(
+    state: &RobotState,
+    req: &StepRequest,
+    robot: &RobotParams,
+    model: &ModelParams,
+) -> StepPlan {
+    if let Some(goal) = req.stop_at {
+        // Aim so that the straight part after the turn heads exactly at the goal: solve
+        // f(h) = bearing(G - turn_end(h)) - h = 0 by the secant method.
+        let f = |h: f64| {
+            let plan = build(state, req, h, robot, model);
+            let e = wrap_pi(bearing(goal - plan.turn_end.0) - h);
+            (e, plan)
+        };
+        let mut h0 = bearing(goal - state.pos);
+        let (mut e0, mut plan) = f(h0);
+        let mut h1 = wrap_pi(h0 + e0);
+        for _ in 0..30 {
+            if e0.abs() < 1e-12 {
+                break;
+            }
+            let (e1, p1) = f(h1);
+            plan = p1;
+            if e1.abs() < 1e-12 || (e1 - e0).abs() < 1e-15 {
+                break;
+            }
+            let h2 = wrap_pi(h1 - e1 * wrap_pi(h1 - h0) / (e1 - e0));
+            h0 = h1;
+            e0 = e1;
+            h1 = h2;
+        }
+        finish(plan, req, robot, model)
+    } else {
+        let plan = build(state, req, req.heading_rad, robot, model);
+        finish(plan, req, robot, model)
+    }
+}
+
+struct Partial {
+    segments: Vec<Segment>,
+    checks: Vec<ConstraintCheck>,
+    turn_end: (Vec2, f64, f64),
+    elapsed: f64,
+}
+
+fn push(
+    segs: &mut Vec<Segment>,
+    t: &mut f64,
+    phase: Phase,
+    duration: f64,
+    from: (Vec2, f64, f64),
+    accel: f64,
+    rate: f64,
+) -> (Vec2, f64, f64) {
+    let s = Segment {
+        phase,
+        t0: *t,
+        duration,
+        p0: from.0,
+        heading0_rad: from.1,
+        v0_mps: from.2,
+        accel_mps2: accel,
+        turn_rate_rps: rate,
+    };
+    *t += duration;
+    segs.push(s);
+    s.end()
+}
+
+/// The turn part of a step (deceleration + arc, or rotation from rest).
+fn build(
+    state: &RobotState,
+    req: &StepRequest,
+    heading: f64,
+    robot: &RobotParams,
+    model: &ModelParams,
+) -> Partial {
+    let dt = robot.dt_secs;
+    let mut segs = Vec::new();
+    let mut checks = Vec::new();
+    let mut t = req.t0;
+    let mut cur = (state.pos, state.heading_rad, state.speed_mps);
+    let dtheta = wrap_pi(heading - state.heading_rad);
+    let max_rate = robot.steer_rate_max_dps.to_radians();
+    let mut steer = 0.0f64;
+    let mut curvature_needed = 0.0f64;
+    let mut turn_speed = f64::INFINITY;
+    let mut lateral = 0.0f64;
+    if dtheta.abs() > model.turn_threshold_deg.to_radians() {
+        if state.speed_mps < robot.speed_min_mps {
+            // At rest: rotate in place like the alignment, at most at the steering-rate limit.
+            let dur = (dt / 4.0).max(dtheta.abs() / max_rate);
+            steer = dtheta.abs() / dur;
+            cur = push(
+                &mut segs,
+                &mut t,
+                Phase::Rotation,
+                dur,
+                (cur.0, cur.1, 0.0),
+                0.0,
+                dtheta / dur,
+            );
+        } else {
+            let v_turn = state.speed_mps / 2.0;
+            let decel = -(state.speed_mps - v_turn) / (dt / 8.0);
+            cur = push(
+                &mut segs,
+                &mut t,
+                Phase::Deceleration,
+                dt / 8.0,
+                cur,
+                decel,
+                0.0,
+            );
+            let rate = dtheta / (dt / 4.0);
+            steer = rate.abs();
+            cur = push(
+                &mut segs,
+                &mut t,
+                Phase::Turn,
+                dt / 4.0,
+                (cur.0, cur.1, v_turn),
+                0.0,
+                rate,
+            );
+            curvature_needed = robot.rho_min_m * rate.abs();
+            turn_speed = v_turn;
+            lateral = v_turn * rate.abs();
+        }
+    }
+    checks.push(ConstraintCheck::upper(
+        "steering_rate_dps",
+        steer.to_degrees(),
+        robot.steer_rate_max_dps,
+    ));
+    if turn_speed.is_finite() {
+        // Eq. 7: v >= rho_min phi_dot (equivalently rho = v / phi_dot >= rho_min).
+        checks.push(ConstraintCheck::lower(
+            "curvature_speed_mps",
+            turn_speed,
+            curvature_needed,
+        ));
+        checks.push(ConstraintCheck::lower(
+            "turn_speed_mps",
+            turn_speed,
+            robot.speed_min_mps,
+        ));
+    }
+    // Eq. 3 during the turn (tangential accel 0 on the arc): sqrt(a^2 + (v^2/rho)^2).
+    checks.push(ConstraintCheck::upper(
+        "sliding_mps2",
+        lateral,
+        robot.sliding_limit(),
+    ));
+    Partial {
+        elapsed: t - req.t0,
+        segments: segs,
+        checks,
+        turn_end: cur,
+    }
+}
+
+/// Appends the straight part and the remaining checks.
+fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParams) -> StepPlan {
+    let dt = robot.dt_secs;
+    let a = req.accel_mps2;
+    let v_k = robot.cruise_speed(a);
+    let Partial {
+        mut segments,
+        mut checks,
+        turn_end,
+        elapsed,
+    } = p;
+    let mut t = req.t0 + elapsed;
+    let mut cur = turn_end;
+    let remaining = (dt - elapsed).max(0.0);
+    let a_pos = a.max(1e-9);
+    let mut brake_needed = 0.0f64;
+    if let Some(goal) = req.stop_at {
+        if segments.is_empty() {
+            // No turn: the heading is within the turn threshold (0.5 deg) of G's bearing.
+            // The final approach absorbs that residue (a steering of at most 0.5 deg, far
+            // inside every limit) so that the robot stops at G, not up to ~3 cm beside it.
+            cur.1 = bearing(goal - cur.0);
+        }
+        let length = (goal - cur.0).dot(&unit(cur.1)).max(0.0);
+        let u = cur.2;
+        if u * u / (2.0 * a_pos) > length + 1e-12 {
+            // Too fast to stop at a: brake harder, straight away (checked below).
+            let b = if length > 0.0 {
+                u * u / (2.0 * length)
+            } else {
+                0.0
+            };
+            brake_needed = b;
+            if b > 0.0 {
+                push(
+                    &mut segments,
+                    &mut t,
+                    Phase::FinalApproach,
+                    u / b,
+                    cur,
+                    -b,
+                    0.0,
+                );
+            }
+        } else {
+            let d_brake_k = v_k * v_k / (2.0 * a_pos);
+            let d_change = (v_k * v_k - u * u).abs() / (2.0 * a_pos);
+            if u <= v_k && d_change + d_brake_k > length {
+                // Triangular profile: accelerate to v_p, then brake at a.
+                let vp = ((2.0 * a_pos * length + u * u) / 2.0).sqrt();
+                cur = push(
+                    &mut segments,
+                    &mut t,
+                    Phase::Acceleration,
+                    (vp - u) / a_pos,
+                    cur,
+                    a_pos,
+                    0.0,
+                );
+                push(
+                    &mut segments,
+                    &mut t,
+                    Phase::FinalApproach,
+                    vp / a_pos,
+                    cur,
+                    -a_pos,
+                    0.0,
+                );
+            } else {
+                let (phase, sign) = if u <= v_k {
+                    (Phase::Acceleration, 1.0)
+                } else {
+                    (Phase::Deceleration, -1.0)
+                };
+                let d_cruise = length - d_change - d_brake_k;
+                if (v_k - u).abs() > 1e-12 {
+                    cur = push(
+                        &mut segments,
+                        &mut t,
+                        phase,
+                        (v_k - u).abs() / a_pos,
+                        cur,
+                        sign * a_pos,
+                        0.0,
+                    );
+                }
+                if d_cruise > 0.0 && v_k > 0.0 {
+                    cur = push(
+                        &mut segments,
+                        &mut t,
+                        Phase::Cruise,
+                        d_cruise / v_k,
+                        (cur.0, cur.1, v_k),
+                        0.0,
+                        0.0,
+                    );
+                }
+                push(
+                    &mut segments,
+                    &mut t,
+                    Phase::FinalApproach,
+                    v_k / a_pos,
+                    (cur.0, cur.1, v_k),
+                    -a_pos,
+                    0.0,
+                );
+            }
+        }
+    } else {
+        let u = cur.2;
+        if u < v_k {
+            let d = ((v_k - u) / a_pos).min(remaining);
+            cur = push(
+                &mut segments,
+                &mut t,
+                Phase::Acceleration,
+                d,
+                cur,
+                a_pos,
+                0.0,
+            );
+            if remaining - d > 0.0 {
+                push(
+                    &mut segments,
+                    &mut t,
+                    Phase::Cruise,
+                    remaining - d,
+                    (cur.0, cur.1, v_k),
+                    0.0,
+                    0.0,
+                );
+            }
+        } else if u > v_k {
+            let rate = a_pos.max((u - v_k) / remaining.max(1e-9));
+            let d = ((u - v_k) / rate).min(remaining);
+            cur = push(
+                &mut segments,
+                &mut t,
+                Phase::Deceleration,
+                d,
+                cur,
+                -rate,
+                0.0,
+            );
+            if remaining - d > 0.0 {
+                push(
+                    &mut segments,
+                    &mut t,
+                    Phase::Cruise,
+                    remaining - d,
+                    (cur.0, cur.1, v_k),
+                    0.0,
+                    0.0,
+                );
+            }
+        } else if remaining > 0.0 {
+            push(
+                &mut segments,
+                &mut t,
+                Phase::Cruise,
+                remaining,
+                cur,
+                0.0,
+                0.0,
+            );
+        }
+    }
+    let plan_accel_ok_min = ConstraintCheck::lower("accel_min_mps2", a, robot.accel_min_mps2);
+    checks.push(plan_accel_ok_min);
+    checks.push(ConstraintCheck::upper(
+        "accel_max_mps2",
+        a,
+        robot.accel_max_mps2,
+    ));
+    let max_push = segments.iter().map(|s| s.accel_mps2).fold(0.0, f64::max);
+    // Eq. 6 as an upper bound on what the motors can deliver.
+    checks.push(ConstraintCheck::upper(
+        "motor_accel_mps2",
+        max_push,
+        robot.motor_accel_limit(),
+    ));
+    let max_brake = segments
+        .iter()
+        .map(|s| -s.accel_mps2)
+        .fold(brake_needed, f64::max);
+    checks.push(ConstraintCheck::upper(
+        "brake_decel_mps2",
+        max_brake,
+        robot.accel_max_mps2,
+    ));
+    let mut plan = StepPlan {
+        t0: req.t0,
+        segments,
+        checks,
+        final_approach: req.stop_at.is_some(),
+    };
+    let vmax = plan.max_speed();
+    plan.checks.push(ConstraintCheck::upper(
+        "speed_max_mps",
+        vmax,
+        robot.speed_max_mps,
+    ));
+    plan.checks.push(ConstraintCheck::lower(
+        "cruise_speed_min_mps",
+        v_k,
+        robot.speed_min_mps,
+    ));
+    // Eq. 1: no velocity across the heading; holds by construction of the segments.
+    plan.checks.push(ConstraintCheck::upper(
+        "nonholonomic_lateral_mps",
+        0.0,
+        1e-9,
+    ));
+    let lo = model.field_margin_m + robot.radius_m;
+    let hi = model.field_m - model.field_margin_m - robot.radius_m;
+    let clearance = plan
+        .samples(0.5)
+        .iter()
+        .map(|(_, p)| (p.x - lo).min(hi - p.x).min(p.y - lo).min(hi - p.y))
+        .fold(f64::INFINITY, f64::min);
+    plan.checks
+        .push(ConstraintCheck::lower(FIELD_CHECK, clearance, 0.0));
+    plan
+}
