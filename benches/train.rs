@@ -27,7 +27,14 @@ fn observation(d: f64, a: f64) -> Observation {
 }
 
 fn bench(c: &mut Criterion) {
-    let set = TrainingSet::new(Approach::GaFlc, 16, 100).expect("training set");
+    let set = TrainingSet::new(
+        Approach::GaFlc,
+        16,
+        100,
+        navrec::params::ModelParams::default(),
+        navrec::train::FitnessKind::Eq20,
+    )
+    .expect("training set");
     let manual = Controller::Flc(Box::new(ManualFlc::manual()));
     let mut i = 0usize;
     c.bench_function("simulate one N=16 training run (manual FLC)", |b| {
@@ -64,7 +71,12 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let mut ev = Evaluator::new(&set);
                 let pop: Vec<Controller> = (0..60)
-                    .map(|_| flc::controller(&Genome::random(flc::FLC_BITS, &mut rng)))
+                    .map(|_| {
+                        flc::controller(
+                            &Genome::random(flc::FLC_BITS, &mut rng),
+                            navrec::control::AccelAnchor::Top,
+                        )
+                    })
                     .collect();
                 black_box(ev.evaluate(&pop))
             })

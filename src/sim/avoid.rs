@@ -255,7 +255,8 @@ impl Predictor {
             }
             let Some((dt, axis)) = next else { break };
             let tb = cur.t + dt;
-            if !(tb < t_end) || dt <= 0.0 && out.len() > 1 && out[out.len() - 2].t == tb {
+            let past_end = tb.is_nan() || tb >= t_end;
+            if past_end || dt <= 0.0 && out.len() > 1 && out[out.len() - 2].t == tb {
                 break;
             }
             let mut p = cur.p + cur.v * dt;

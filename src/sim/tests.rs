@@ -271,11 +271,11 @@ fn a_no_free_direction_stall_records_its_plan_as_rejected() {
                 Frame::Decision(d) => {
                     kinds.insert(d.step, d.kind);
                 }
-                Frame::Constraints(c) => {
-                    if kinds.get(&c.step) == Some(&StepKind::StallNoFreeDirection) {
-                        assert!(c.plan_rejected, "seed {seed} step {}", c.step);
-                        stalls += 1;
-                    }
+                Frame::Constraints(c)
+                    if kinds.get(&c.step) == Some(&StepKind::StallNoFreeDirection) =>
+                {
+                    assert!(c.plan_rejected, "seed {seed} step {}", c.step);
+                    stalls += 1;
                 }
                 _ => {}
             }
