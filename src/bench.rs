@@ -41,6 +41,8 @@ pub enum BenchError {
     Replay(#[from] crate::replay::ReplayError),
     #[error("cannot train: {0}")]
     Train(#[from] crate::train::TrainError),
+    #[error(transparent)]
+    Builtin(#[from] crate::control::BuiltinError),
     #[error("cannot use the temporary directory {dir}: {source}")]
     Io { dir: String, source: std::io::Error },
 }
@@ -56,18 +58,13 @@ fn figure(what: &str, value: f64, unit: &str, workload: String) -> Figure {
 
 fn setup(approach: Approach, n: usize, i: u64) -> Result<RunSetup, BenchError> {
     let model = ModelParams::default();
-    let robot = RobotParams::default();
     let scenario = Scenario::generate(n, test_seed(i), &model)?;
-    let controller = match approach {
-        Approach::Flc => Controller::Flc(Box::new(ManualFlc::manual())),
-        Approach::PotentialField => {
-            Controller::PotentialField(crate::control::PotentialField::from_model(&robot, &model))
-        }
-        _ => Controller::Default,
-    };
-    let mut s = RunSetup::new(approach, controller, scenario);
-    s.model = model;
-    Ok(s)
+    Ok(RunSetup::builtin(
+        approach,
+        scenario,
+        RobotParams::default(),
+        model,
+    )?)
 }
 
 /// A fixed ANFIS (a seeded random 610-bit string), so the figure needs no knowledge base.

@@ -2,8 +2,6 @@
 //! the event's data ([`EventData`]). The simulator emits data; this is the one place its
 //! sentences are written (the analysis layer's explanations are in `analysis::words`).
 
-use std::fmt::Write;
-
 use crate::frame::EventData;
 
 /// The recorded `detail` sentence of an event.
@@ -79,13 +77,9 @@ pub fn event_detail(e: &EventData) -> String {
             last_step,
             progress_m,
             critical,
-        } => {
-            let mut s = format!(
-                "{steps} consecutive steps ({first_step}-{last_step}) with less than {progress_m:.2} m progress toward G; critical obstacles "
-            );
-            let _ = write!(s, "{critical:?}");
-            s
-        }
+        } => format!(
+            "{steps} consecutive steps ({first_step}-{last_step}) with less than {progress_m:.2} m progress toward G; critical obstacles {critical:?}"
+        ),
         EventData::Timeout {
             max_steps,
             remaining_m,

@@ -265,5 +265,15 @@ fn a_format_1_knowledge_base_loads_with_its_bottom_anchoring() {
         stderr(&o).contains("trained under other options"),
         "{}",
         stderr(&o)
-    );
+    ); // And the controller it loads keeps revision 1's bottom anchoring.
+    let loaded = navrec::train::kb::load(&kb, Approach::GaFlc).unwrap();
+    match loaded.controller {
+        navrec::control::Controller::Flc(flc) => {
+            assert_eq!(
+                flc.params.accel_anchor,
+                navrec::control::AccelAnchor::Bottom
+            )
+        }
+        other => panic!("a ga-flc knowledge base loads an FLC, not {other:?}"),
+    }
 }

@@ -86,10 +86,15 @@ pub struct Interrupted(pub String);
 /// Reads a run recording and prints its warnings on stderr.
 pub fn read_recording(path: &std::path::Path) -> anyhow::Result<crate::record::Recording> {
     let r = crate::record::Recording::read(path)?;
-    for w in &r.warnings {
-        eprintln!("warning: {}: {w}", path.display());
-    }
+    print_warnings(&r);
     Ok(r)
+}
+
+/// Prints the warnings of a recording that was read on stderr.
+pub fn print_warnings(r: &crate::record::Recording) {
+    for w in &r.warnings {
+        eprintln!("warning: {}: {w}", r.path.display());
+    }
 }
 
 /// Writes to stdout, treating a closed pipe as success.

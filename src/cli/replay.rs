@@ -28,11 +28,7 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<Status> {
     let started = std::time::Instant::now();
     let recs = replay::read_all(&a.files)?;
-    for r in &recs {
-        for w in &r.warnings {
-            eprintln!("warning: {}: {w}", r.path.display());
-        }
-    }
+    recs.iter().for_each(super::print_warnings);
     let target = match (a.connect, a.save) {
         (Some(url), _) => Target::Connect(url),
         (_, Some(p)) => Target::Save(p),

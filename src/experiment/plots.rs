@@ -118,12 +118,21 @@ pub fn write_all(dir: &Path, report: &Report, recs: &[Recording]) -> anyhow::Res
                     let kb = crate::train::kb::find_shipped(a, n).ok()?;
                     Some(crate::train::kb::digest(&std::fs::read(kb).ok()?))
                 });
-            let found = digest.and_then(|d| training_progress(dir, a, n, &d));
-            if let Some((path, progress)) = found {
+            let found = digest.and_then(|d| {
+                report
+                    .trainings
+                    .iter()
+                    .find(|t| t.result.kb_digest == d && !t.progress.is_empty())
+            });
+            if let Some(t) = found {
                 let stem = format!("training_{}_n{n}", a.name());
-                let source = path.display().to_string();
+                let source = t.path.display().to_string();
                 out.push(plot_both!(dir, &stem, (820, 760), |root| training(
-                    root, a, n, &source, &progress
+                    root,
+                    a,
+                    n,
+                    &source,
+                    &t.progress
                 ))?);
             }
         }
@@ -425,40 +434,6 @@ fn cpu<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, report: &Report) -> PRe
         .draw()
         .map_err(err)?;
     root.present().map_err(err)
-}
-
-/// The `/train/progress` messages of the training run that produced the knowledge base with
-/// SHA-256 `kb_digest` (as `/run/config` records it): the training recording in `dir` (written
-/// by `experiment --retrain`) or the shipped one of (approach, N) whose `/train/result` names
-/// that digest. File names are only where to look, never what decides.
-fn training_progress(
-    dir: &Path,
-    a: Approach,
-    n: usize,
-    kb_digest: &str,
-) -> Option<(std::path::PathBuf, Vec<TrainProgressMsg>)> {
-    let mut candidates: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
-        .ok()?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.to_string_lossy().ends_with(".train.mcap"))
-        .collect();
-    candidates.sort();
-    if let Ok(kb) = crate::train::kb::find_shipped(a, n) {
-        candidates.push(kb.with_extension("train.mcap"));
-    }
-    candidates.into_iter().find_map(|path| {
-        let raw = crate::record::read_mcap_messages(&path, "training").ok()?;
-        let topic = |t: &'static str| raw.messages.iter().filter(move |m| m.topic == t);
-        let result: crate::train::TrainResultMsg = topic(crate::train::topics::RESULT)
-            .find_map(|m| serde_json::from_slice(&m.data).ok())?;
-        if result.kb_digest != kb_digest {
-            return None;
-        }
-        let progress: Vec<TrainProgressMsg> = topic(crate::train::topics::PROGRESS)
-            .filter_map(|m| serde_json::from_slice(&m.data).ok())
-            .collect();
-        (!progress.is_empty()).then_some((path, progress))
-    })
 }
 
 /// The paper's Figs. 16-18 for one training run: deviation error, acceleration error and

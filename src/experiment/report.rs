@@ -1,6 +1,7 @@
 //! `navrec report`: the paper's Table 2 for our runs, computed only from the recordings in a
 //! directory, next to the paper's published numbers, plus CSVs and the most interesting runs.
 
+use super::training::TrainingRecording;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -161,6 +162,10 @@ pub struct Report {
     pub interesting: Vec<Interesting>,
     /// "Did training help?" on the training scenarios themselves.
     pub training: Vec<TrainingRow>,
+    /// The training recordings found for these runs (read once; the plots' training curves
+    /// come from them too).
+    #[serde(skip)]
+    pub trainings: Vec<TrainingRecording>,
 }
 
 /// A learned approach on its own training scenarios, next to the manual FLC on the same
@@ -182,48 +187,8 @@ pub struct TrainingRow {
     pub manual_flc_training_failures: Option<u32>,
 }
 
-/// Every training recording in `dirs`: (path, config, result, first progress message).
-fn training_recordings(
-    dirs: &[PathBuf],
-) -> Vec<(
-    PathBuf,
-    crate::train::TrainConfigMsg,
-    crate::train::TrainResultMsg,
-    Option<crate::train::TrainProgressMsg>,
-)> {
-    use crate::train::topics;
-    let mut out = Vec::new();
-    for d in dirs {
-        let Ok(entries) = std::fs::read_dir(d) else {
-            continue;
-        };
-        let mut paths: Vec<PathBuf> = entries
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.to_string_lossy().ends_with(".train.mcap"))
-            .collect();
-        paths.sort();
-        for p in paths {
-            let Ok(raw) = crate::record::read_mcap_messages(&p, "training") else {
-                continue;
-            };
-            let first = |topic: &str| raw.messages.iter().find(|m| m.topic == topic);
-            let config = first(topics::CONFIG).and_then(|m| serde_json::from_slice(&m.data).ok());
-            let result = first(topics::RESULT).and_then(|m| serde_json::from_slice(&m.data).ok());
-            let progress =
-                first(topics::PROGRESS).and_then(|m| serde_json::from_slice(&m.data).ok());
-            if let (Some(c), Some(r)) = (config, result) {
-                out.push((p, c, r, progress));
-            }
-        }
-    }
-    out
-}
-
 /// The "did training help?" rows for the learned approaches among `runs`.
-fn training_rows(dir: &Path, recs: &[Recording]) -> Vec<TrainingRow> {
-    let root = PathBuf::from("recordings/kb");
-    let dirs = [dir.to_path_buf(), root.clone(), root.join("travel-time")];
-    let trainings = training_recordings(&dirs);
+fn training_rows(trainings: &[TrainingRecording], recs: &[Recording]) -> Vec<TrainingRow> {
     let mut seen = std::collections::BTreeSet::new();
     let mut rows = Vec::new();
     for r in recs {
@@ -237,26 +202,26 @@ fn training_rows(dir: &Path, recs: &[Recording]) -> Vec<TrainingRow> {
         )) {
             continue;
         }
-        let Some((path, config, result, _)) = trainings.iter().find(|t| t.2.kb_digest == digest)
-        else {
+        let Some(t) = trainings.iter().find(|t| t.result.kb_digest == digest) else {
             continue;
         };
+        let (config, result) = (&t.config, &t.result);
         // The manual FLC: epoch 1 of an nn-flc training on the same scenarios and model.
-        let manual = trainings.iter().find(|t| {
-            t.1.approach == "nn-flc"
-                && t.1.case == config.case
-                && t.1.training.scenarios == config.training.scenarios
-                && t.1.model == config.model
+        let manual = trainings.iter().find(|m| {
+            m.config.approach == "nn-flc"
+                && m.config.case == config.case
+                && m.config.training.scenarios == config.training.scenarios
+                && m.config.model == config.model
         });
         let first = manual
-            .and_then(|m| m.3.as_ref())
+            .and_then(|m| m.progress.first())
             .filter(|p| p.iteration == 1);
         rows.push(TrainingRow {
             obstacles: r.config.obstacles,
             approach: r.config.approach.clone(),
             fitness: r.config.kb_fitness.clone(),
             kb_id: result.kb_id.clone(),
-            training_recording: path.display().to_string(),
+            training_recording: t.path.display().to_string(),
             mean_training_time_s: result.summary.mean_travel_time_s,
             training_failures: result.summary.failures,
             manual_flc_mean_training_time_s: first.map(|p| p.mean_travel_time_s),
@@ -528,7 +493,8 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
         Err(_) => Vec::new(),
     };
     let interesting = interesting_runs(dir, &runs);
-    let training = training_rows(dir, &recs);
+    let trainings = super::training::training_recordings_for(dir);
+    let training = training_rows(&trainings, &recs);
     Ok((
         Report {
             dir: dir.to_path_buf(),
@@ -541,6 +507,7 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
             warnings,
             interesting,
             training,
+            trainings,
         },
         recs,
     ))

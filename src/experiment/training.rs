@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 
 use crate::record::{McapWriter, TopicSpec};
-use crate::train::{self, kb, topics, TrainOptions, TrainProgressMsg, TrainResultMsg, Trained};
+use crate::train::{
+    self, kb, topics, TrainConfigMsg, TrainOptions, TrainProgressMsg, TrainResultMsg, Trained,
+};
 
 /// The training recording's path for a knowledge-base path: `X.json` -> `X.train.mcap`.
 pub fn recording_path(kb: &Path) -> PathBuf {
@@ -121,4 +123,57 @@ pub fn train_to_files(
         recording_path: rec_path,
         digest,
     })
+}
+
+/// A training recording read back: its configuration, every progress message and the kept
+/// knowledge base's result (digest and summary).
+#[derive(Debug, Clone)]
+pub struct TrainingRecording {
+    pub path: PathBuf,
+    pub config: TrainConfigMsg,
+    pub result: TrainResultMsg,
+    pub progress: Vec<TrainProgressMsg>,
+}
+
+/// Every readable training recording (`*.train.mcap` with a config and a result) that may
+/// belong to the runs in `dir`: those in `dir` (written by `experiment --retrain`), then the
+/// shipped ones (`recordings/kb/` and `recordings/kb/travel-time/`). Callers match them to
+/// runs by the `kb_digest` of `/run/config`.
+pub fn training_recordings_for(dir: &Path) -> Vec<TrainingRecording> {
+    let shipped = kb::shipped_dir();
+    let dirs = [dir.to_path_buf(), shipped.join("travel-time"), shipped];
+    let mut out = Vec::new();
+    for d in dirs {
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        let mut paths: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.to_string_lossy().ends_with(".train.mcap"))
+            .collect();
+        paths.sort();
+        for path in paths {
+            let Ok(raw) = crate::record::read_mcap_messages(&path, "training") else {
+                continue;
+            };
+            let on = |t: &'static str| raw.messages.iter().filter(move |m| m.topic == t);
+            let config: Option<TrainConfigMsg> =
+                on(topics::CONFIG).find_map(|m| serde_json::from_slice(&m.data).ok());
+            let result: Option<TrainResultMsg> =
+                on(topics::RESULT).find_map(|m| serde_json::from_slice(&m.data).ok());
+            let (Some(config), Some(result)) = (config, result) else {
+                continue;
+            };
+            let progress = on(topics::PROGRESS)
+                .filter_map(|m| serde_json::from_slice(&m.data).ok())
+                .collect();
+            out.push(TrainingRecording {
+                path,
+                config,
+                result,
+                progress,
+            });
+        }
+    }
+    out
 }

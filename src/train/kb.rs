@@ -529,6 +529,17 @@ pub fn shipped_path(approach: Approach, n: usize) -> PathBuf {
         .join(format!("{}-n{n}.json", approach.name()))
 }
 
+/// The folder of the shipped knowledge bases: `recordings/kb` under the current directory if
+/// it is there, else under the source tree navrec was built from.
+pub fn shipped_dir() -> PathBuf {
+    let rel = PathBuf::from("recordings").join("kb");
+    if rel.is_dir() {
+        rel
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+    }
+}
+
 /// Finds the shipped knowledge base: under the current directory, else under the source
 /// tree navrec was built from.
 pub fn find_shipped(approach: Approach, n: usize) -> Result<PathBuf, KbError> {
