@@ -3,6 +3,7 @@
 
 mod trajectory;
 
+pub mod predict;
 pub use trajectory::{ObstacleSnapshot, ObstacleTrajectory};
 
 use rand::{Rng, SeedableRng};
