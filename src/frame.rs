@@ -151,7 +151,8 @@ pub struct InputsMsg {
 // The planner traces are the control layer's types (`control::trace`); the recorded
 // decision carries them as they are.
 pub use crate::control::trace::{
-    AreaCentre, FiredRuleMsg, MembershipsMsg, PotentialMsg, TermValue,
+    AreaCentre, FiredRuleMsg, MembershipsMsg, PotentialMsg, TermValue, VoCandidateMsg,
+    VoConflictMsg, VoTraceMsg,
 };
 
 /// Raw planner outputs before avoidance.
@@ -266,6 +267,10 @@ pub struct DecisionMsg {
     pub fired_rules: Vec<FiredRuleMsg>,
     pub no_rule_fired: bool,
     pub potential: Option<PotentialMsg>,
+    /// Approach 7's candidates and choice (absent for the other approaches, and in
+    /// recordings made before Approach 7).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_obstacle: Option<VoTraceMsg>,
     /// Planner outputs (the default rule when there is no critical obstacle).
     pub outputs: OutputsMsg,
     /// Where the outputs came from: `planner`, `no_critical_obstacle`, `no_rule_fired`.

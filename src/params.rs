@@ -237,6 +237,34 @@ pub struct ModelParams {
     pub pf_accel_gain: f64,
     /// Which contacts end a run (default: paper).
     pub contacts: ContactPolicy,
+    /// Approach 7, the velocity-obstacle planner (not in the paper; missing in recordings
+    /// made before it existed, which read with its defaults).
+    #[serde(default)]
+    pub velocity_obstacle: VoParams,
+}
+
+/// Parameters of Approach 7, the velocity-obstacle planner (docs/MODEL.md, "Approach 7").
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct VoParams {
+    /// Sensing range, m: an obstacle whose circle reaches inside it is considered (default:
+    /// null, the extended circle R_ext).
+    pub range_m: Option<f64>,
+    /// Spacing of the candidate deviations, deg; the candidates run from
+    /// -`avoidance_max_deg` to +`avoidance_max_deg` (default: 10, 19 directions).
+    pub deviation_step_deg: f64,
+    /// Number of candidate accelerations, evenly spaced over the robot's range (default: 5).
+    pub accel_levels: u32,
+}
+
+impl Default for VoParams {
+    fn default() -> Self {
+        Self {
+            range_m: None,
+            deviation_step_deg: 10.0,
+            accel_levels: 5,
+        }
+    }
 }
 
 /// Which contacts between robot and obstacles end a run (SPEC 13).
@@ -287,6 +315,7 @@ impl Default for ModelParams {
             pf_xi_rep: 5.0,
             pf_accel_gain: 0.002,
             contacts: ContactPolicy::Paper,
+            velocity_obstacle: VoParams::default(),
         }
     }
 }
@@ -302,6 +331,13 @@ impl ModelParams {
             contacts: ContactPolicy::All,
             ..Self::default()
         }
+    }
+
+    /// Approach 7's sensing range, m (its `range_m`, or R_ext).
+    pub fn vo_range(&self, robot: &RobotParams) -> f64 {
+        self.velocity_obstacle
+            .range_m
+            .unwrap_or_else(|| self.extended_radius(robot))
     }
 
     /// Extended-circle radius R_ext: distance covered in one step at maximum acceleration

@@ -20,6 +20,7 @@ pub fn decision(step: u32) -> DecisionMsg {
         fired_rules: Vec::new(),
         no_rule_fired: false,
         potential: None,
+        velocity_obstacle: None,
         outputs: OutputsMsg {
             deviation_deg: 0.0,
             accel: 0.05,

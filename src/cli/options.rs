@@ -1,7 +1,7 @@
 //! The model options shared by `record`, `train` and `experiment` (SPEC 6, 7, 13; revision 2
 //! defaults), as clap types, and the knowledge-base check of a learned approach's options.
 
-use crate::params::{AccelAnchor, AvoidanceMode, ContactPolicy, ModelParams, Prediction};
+use crate::params::{AccelAnchor, AvoidanceMode, ContactPolicy, ModelParams, Prediction, VoParams};
 
 /// The collision-avoidance scheme.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -59,6 +59,28 @@ pub struct ModelArgs {
     /// base carries its own).
     #[arg(long, value_enum, default_value_t = AnchorArg::Top)]
     pub accel_anchor: AnchorArg,
+    /// Approach 7's sensing range in m (default: the extended circle R_ext, 3.2 m).
+    #[arg(long, value_name = "M", value_parser = positive_f64)]
+    pub vo_range: Option<f64>,
+    /// Approach 7's spacing of candidate deviations in deg (within +-90).
+    #[arg(long, value_name = "DEG", default_value_t = VoParams::default().deviation_step_deg, value_parser = positive_f64)]
+    pub vo_step_deg: f64,
+    /// Approach 7's number of candidate accelerations (1-100; 1 = a_max only).
+    #[arg(long, value_name = "K", default_value_t = VoParams::default().accel_levels, value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub vo_accels: u32,
+}
+
+/// A finite number above zero.
+fn positive_f64(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{v} must be a finite number above zero"))
+    }
 }
 
 impl Default for ModelArgs {
@@ -88,6 +110,11 @@ impl ModelArgs {
                 AnchorArg::Top => AccelAnchor::Top,
                 AnchorArg::Bottom => AccelAnchor::Bottom,
             },
+            velocity_obstacle: VoParams {
+                range_m: self.vo_range,
+                deviation_step_deg: self.vo_step_deg,
+                accel_levels: self.vo_accels,
+            },
             ..ModelParams::default()
         }
     }
@@ -112,6 +139,9 @@ impl ModelArgs {
                 AccelAnchor::Top => AnchorArg::Top,
                 AccelAnchor::Bottom => AnchorArg::Bottom,
             },
+            vo_range: m.velocity_obstacle.range_m,
+            vo_step_deg: m.velocity_obstacle.deviation_step_deg,
+            vo_accels: m.velocity_obstacle.accel_levels,
         }
     }
 }

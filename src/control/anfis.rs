@@ -47,6 +47,7 @@ impl AnfisController {
                 })
                 .collect(),
             potential: None,
+            velocity_obstacle: None,
         }
     }
 }

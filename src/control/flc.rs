@@ -205,6 +205,7 @@ impl ManualFlc {
             memberships: Some(memberships),
             fired_rules,
             potential: None,
+            velocity_obstacle: None,
         }
     }
 }

@@ -1,21 +1,24 @@
-//! The motion planners of the six approaches. Each sees an [`Observation`] (the critical
-//! obstacle's distance and angle, the goal) and returns a [`PlannerOutput`] carrying its own
-//! trace (memberships, fired rules, forces).
+//! The motion planners of the six approaches of the paper and of Approach 7 (not in the
+//! paper). The paper's planners see an [`Observation`] (the critical obstacle's distance and
+//! angle, the goal); Approach 7 sees the whole sensed [`Scene`]. Each returns a
+//! [`PlannerOutput`] carrying its own trace (memberships, fired rules, forces, candidates).
 
 pub mod anfis;
 pub mod flc;
 pub mod potential;
 pub mod trace;
+pub mod velocity_obstacle;
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::trace::{FiredRuleMsg, MembershipsMsg, PotentialMsg};
+use crate::control::trace::{FiredRuleMsg, MembershipsMsg, PotentialMsg, VoTraceMsg};
 use crate::math::Vec2;
 
 pub use flc::{AccelAnchor, FlcParams, ManualFlc};
 pub use potential::PotentialField;
+pub use velocity_obstacle::{Scene, VelocityObstacle, VoParamsError};
 
-/// The six approaches of the paper.
+/// The six approaches of the paper, and Approach 7 (not in the paper).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Approach {
@@ -31,11 +34,24 @@ pub enum Approach {
     GaAnfis,
     /// Approach 6: the potential field method.
     PotentialField,
+    /// Approach 7 (not in the paper): a velocity-obstacle planner.
+    VelocityObstacle,
 }
 
 impl Approach {
-    /// All approaches in the paper's order.
-    pub const ALL: [Approach; 6] = [
+    /// All approaches in order: the paper's six, then Approach 7.
+    pub const ALL: [Approach; 7] = [
+        Approach::Default,
+        Approach::Flc,
+        Approach::NnFlc,
+        Approach::GaFlc,
+        Approach::GaAnfis,
+        Approach::PotentialField,
+        Approach::VelocityObstacle,
+    ];
+
+    /// The paper's six approaches.
+    pub const PAPER: [Approach; 6] = [
         Approach::Default,
         Approach::Flc,
         Approach::NnFlc,
@@ -44,7 +60,13 @@ impl Approach {
         Approach::PotentialField,
     ];
 
-    /// Canonical name (`default`, `flc`, `nn-flc`, `ga-flc`, `ga-anfis`, `potential-field`).
+    /// Whether the paper has the approach (Approach 7 is ours).
+    pub fn in_paper(self) -> bool {
+        self != Approach::VelocityObstacle
+    }
+
+    /// Canonical name (`default`, `flc`, `nn-flc`, `ga-flc`, `ga-anfis`, `potential-field`,
+    /// `velocity-obstacle`).
     pub fn name(self) -> &'static str {
         match self {
             Approach::Default => "default",
@@ -53,10 +75,11 @@ impl Approach {
             Approach::GaFlc => "ga-flc",
             Approach::GaAnfis => "ga-anfis",
             Approach::PotentialField => "potential-field",
+            Approach::VelocityObstacle => "velocity-obstacle",
         }
     }
 
-    /// The paper's number (1-6).
+    /// The approach's number (1-6 the paper's, 7 ours).
     pub fn number(self) -> u8 {
         Self::ALL
             .iter()
@@ -70,7 +93,7 @@ impl Approach {
         matches!(self, Approach::NnFlc | Approach::GaFlc | Approach::GaAnfis)
     }
 
-    /// Parses a name or the paper's alias (`a1`..`a6`, `1`..`6`).
+    /// Parses a name or an alias (`a1`..`a7`, `1`..`7`).
     pub fn parse(s: &str) -> Option<Approach> {
         let s = s.trim().to_ascii_lowercase();
         let by_number = |n: usize| Self::ALL.get(n.wrapping_sub(1)).copied();
@@ -91,6 +114,7 @@ impl Approach {
                 "pf" | "potential" => Some(Approach::PotentialField),
                 "anfis" => Some(Approach::GaAnfis),
                 "manual-flc" | "mamdani" => Some(Approach::Flc),
+                "vo" => Some(Approach::VelocityObstacle),
                 _ => None,
             })
     }
@@ -107,7 +131,7 @@ impl std::str::FromStr for Approach {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         Approach::parse(s).ok_or_else(|| {
             format!(
-                "unknown approach '{s}'; expected one of default, flc, nn-flc, ga-flc, ga-anfis, potential-field (or a1..a6)"
+                "unknown approach '{s}'; expected one of default, flc, nn-flc, ga-flc, ga-anfis, potential-field, velocity-obstacle (or a1..a7)"
             )
         })
     }
@@ -140,6 +164,8 @@ pub struct PlannerOutput {
     pub memberships: Option<MembershipsMsg>,
     pub fired_rules: Vec<FiredRuleMsg>,
     pub potential: Option<PotentialMsg>,
+    /// Approach 7's candidates (when recording).
+    pub velocity_obstacle: Option<VoTraceMsg>,
 }
 
 /// A ready-to-run planner for one approach.
@@ -149,6 +175,7 @@ pub enum Controller {
     Flc(Box<ManualFlc>),
     Anfis(Box<anfis::AnfisController>),
     PotentialField(PotentialField),
+    VelocityObstacle(Box<VelocityObstacle>),
 }
 
 /// Why an approach has no built-in controller.
@@ -158,11 +185,13 @@ pub enum BuiltinError {
         "approach {approach} needs a trained knowledge base (--kb FILE); none is available yet"
     )]
     NeedsKnowledgeBase { approach: Approach },
+    #[error(transparent)]
+    VelocityObstacle(#[from] VoParamsError),
 }
 
 impl Controller {
-    /// The controller of a non-learning approach (default, flc, potential-field) under the
-    /// given robot and model parameters.
+    /// The controller of a non-learning approach (default, flc, potential-field,
+    /// velocity-obstacle) under the given robot and model parameters.
     pub fn builtin(
         approach: Approach,
         robot: &crate::params::RobotParams,
@@ -174,12 +203,44 @@ impl Controller {
             Approach::PotentialField => {
                 Controller::PotentialField(PotentialField::from_model(robot, model))
             }
+            Approach::VelocityObstacle => {
+                Controller::VelocityObstacle(Box::new(VelocityObstacle::from_model(robot, model)?))
+            }
             a => return Err(BuiltinError::NeedsKnowledgeBase { approach: a }),
         })
     }
 
+    /// Whether the planner is consulted at every decision point with the whole [`Scene`]
+    /// (Approach 7) rather than only with a critical obstacle's [`Observation`].
+    pub fn sees_scene(&self) -> bool {
+        matches!(self, Controller::VelocityObstacle(_))
+    }
+
+    /// Plans deviation (deg) and acceleration at a decision point: a scene planner from
+    /// the scene, the others from the observation (none without a critical obstacle, where
+    /// the default rule applies). `record` builds the trace; the outputs are the same
+    /// either way.
+    pub fn decide(
+        &self,
+        obs: Option<&Observation>,
+        scene: &Scene,
+        accel_max: f64,
+        record: bool,
+    ) -> PlannerOutput {
+        match (self, obs) {
+            (Controller::VelocityObstacle(vo), _) => vo.plan(scene, record),
+            (_, None) => PlannerOutput::default(),
+            (c, Some(obs)) if record => c.plan(obs, accel_max),
+            (c, Some(obs)) => PlannerOutput {
+                outputs: c.outputs(obs, accel_max),
+                ..Default::default()
+            },
+        }
+    }
+
     /// Plans deviation (deg) and acceleration for an observation with a critical obstacle.
-    /// `accel_max` is the default rule's acceleration.
+    /// `accel_max` is the default rule's acceleration. A scene planner (Approach 7) has no
+    /// answer from an observation alone (use [`Controller::decide`]).
     pub fn plan(&self, obs: &Observation, accel_max: f64) -> PlannerOutput {
         match self {
             Controller::Default => PlannerOutput {
@@ -189,6 +250,7 @@ impl Controller {
             Controller::Flc(flc) => flc.plan(obs),
             Controller::Anfis(anfis) => anfis.plan(obs),
             Controller::PotentialField(pf) => pf.plan(obs),
+            Controller::VelocityObstacle(_) => PlannerOutput::default(),
         }
     }
 
@@ -204,6 +266,7 @@ impl Controller {
                 .outputs
                 .map(pair),
             Controller::PotentialField(pf) => pf.plan(obs).outputs,
+            Controller::VelocityObstacle(_) => None,
         }
     }
 }
@@ -218,7 +281,9 @@ mod tests {
         assert_eq!(Approach::parse("A2"), Some(Approach::Flc));
         assert_eq!(Approach::parse("a6"), Some(Approach::PotentialField));
         assert_eq!(Approach::parse("ga_anfis"), Some(Approach::GaAnfis));
-        assert_eq!(Approach::parse("a7"), None);
+        assert_eq!(Approach::parse("a7"), Some(Approach::VelocityObstacle));
+        assert_eq!(Approach::parse("vo"), Some(Approach::VelocityObstacle));
+        assert_eq!(Approach::parse("a8"), None);
         assert_eq!(Approach::parse("a0"), None);
         assert_eq!(Approach::parse("banana"), None);
         for a in Approach::ALL {

@@ -9,7 +9,7 @@ use std::collections::BTreeSet;
 use super::avoid::{self, Choice};
 use super::critical::{self, Selection};
 use super::{Event, Sim};
-use crate::control::{Observation, PlannerOutput};
+use crate::control::{Observation, PlannerOutput, Scene};
 use crate::frame::*;
 use crate::math::{apply_deviation, bearing, controller_angle_deg, unit, Vec2};
 use crate::params::{AvoidanceMode, ContactPolicy};
@@ -141,15 +141,19 @@ impl Sim<'_> {
     pub(super) fn plan(&self, sensed: &Sensed) -> Planned {
         let a_max = self.setup.robot.accel_max_mps2;
         let controller = &self.setup.controller;
-        let trace = match (&sensed.observation, self.record) {
-            (Some(obs), true) => controller.plan(obs, a_max),
-            (Some(obs), false) => PlannerOutput {
-                outputs: controller.outputs(obs, a_max),
-                ..Default::default()
-            },
-            (None, _) => PlannerOutput::default(),
+        let step =
+            |heading: f64, accel: f64| self.make_plan(&sensed.state, sensed.t, heading, accel);
+        let scene = Scene {
+            t: sensed.t,
+            state: sensed.state,
+            goal: self.goal,
+            goal_bearing: sensed.goal_bearing,
+            snapshot: &sensed.snapshot,
+            step: &step,
         };
+        let trace = controller.decide(sensed.observation.as_ref(), &scene, a_max, self.record);
         let (source, (dev, accel)) = match (&sensed.observation, trace.outputs) {
+            (_, Some(o)) if controller.sees_scene() => (DecisionSource::Planner, o),
             (None, _) => (DecisionSource::NoCriticalObstacle, (0.0, a_max)),
             (Some(_), None) => (DecisionSource::NoRuleFired, (0.0, a_max)),
             (Some(_), Some(o)) => (DecisionSource::Planner, o),
@@ -448,6 +452,7 @@ impl Sim<'_> {
             fired_rules: planned.trace.fired_rules.clone(),
             no_rule_fired: planned.source == DecisionSource::NoRuleFired,
             potential: planned.trace.potential,
+            velocity_obstacle: planned.trace.velocity_obstacle.clone(),
             outputs: OutputsMsg {
                 deviation_deg: planned.deviation_deg,
                 accel: planned.accel_mps2,

@@ -5,6 +5,9 @@ use crate::world::Obstacle;
 fn setup(approach: Approach, scenario: Scenario) -> RunSetup {
     let controller = match approach {
         Approach::Flc => Controller::Flc(Box::new(ManualFlc::manual())),
+        Approach::VelocityObstacle => {
+            Controller::builtin(approach, &RobotParams::default(), &ModelParams::default()).unwrap()
+        }
         _ => Controller::Default,
     };
     let mut s = RunSetup::new(approach, controller, scenario);
@@ -34,6 +37,45 @@ fn straight_unobstructed_run_takes_about_137_s() {
     );
     assert!(r.summary.distance_to_goal_m < 1e-6);
     assert!((r.summary.path_length_m - 25.4558441227).abs() < 1e-6);
+}
+
+#[test]
+fn velocity_obstacle_without_obstacles_runs_the_straight_run() {
+    let mut frames = Vec::new();
+    let vo = run(
+        &setup(Approach::VelocityObstacle, empty()),
+        None,
+        &mut frames,
+        true,
+    )
+    .unwrap();
+    let straight = run(
+        &setup(Approach::Default, empty()),
+        None,
+        &mut Vec::new(),
+        true,
+    )
+    .unwrap();
+    assert_eq!(vo.summary.outcome, Outcome::Reached);
+    assert_eq!(vo.summary.travel_time_s, straight.summary.travel_time_s);
+    assert_eq!(vo.summary.path_length_m, straight.summary.path_length_m);
+    // Consulted at every decision, it asks for the straight line at full speed.
+    let decisions: Vec<&DecisionMsg> = frames
+        .iter()
+        .filter_map(|f| match f {
+            Frame::Decision(d) => Some(d.as_ref()),
+            _ => None,
+        })
+        .collect();
+    assert!(!decisions.is_empty());
+    for d in decisions {
+        assert_eq!(d.source, DecisionSource::Planner);
+        assert_eq!((d.outputs.deviation_deg, d.outputs.accel), (0.0, 0.05));
+        assert!(d
+            .velocity_obstacle
+            .as_ref()
+            .is_some_and(|t| t.chosen_cost == 0.0));
+    }
 }
 
 #[test]
