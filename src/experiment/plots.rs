@@ -28,14 +28,24 @@ fn register_font() {
     });
 }
 
-const COLORS: [RGBColor; 6] = [
+const COLORS: [RGBColor; 7] = [
     RGBColor(120, 120, 120),
     RGBColor(214, 39, 40),
     RGBColor(255, 127, 14),
     RGBColor(31, 119, 180),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
+    RGBColor(23, 190, 207),
 ];
+
+/// `A4 ga-flc`; Approach 7 marked as not in the paper.
+fn approach_label(num: u8, name: &str) -> String {
+    if crate::control::Approach::parse(name).is_some_and(|a| !a.in_paper()) {
+        format!("A{num} {name} (not in the paper)")
+    } else {
+        format!("A{num} {name}")
+    }
+}
 
 fn color(approach_number: u8) -> RGBColor {
     COLORS[(approach_number.max(1) as usize - 1) % COLORS.len()]
@@ -231,7 +241,7 @@ fn travel_time<DB: DrawingBackend>(
                 c.stroke_width(2),
             ))
             .map_err(err)?
-            .label(format!("A{num} {name}"))
+            .label(approach_label(num, &name))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
         chart
             .draw_series(
@@ -336,8 +346,10 @@ fn paths<DB: DrawingBackend>(
     for r in sorted {
         let c = color(r.config.approach_number);
         let label = format!(
-            "A{} {} ({}, {:.1} s)",
-            r.config.approach_number, r.config.approach, r.summary.outcome, r.summary.travel_time_s
+            "{} ({}, {:.1} s)",
+            approach_label(r.config.approach_number, &r.config.approach),
+            r.summary.outcome,
+            r.summary.travel_time_s
         );
         chart
             .draw_series(LineSeries::new(robot_path(r), c.stroke_width(2)))
@@ -420,7 +432,7 @@ fn cpu<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, report: &Report) -> PRe
         chart
             .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
             .map_err(err)?
-            .label(format!("A{num} {name}"))
+            .label(approach_label(num, &name))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
         chart
             .draw_series(pts.iter().map(|p| Circle::new(*p, 3, c.filled())))

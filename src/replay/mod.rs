@@ -158,11 +158,11 @@ impl<'a> Run<'a> {
 pub struct Palette;
 
 impl Palette {
-    const ROBOT: [u32; 6] = [
-        0x1F77B4FF, 0xD62728FF, 0x9467BDFF, 0x17BECFFF, 0x8C564BFF, 0xE377C2FF,
+    const ROBOT: [u32; 7] = [
+        0x1F77B4FF, 0xD62728FF, 0x9467BDFF, 0x17BECFFF, 0x8C564BFF, 0xE377C2FF, 0xFF7F0EFF,
     ];
-    const SECOND: [u32; 6] = [
-        0xAEC7E8FF, 0xFF9896FF, 0xC5B0D5FF, 0x9EDAE5FF, 0xC49C94FF, 0xF7B6D2FF,
+    const SECOND: [u32; 7] = [
+        0xAEC7E8FF, 0xFF9896FF, 0xC5B0D5FF, 0x9EDAE5FF, 0xC49C94FF, 0xF7B6D2FF, 0xFFBB78FF,
     ];
     pub fn robot(i: usize) -> u32 {
         Self::ROBOT[i % Self::ROBOT.len()]

@@ -392,7 +392,9 @@ pub fn decision_markdown(run: &Run, d: &DecisionMsg, c: Option<&ConstraintsMsg>)
             fmt(&m.angle)
         );
     }
-    if d.fired_rules.is_empty() {
+    if let Some(v) = &d.velocity_obstacle {
+        vo_markdown(&mut s, v);
+    } else if d.fired_rules.is_empty() {
         let _ = writeln!(s, "fired rules: none ({})\n", d.source);
     } else {
         let _ = writeln!(s, "| rule | strength | consequents |\n|---|---|---|");
@@ -439,4 +441,52 @@ pub fn decision_markdown(run: &Run, d: &DecisionMsg, c: Option<&ConstraintsMsg>)
         }
     }
     s
+}
+
+/// The number of Approach 7's candidates the decision panel lists (with the chosen one).
+pub const VO_LISTED: usize = 6;
+
+/// Approach 7's decision as a table: the cheapest candidates it evaluated, and the chosen
+/// one if it is not among them.
+fn vo_markdown(s: &mut String, v: &crate::frame::VoTraceMsg) {
+    let _ = writeln!(
+        s,
+        "velocity obstacles of {:?} (within {:.1} m): {} of {} candidates evaluated{}\n",
+        v.considered,
+        v.range_m,
+        v.candidates.len(),
+        v.candidate_count,
+        if v.no_free_candidate {
+            ", **none free**: the latest conflict"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(
+        s,
+        "| | deviation | speed | cost | verdict |\n|---|---|---|---|---|"
+    );
+    let listed =
+        (0..v.candidates.len().min(VO_LISTED)).chain((v.chosen >= VO_LISTED).then_some(v.chosen));
+    for k in listed {
+        let c = &v.candidates[k];
+        let verdict = match (c.free, c.conflict, c.feasible, c.inside_field) {
+            (true, _, _, _) => "free".to_string(),
+            (_, _, false, _) => "infeasible".to_string(),
+            (_, _, _, false) => "leaves the field".to_string(),
+            (_, Some(k), _, _) => {
+                format!("obstacle #{} in {:.1} s", k.obstacle, k.time_to_conflict_s)
+            }
+            _ => "blocked".to_string(),
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {:+.0} deg | {:.3} m/s | {:.3} | {verdict} |",
+            if k == v.chosen { "**chosen**" } else { "" },
+            c.deviation_deg,
+            c.speed_mps,
+            c.cost
+        );
+    }
+    s.push('\n');
 }

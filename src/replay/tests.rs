@@ -247,6 +247,45 @@ fn planned_arrow_uses_the_controller_sign_convention() {
 }
 
 #[test]
+fn decision_text_lists_the_velocity_obstacle_candidates() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let r = record(
+        dir.path(),
+        Approach::VelocityObstacle,
+        16,
+        1_000_001,
+        "vo.mcap",
+    );
+    let run = Run::new(&r, "/n16/s1000001/velocity-obstacle".into(), 0);
+    let d = r
+        .decisions
+        .iter()
+        .find(|d| d.velocity_obstacle.as_ref().is_some_and(|v| v.chosen > 0))
+        .expect("a decision that rejected a cheaper candidate");
+    let v = d.velocity_obstacle.as_ref().expect("trace");
+    let text = decision_markdown(&run, d, None);
+    let chosen = &v.candidates[v.chosen];
+    assert!(
+        text.contains(&format!(
+            "| **chosen** | {:+.0} deg | {:.3} m/s |",
+            chosen.deviation_deg, chosen.speed_mps
+        )),
+        "{text}"
+    );
+    let rejected = &v.candidates[0];
+    let k = rejected
+        .conflict
+        .expect("the cheapest was blocked by an obstacle");
+    assert!(
+        text.contains(&format!(
+            "obstacle #{} in {:.1} s",
+            k.obstacle, k.time_to_conflict_s
+        )),
+        "{text}"
+    );
+}
+
+#[test]
 fn decision_text_lists_fired_rules_with_strengths() {
     let dir = tempfile::tempdir().expect("tempdir");
     let r = record(dir.path(), Approach::Flc, 16, 1_000_001, "flc.mcap");

@@ -131,7 +131,18 @@ fn constraint_checks_are_matched_by_name_not_position() {
 
 #[test]
 fn aspects_cover_every_decision_key_once() {
-    let v = serde_json::to_value(decision(0)).expect("json");
+    // With every optional trace present (Approach 7's is left out when absent).
+    let mut d = decision(0);
+    d.velocity_obstacle = Some(crate::frame::VoTraceMsg {
+        range_m: 3.2,
+        considered: vec![],
+        candidate_count: 1,
+        candidates: vec![],
+        chosen: 0,
+        chosen_cost: 0.0,
+        no_free_candidate: false,
+    });
+    let v = serde_json::to_value(d).expect("json");
     let mut keys: Vec<&str> = Aspect::DECISION
         .iter()
         .flat_map(|a| a.keys())

@@ -20,6 +20,7 @@ pub enum Aspect {
     Memberships,
     FiredRules,
     Potential,
+    VelocityObstacle,
     Outputs,
     Avoidance,
     Final,
@@ -30,7 +31,7 @@ pub enum Aspect {
 
 impl Aspect {
     /// The aspects of the decision message, in the order a diff reports them.
-    pub const DECISION: [Aspect; 11] = [
+    pub const DECISION: [Aspect; 12] = [
         Aspect::Time,
         Aspect::Position,
         Aspect::Candidates,
@@ -39,6 +40,7 @@ impl Aspect {
         Aspect::Memberships,
         Aspect::FiredRules,
         Aspect::Potential,
+        Aspect::VelocityObstacle,
         Aspect::Outputs,
         Aspect::Avoidance,
         Aspect::Final,
@@ -55,6 +57,7 @@ impl Aspect {
             Aspect::Memberships => &["memberships"],
             Aspect::FiredRules => &["fired_rules", "no_rule_fired"],
             Aspect::Potential => &["potential"],
+            Aspect::VelocityObstacle => &["velocity_obstacle"],
             Aspect::Outputs => &["outputs", "source"],
             Aspect::Avoidance => &["avoidance"],
             Aspect::Final => &[
@@ -78,6 +81,7 @@ impl Aspect {
             Aspect::Memberships => "memberships",
             Aspect::FiredRules => "fired_rules",
             Aspect::Potential => "potential",
+            Aspect::VelocityObstacle => "velocity_obstacle",
             Aspect::Outputs => "outputs",
             Aspect::Avoidance => "avoidance",
             Aspect::Final => "final",

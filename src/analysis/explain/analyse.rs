@@ -124,6 +124,7 @@ impl<'a> Ctx<'a> {
                 })
                 .collect(),
             potential: d.potential,
+            velocity_obstacle: d.velocity_obstacle.clone(),
             source: d.source.to_string(),
             outputs: d.outputs,
             correction_deg: a.correction_deg,
@@ -284,6 +285,31 @@ impl<'a> Ctx<'a> {
                     });
                 }
             }
+        }
+        // Velocity obstacles covering every candidate (Approach 7).
+        let blocked: Vec<&&DecisionMsg> = window
+            .iter()
+            .filter(|d| {
+                d.velocity_obstacle
+                    .as_ref()
+                    .is_some_and(|v| v.no_free_candidate)
+            })
+            .collect();
+        if !blocked.is_empty() {
+            let mut obstacles: Vec<u32> = blocked
+                .iter()
+                .flat_map(|d| {
+                    d.velocity_obstacle
+                        .iter()
+                        .flat_map(|v| v.considered.clone())
+                })
+                .collect();
+            obstacles.sort_unstable();
+            obstacles.dedup();
+            causes.push(DeadlockCause::NoFreeVelocity {
+                steps: blocked.iter().map(|d| d.step).collect(),
+                obstacles,
+            });
         }
         // Stalls.
         let stalls: Vec<&&DecisionMsg> = window.iter().filter(|d| is_stall(d.kind)).collect();

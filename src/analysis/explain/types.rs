@@ -32,6 +32,8 @@ pub struct StepAccount {
     pub others: Vec<RejectedObstacle>,
     pub fired_rules: Vec<RuleFiring>,
     pub potential: Option<PotentialMsg>,
+    /// Approach 7's candidates and choice.
+    pub velocity_obstacle: Option<VoTraceMsg>,
     /// `planner`, `no_critical_obstacle` or `no_rule_fired`.
     pub source: String,
     pub outputs: OutputsMsg,
@@ -173,6 +175,12 @@ pub enum DeadlockCause {
         attractive: f64,
         repulsive: f64,
         deviation_deg: f64,
+    },
+    /// Approach 7 found every candidate inside a velocity obstacle.
+    NoFreeVelocity {
+        steps: Vec<u32>,
+        /// The obstacles it considered in those steps.
+        obstacles: Vec<u32>,
     },
     /// The same obstacle was critical in successive steps.
     SameCritical { obstacle: u32, steps: Vec<u32> },

@@ -96,6 +96,15 @@ pub(crate) fn aspect_words(
             };
             format!("{} vs {}", f(a), f(b))
         }
+        Aspect::VelocityObstacle => {
+            let f = |d: &DecisionMsg| {
+                d.velocity_obstacle
+                    .as_ref()
+                    .map(vo_words)
+                    .unwrap_or_else(|| "no velocity obstacles".into())
+            };
+            format!("{} vs {}", f(a), f(b))
+        }
         Aspect::Candidates => {
             // Name the obstacle of the first differing candidate.
             let idx: Option<usize> = path
@@ -219,6 +228,8 @@ pub(crate) fn action_words(r: &Recording, d: &DecisionMsg) -> String {
             p.repulsive[0].hypot(p.repulsive[1]),
             p.total[0].hypot(p.total[1])
         ));
+    } else if let Some(v) = &d.velocity_obstacle {
+        parts.push(format!("weighed {} candidates", v.candidates.len()));
     } else if d.source == crate::frame::DecisionSource::NoRuleFired {
         parts.push("fired no rule".into());
     }

@@ -92,6 +92,14 @@ pub(crate) fn step_text(
             norm(p.total)
         ));
     }
+    if let Some(v) = &d.velocity_obstacle {
+        text.push(format!(
+            "  velocity obstacles of {:?} (within {:.1} m): {}",
+            v.considered,
+            v.range_m,
+            vo_words(v)
+        ));
+    }
     text.push(format!(
         "  outputs ({}): deviation {:.2} deg, acceleration {:.4} m/s^2",
         d.source, d.outputs.deviation_deg, d.outputs.accel
@@ -374,6 +382,9 @@ pub(crate) fn cause_words(c: &DeadlockCause) -> String {
         } => format!(
             "at step {step} the repulsion of {} ({repulsive:.3}) outweighed the attraction to G ({attractive:.3}) and asked for a {deviation_deg:.0} deg deviation",
             obstacle.map(|o| format!("obstacle {o}")).unwrap_or_else(|| "the obstacle".into())
+        ),
+        DeadlockCause::NoFreeVelocity { steps, obstacles } => format!(
+            "the velocity-obstacle planner found no free candidate in steps {steps:?} (velocity obstacles of {obstacles:?})"
         ),
         DeadlockCause::SameCritical { obstacle, steps } => format!(
             "obstacle {obstacle} was critical in successive steps {steps:?}"

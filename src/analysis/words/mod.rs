@@ -5,7 +5,9 @@
 pub(crate) mod diff;
 pub(crate) mod explain;
 
-use crate::frame::{DecisionMsg, EventKind, FiredRuleMsg, MembershipsMsg, StepKind, TermValue};
+use crate::frame::{
+    DecisionMsg, EventKind, FiredRuleMsg, MembershipsMsg, StepKind, TermValue, VoTraceMsg,
+};
 
 /// A distance in the words of the manual FLC's terms (boundaries halfway between the term
 /// peaks 0.1, 0.8, 1.5, 2.2 m).
@@ -35,6 +37,71 @@ pub fn angle_words(angle_deg: f64) -> &'static str {
     } else {
         "right"
     }
+}
+
+/// The obstacles that blocked the candidates cheaper than the chosen one, with how many each
+/// blocked and its earliest time to conflict, in order of obstacle id.
+pub fn vo_blockers(v: &VoTraceMsg) -> Vec<(u32, usize, f64)> {
+    let mut out: Vec<(u32, usize, f64)> = Vec::new();
+    for c in v.candidates.iter().take(v.chosen) {
+        if let Some(k) = c.conflict {
+            match out.iter_mut().find(|e| e.0 == k.obstacle) {
+                Some(e) => {
+                    e.1 += 1;
+                    e.2 = e.2.min(k.time_to_conflict_s);
+                }
+                None => out.push((k.obstacle, 1, k.time_to_conflict_s)),
+            }
+        }
+    }
+    out.sort_by_key(|e| e.0);
+    out
+}
+
+/// Approach 7's choice in words: `took 30 deg right at 0.200 m/s (cost 0.104 m/s) after 6
+/// cheaper candidates were blocked (obstacle 3: 6, first conflict in 4.1 s)`.
+pub fn vo_words(v: &VoTraceMsg) -> String {
+    let Some(c) = v.candidates.get(v.chosen) else {
+        return "weighed no candidate".into();
+    };
+    let mut s = format!(
+        "took {} at {:.3} m/s (cost {:.3} m/s)",
+        turn_words(c.deviation_deg),
+        c.speed_mps,
+        c.cost
+    );
+    if v.no_free_candidate {
+        s.push_str(&format!(
+            ", with no free candidate among {}: the latest conflict{}",
+            v.candidate_count,
+            c.conflict
+                .map(|k| format!(
+                    " (obstacle {} in {:.1} s)",
+                    k.obstacle, k.time_to_conflict_s
+                ))
+                .unwrap_or_default()
+        ));
+        return s;
+    }
+    let rejected = v.chosen;
+    if rejected > 0 {
+        let blockers: Vec<String> = vo_blockers(v)
+            .iter()
+            .map(|(o, n, t)| format!("obstacle {o}: {n}, first conflict in {t:.1} s"))
+            .collect();
+        let other = rejected - vo_blockers(v).iter().map(|e| e.1).sum::<usize>();
+        let mut why = blockers;
+        if other > 0 {
+            why.push(format!("{other} infeasible or leaving the field"));
+        }
+        s.push_str(&format!(
+            " after {rejected} cheaper candidate{} {} blocked ({})",
+            if rejected == 1 { "" } else { "s" },
+            if rejected == 1 { "was" } else { "were" },
+            why.join("; ")
+        ));
+    }
+    s
 }
 
 /// `31 deg left`, `12 deg right`, `straight`.
