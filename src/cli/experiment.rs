@@ -30,7 +30,7 @@ pub struct ExperimentArgs {
     /// Retrain the learned approaches instead of using the shipped knowledge bases.
     #[arg(long)]
     pub retrain: bool,
-    /// Approaches to run, comma-separated (default: all six).
+    /// Approaches to run, comma-separated (default: all seven, the paper's six and A7).
     #[arg(long, value_delimiter = ',')]
     pub approaches: Option<Vec<Approach>>,
     #[command(flatten)]
@@ -237,10 +237,10 @@ pub fn experiment(a: ExperimentArgs) -> anyhow::Result<Status> {
 }
 
 fn summarise(r: &report::Report) -> anyhow::Result<()> {
-    let mut s = String::from("  N  approach          reached  mean(s)  mean w/ failures  paper   stalls  deadlocks  CPU median us\n");
+    let mut s = String::from("  N  approach             reached  mean(s)  mean w/ failures  paper   stalls  deadlocks  CPU median us\n");
     for c in &r.table {
         s += &format!(
-            "{:>3}  A{} {:<15} {:>2}/{:<2}   {:>7}  {:>8.1}          {:>7}  {:>5}  {:>9}  {:>8.1}\n",
+            "{:>3}  A{} {:<18} {:>2}/{:<2}   {:>7}  {:>8.1}          {:>7}  {:>5}  {:>9}  {:>8.1}\n",
             c.obstacles,
             c.approach_number,
             c.approach,
@@ -304,7 +304,7 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
     let d = a.out.display();
     let seed = crate::world::test_seed(0);
     let n = a.obstacles;
-    // One scenario under all six approaches, overlaid in one Rerun recording.
+    // One scenario under all seven approaches, overlaid in one Rerun recording.
     let rrd = a.out.join(format!("demo-n{n}-s{seed}.rrd"));
     let recs: Vec<crate::record::Recording> = Approach::ALL
         .iter()
@@ -321,7 +321,7 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
     guide += "  report.md      the paper's Table 2 for these runs, next to the paper's numbers, and runs worth a look\n";
     guide += "  report.json, table2.csv, runs.csv, *.png, *.svg   the same as data and plots\n";
     guide += &format!(
-        "  {}   scenario {seed} under all six approaches, for the Rerun viewer (`rerun {}`)\n",
+        "  {}   scenario {seed} under all seven approaches (A7 is not in the paper), for the Rerun viewer (`rerun {}`)\n",
         rrd.display(),
         rrd.display()
     );
@@ -330,7 +330,7 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
     guide += &format!("  navrec explain {d}/default-n{n}-s{seed}.mcap\n");
     guide += &format!("  navrec diff {d}/default-n{n}-s{seed}.mcap {d}/ga-flc-n{n}-s{seed}.mcap\n");
     guide += &format!("  navrec replay {d}/*-n{n}-s{seed}.mcap        (needs the Rerun viewer: pip install rerun-sdk==0.36.3)\n");
-    guide += "  navrec experiment                             (the full comparison: 4 cases x 6 approaches x 20 scenarios)\n";
+    guide += "  navrec experiment                             (the full comparison: 4 cases x 7 approaches x 20 scenarios)\n";
     out(&guide)?;
     Ok(Status::Ok)
 }

@@ -53,7 +53,7 @@ pub enum Command {
     Experiment(experiment::ExperimentArgs),
     /// Write the report (Table 2, CSVs, plots) of a directory of recordings.
     Report(experiment::ReportArgs),
-    /// A small experiment on built-in defaults (N = 8, 5 scenarios, all six approaches), its
+    /// A small experiment on built-in defaults (N = 8, 5 scenarios, the six approaches and A7), its
     /// report and a guide to what to run next.
     Demo(experiment::DemoArgs),
     /// Compare two recordings of the same scenario decision by decision.

@@ -1,4 +1,4 @@
-//! The paper's experiment (section 4): all six approaches on the same test scenarios for
+//! The paper's experiment (section 4): all six approaches, and Approach 7 (not in the paper), on the same test scenarios for
 //! each N, one recording per run, then a report computed only from the recordings.
 
 pub mod plots;
