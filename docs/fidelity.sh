@@ -12,6 +12,8 @@ run() { echo "+ navrec $*" >&2; "$NAVREC" "$@" > /dev/null; }
 # The experiment (Table 2), shipped knowledge bases: Eq. 20 and travel-time fitness.
 run experiment -o "$OUT/eq20" --force
 run experiment -o "$OUT/travel-time" --kb-dir recordings/kb/travel-time --force
+# Approach 7 (not in the paper) with the sensing range of a whole step (docs/MODEL.md).
+run experiment --approaches velocity-obstacle --vo-range 6.4 -o "$OUT/a7-range-6.4" --force
 # Ablation. Avoidance, prediction and contacts act at run time: the shipped (revision 2)
 # knowledge bases are used, and each run records the mismatch with their training.
 run experiment -n 4,16 -o "$OUT/ablation-avoidance-all" --avoidance all --force

@@ -128,11 +128,16 @@ fn median(v: &mut [u64]) -> f64 {
 }
 
 fn decisions(out: &mut Vec<Figure>) -> Result<(), BenchError> {
-    for n in [4, 16] {
+    let cases = [
+        (Approach::Flc, 4),
+        (Approach::Flc, 16),
+        (Approach::VelocityObstacle, 16),
+    ];
+    for (approach, n) in cases {
         let scenarios = 10;
         let mut cpu = Vec::new();
         for i in 0..scenarios {
-            let s = setup(Approach::Flc, n, i)?;
+            let s = setup(approach, n, i)?;
             let mut frames: Vec<Frame> = Vec::new();
             let Ok(_) = sim::run(&s, None, &mut frames, true);
             cpu.extend(frames.iter().filter_map(|f| match f {
@@ -142,11 +147,11 @@ fn decisions(out: &mut Vec<Figure>) -> Result<(), BenchError> {
         }
         let count = cpu.len();
         out.push(figure(
-            &format!("whole decision at N = {n} (flc, median recorded CPU time)"),
+            &format!("whole decision at N = {n} ({approach}, median recorded CPU time)"),
             median(&mut cpu) / 1e3,
             "us",
             format!(
-                "{count} decisions of flc on test scenarios 0-{}",
+                "{count} decisions of {approach} on test scenarios 0-{}",
                 scenarios - 1
             ),
         ));

@@ -274,3 +274,27 @@ fn fuzzy_rejects_impossible_inputs() {
         "invalid value",
     );
 }
+
+#[test]
+fn impossible_velocity_obstacle_parameters() {
+    let d = tmpdir();
+    let out = d.path().join("vo.mcap");
+    for (flag, value, needle) in [
+        ("--vo-step-deg", "120", "deviation step"),
+        ("--vo-step-deg", "0", "above zero"),
+        ("--vo-range", "nan", "above zero"),
+        ("--vo-accels", "0", "--vo-accels"),
+    ] {
+        let o = navrec(&[
+            "record",
+            "-a",
+            "a7",
+            flag,
+            value,
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_fails(&o, needle);
+    }
+    assert!(!out.exists());
+}

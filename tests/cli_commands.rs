@@ -68,11 +68,18 @@ fn record_accepts_paper_aliases_and_prints_json() {
 #[test]
 fn equal_runs_give_identical_bytes_without_cpu_timing() {
     let d = tmpdir();
-    let a = record_cli(d.path(), "flc", 16, 7);
-    let b_dir = d.path().join("b");
-    std::fs::create_dir(&b_dir).unwrap();
-    let b = record_cli(&b_dir, "flc", 16, 7);
-    assert_eq!(std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+    // Approach 7 too: its decisions (candidates, conflicts, choice) are deterministic.
+    for approach in ["flc", "velocity-obstacle"] {
+        let a = record_cli(d.path(), approach, 16, 7);
+        let b_dir = d.path().join(format!("b-{approach}"));
+        std::fs::create_dir(&b_dir).unwrap();
+        let b = record_cli(&b_dir, approach, 16, 7);
+        assert_eq!(
+            std::fs::read(a).unwrap(),
+            std::fs::read(b).unwrap(),
+            "{approach}"
+        );
+    }
 }
 
 #[test]

@@ -52,6 +52,7 @@ fn mcap_round_trip_gives_the_same_messages() {
         (Approach::Flc, 16, 3),
         (Approach::PotentialField, 8, 1),
         (Approach::Default, 12, 9),
+        (Approach::VelocityObstacle, 16, 3),
     ] {
         let frames = run_frames(a, n, seed);
         let p = d.path().join("rt.mcap");
@@ -187,7 +188,12 @@ fn positions_are_the_integral_of_the_recorded_speed_profile() {
 fn every_step_satisfies_its_constraints_or_is_flagged() {
     let mut flagged = 0;
     for seed in 0..15 {
-        for a in [Approach::Default, Approach::Flc, Approach::PotentialField] {
+        for a in [
+            Approach::Default,
+            Approach::Flc,
+            Approach::PotentialField,
+            Approach::VelocityObstacle,
+        ] {
             let frames = run_frames(a, 16, seed);
             let events: Vec<&EventMsg> = frames
                 .iter()
