@@ -196,6 +196,26 @@ fn recordings_with_inconsistent_content_are_refused_naming_topic_index_and_field
     });
     let e = Recording::read(&huge).unwrap_err().to_string();
     assert!(e.contains("/robot/state message 0, field turn_rate"), "{e}");
+    // Approach 7's chosen candidate outside the evaluated ones (the replay would index it).
+    let vo = d.path().join("vo.mcap");
+    let mut frames = frames_of(&setup(
+        navrec::control::Approach::VelocityObstacle,
+        4,
+        1000000,
+    ));
+    for x in frames.iter_mut() {
+        if let Frame::Decision(dm) = x {
+            let v = dm.velocity_obstacle.as_mut().expect("A7 records its trace");
+            v.chosen = v.candidates.len();
+            break;
+        }
+    }
+    write(&vo, &frames);
+    let e = Recording::read(&vo).unwrap_err().to_string();
+    assert!(
+        e.contains("/planner/decision message 0, field velocity_obstacle.chosen"),
+        "{e}"
+    );
     // A non-ASCII knowledge-base id reaches diff's brief(): no panic.
     let accented = edited(d.path(), "accented.mcap", |f| {
         if let Frame::Config(c) = &mut f[0] {

@@ -205,6 +205,30 @@ pub fn check(r: &Parts) -> Result<Vec<Problem>, Problem> {
                 )?;
             }
         }
+        if let Some(v) = &d.velocity_obstacle {
+            if v.chosen >= v.candidates.len() || v.candidates.len() > v.candidate_count {
+                return Err(problem(
+                    topic,
+                    i,
+                    "velocity_obstacle.chosen",
+                    format!(
+                        "candidate {} of {} evaluated ({} in the set)",
+                        v.chosen,
+                        v.candidates.len(),
+                        v.candidate_count
+                    ),
+                ));
+            }
+            for (k, id) in v.considered.iter().enumerate() {
+                known(topic, i, &format!("velocity_obstacle.considered[{k}]"), *id)?;
+            }
+            for (k, c) in v.candidates.iter().enumerate() {
+                if let Some(x) = c.conflict {
+                    let field = format!("velocity_obstacle.candidates[{k}].conflict.obstacle");
+                    known(topic, i, &field, x.obstacle)?;
+                }
+            }
+        }
         for (k, f) in d.fired_rules.iter().enumerate() {
             if f.rule >= 20 {
                 return Err(problem(

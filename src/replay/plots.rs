@@ -469,7 +469,9 @@ fn vo_markdown(s: &mut String, v: &crate::frame::VoTraceMsg) {
     let listed =
         (0..v.candidates.len().min(VO_LISTED)).chain((v.chosen >= VO_LISTED).then_some(v.chosen));
     for k in listed {
-        let c = &v.candidates[k];
+        let Some(c) = v.candidates.get(k) else {
+            continue;
+        };
         let verdict = match (c.free, c.conflict, c.feasible, c.inside_field) {
             (true, _, _, _) => "free".to_string(),
             (_, _, false, _) => "infeasible".to_string(),
