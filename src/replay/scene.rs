@@ -39,6 +39,10 @@ const CANDIDATE: u32 = 0xFF9F1CFF;
 const SEARCH: u32 = 0x6FA8DC80;
 const PLANNED: u32 = 0x3C78D8FF;
 const CORRECTED: u32 = 0x00B050FF;
+const VO_FREE: u32 = 0x00B05099;
+const VO_BLOCKED: u32 = 0xE0303099;
+/// Cruise speed drawn at the direction arrows' length, m/s (a_max dT / 4).
+const VO_FULL_SPEED_MPS: f64 = 0.2;
 
 fn p32(p: Vec2) -> [f32; 2] {
     [p.x as f32, p.y as f32]
@@ -275,6 +279,18 @@ fn pose_arrows(p: &PoseSample, d: Option<&DecisionMsg>, color: u32, out: &mut Ar
     };
     let arrow = |a: f64| p32(unit(a) * DIRECTION_ARROW_M);
     let corrected = d.avoidance.correction_applied;
+    // Approach 7: every candidate velocity it evaluated, scaled by its cruise speed (full
+    // speed = the direction arrows' length), blocked ones red, free ones green.
+    let mut extra = 0;
+    if let Some(v) = &d.velocity_obstacle {
+        for c in &v.candidates {
+            let dir = apply_deviation(d.goal_bearing, c.deviation_deg);
+            let scale = DIRECTION_ARROW_M * c.speed_mps / VO_FULL_SPEED_MPS;
+            let color = if c.free { VO_FREE } else { VO_BLOCKED };
+            out.push(p32(unit(dir) * scale), at, color, 0.5, String::new());
+            extra += 1;
+        }
+    }
     out.push(arrow(d.goal_bearing), at, GREY, 0.75, String::new());
     out.push(
         arrow(apply_deviation(d.goal_bearing, d.outputs.deviation_deg)),
@@ -297,7 +313,7 @@ fn pose_arrows(p: &PoseSample, d: Option<&DecisionMsg>, color: u32, out: &mut Ar
             String::new()
         },
     );
-    4
+    4 + extra
 }
 
 /// Arrow instances of a set of rows.
