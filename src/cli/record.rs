@@ -13,7 +13,8 @@ use crate::world::Scenario;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Approach: default, flc, nn-flc, ga-flc, ga-anfis, potential-field (or a1..a6).
+    /// Approach: default, flc, nn-flc, ga-flc, ga-anfis, potential-field (or a1..a6), or
+    /// velocity-obstacle (a7, not in the paper).
     #[arg(long, short = 'a')]
     pub approach: Approach,
     /// Number of obstacles N (0-64; the paper's cases are 4, 8, 12, 16).
