@@ -15,7 +15,7 @@ use crate::math::Vec2;
 use crate::params::{ModelParams, RobotParams};
 use crate::robot::{alignment, Phase, RobotState, StepPlan};
 use crate::world::{ObstacleSnapshot, ObstacleTrajectory, Scenario};
-use stages::Contacts;
+use stages::{Avoided, Contacts, Executed, Planned, Sensed};
 
 /// Everything that defines a run.
 #[derive(Debug, Clone)]
@@ -273,11 +273,41 @@ impl<'a> Sim<'a> {
         Ok(st)
     }
 
+    /// The decision of a step: sense -> plan -> avoid -> execute.
+    fn decide(&self, step: u32, st: &RunState) -> (Sensed, Planned, Avoided, Executed) {
+        let sensed = self.sense(step, st.t, &st.robot);
+        let planned = self.plan(&sensed);
+        let avoided = self.avoid(&sensed, &planned);
+        let executed = self.execute(&sensed, &planned, &avoided);
+        (sensed, planned, avoided, executed)
+    }
+
     /// One time step: sense -> plan -> avoid -> execute -> emit -> verify -> move.
     fn step<S: FrameSink>(&self, sink: &mut S, st: &mut RunState) -> Result<(), S::Error> {
         let model = &self.setup.model;
         let step = st.step;
-        let sensed = self.sense(step, st.t, &st.robot);
+        // The decision's CPU time: sensing with the critical-obstacle search, the planner,
+        // the avoidance and the step's plan with its checks, as the robot makes it. A
+        // recorded run times the unrecorded decision (the same, bit for bit) and then makes
+        // it again with its trace, so that the recorder's bookkeeping is not counted.
+        let (sensed, planned, avoided, executed, cpu_ns) = if self.setup.cpu_timing {
+            let quiet = Sim {
+                record: false,
+                ..*self
+            };
+            let started = Instant::now();
+            let decision = quiet.decide(step, st);
+            let cpu_ns = started.elapsed().as_nanos() as u64;
+            let (s, p, a, e) = if self.record {
+                self.decide(step, st)
+            } else {
+                decision
+            };
+            (s, p, a, e, cpu_ns)
+        } else {
+            let (s, p, a, e) = self.decide(step, st);
+            (s, p, a, e, 0)
+        };
         if self.record {
             sink.emit(Frame::Obstacles(obstacles_msg(
                 step,
@@ -285,15 +315,6 @@ impl<'a> Sim<'a> {
                 &sensed.snapshot,
             )))?;
         }
-        let started = Instant::now();
-        let planned = self.plan(&sensed);
-        let avoided = self.avoid(&sensed, &planned);
-        let executed = self.execute(&sensed, &planned, &avoided);
-        let cpu_ns = if self.setup.cpu_timing {
-            started.elapsed().as_nanos() as u64
-        } else {
-            0
-        };
         st.cpu.push(cpu_ns);
         st.stats.push(StepStat {
             step,
