@@ -106,7 +106,8 @@ fn every_recorded_message_validates_against_its_schema() {
     let d = tmpdir();
     let p = record_cli(d.path(), "flc", 16, 1000003);
     let q = record_cli(d.path(), "potential-field", 16, 1000004);
-    for path in [p, q] {
+    let v = record_cli(d.path(), "velocity-obstacle", 16, 1000001);
+    for path in [p, q, v] {
         let raw = navrec::record::read_mcap_messages(&path, "run").unwrap();
         let mut validators = std::collections::BTreeMap::new();
         for (topic, _, schema) in navrec::frame::schemas() {
