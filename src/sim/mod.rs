@@ -141,7 +141,31 @@ pub fn run<S: FrameSink>(
             &owned
         }
     };
-    Sim::new(setup, traj, record).run(sink)
+    Sim::new(setup, traj, record).run(sink, None, &mut |_| {})
+}
+
+/// A run paused at the start of a step, before its sensing: everything a run carries from
+/// one step to the next. Resuming it under a controller gives, bit for bit, the run of that
+/// controller from the start, provided the controller answers as the paused run's did at
+/// every consultation before the step (training's decision trees see to that).
+#[derive(Debug, Clone)]
+pub struct Checkpoint(RunState);
+
+/// An unrecorded run from `from` (None: from the start) to its end, handing
+/// `at_consultation` a checkpoint before every step whose planner is consulted (the steps
+/// with a critical obstacle, the first from `from` on included). `traj` is the scenario's
+/// trajectory. The result is that of [`run`] unrecorded from the start.
+pub fn run_unrecorded(
+    setup: &RunSetup,
+    traj: &ObstacleTrajectory,
+    from: Option<&Checkpoint>,
+    mut at_consultation: impl FnMut(Checkpoint),
+) -> RunResult {
+    let mut hook = |st: &RunState| at_consultation(Checkpoint(st.clone()));
+    match Sim::new(setup, traj, false).run(&mut NullSink, from.map(|c| c.0.clone()), &mut hook) {
+        Ok(r) => r,
+        Err(never) => match never {},
+    }
 }
 
 /// One run in progress: the setup, the obstacles' motion and the search parameters.
@@ -227,14 +251,26 @@ impl<'a> Sim<'a> {
         }
     }
 
-    fn run<S: FrameSink>(&self, sink: &mut S) -> Result<RunResult, S::Error> {
+    /// The run from `from` (None: from the start, with its configuration and alignment),
+    /// `at_consultation` seeing the state before every step whose planner is consulted.
+    fn run<S: FrameSink>(
+        &self,
+        sink: &mut S,
+        from: Option<RunState>,
+        at_consultation: &mut impl FnMut(&RunState),
+    ) -> Result<RunResult, S::Error> {
         let model = &self.setup.model;
-        if self.record {
-            sink.emit(Frame::Config(Box::new(self.setup.config())))?;
-        }
-        let mut st = self.align(sink)?;
+        let mut st = match from {
+            Some(st) => st,
+            None => {
+                if self.record {
+                    sink.emit(Frame::Config(Box::new(self.setup.config())))?;
+                }
+                self.align(sink)?
+            }
+        };
         while st.outcome.is_none() && st.step < model.max_steps {
-            self.step(sink, &mut st)?;
+            self.step(sink, &mut st, at_consultation)?;
         }
         self.finish(sink, st)
     }
@@ -274,10 +310,19 @@ impl<'a> Sim<'a> {
     }
 
     /// One time step: sense -> plan -> avoid -> execute -> emit -> verify -> move.
-    fn step<S: FrameSink>(&self, sink: &mut S, st: &mut RunState) -> Result<(), S::Error> {
+    fn step<S: FrameSink>(
+        &self,
+        sink: &mut S,
+        st: &mut RunState,
+        at_consultation: &mut impl FnMut(&RunState),
+    ) -> Result<(), S::Error> {
         let model = &self.setup.model;
         let step = st.step;
         let sensed = self.sense(step, st.t, &st.robot);
+        if sensed.observation.is_some() {
+            // Sensing changes nothing: `st` is still the state before the step.
+            at_consultation(st);
+        }
         if self.record {
             sink.emit(Frame::Obstacles(obstacles_msg(
                 step,

@@ -8,14 +8,17 @@
 //! every planner. The tree stores, for each sequence of outputs seen so far, the next
 //! observation or the run's final statistics, so that a candidate whose outputs repeat a
 //! known sequence (bit for bit) is evaluated with a few planner calls instead of a
-//! simulation. Results are exactly those of simulating; only the time differs.
+//! simulation. A candidate that leaves the known sequences at some node is simulated only
+//! from there: the tree keeps, for a bounded number of its nodes, the run paused before the
+//! node's step (a [`Checkpoint`]), and the run resumes from the deepest one on the
+//! candidate's path. Results are exactly those of simulating; only the time differs.
 
 use rayon::prelude::*;
 
 use crate::control::{Approach, Controller, Observation};
 use crate::frame::{NullSink, Outcome};
 use crate::params::{ModelParams, RobotParams};
-use crate::sim::{self, RunResult, RunSetup};
+use crate::sim::{self, Checkpoint, RunResult, RunSetup};
 use crate::world::{training_seed, ObstacleTrajectory, Scenario, TRAINING_SCENARIOS};
 
 use super::{FitnessKind, TrainError};
@@ -38,6 +41,9 @@ pub const FAILURE_PENALTY_S: f64 = 100.0;
 /// past it is cleared and restarted with the newest run, so it follows the population as
 /// it converges; memory stays under about 60 MB per 100 scenarios.
 pub const MAX_TREE_NODES: usize = 4096;
+/// Largest number of checkpoints a decision tree keeps (each about 1 kB: memory stays under
+/// about 100 MB per 100 scenarios); nodes past it resume from an ancestor's.
+pub const MAX_TREE_CHECKPOINTS: usize = 1024;
 
 /// One training scenario, ready to run.
 pub struct TrainingScenario {
@@ -127,6 +133,20 @@ impl TrainingSet {
             Ok(r) => r,
             Err(never) => match never {},
         }
+    }
+
+    /// Simulates `controller` on scenario `i` (no recording) from `from` (None: from the
+    /// start), handing `at_consultation` a checkpoint before every consulted step
+    /// ([`sim::run_unrecorded`]).
+    pub fn run_from(
+        &self,
+        i: usize,
+        controller: &Controller,
+        from: Option<&Checkpoint>,
+        at_consultation: impl FnMut(Checkpoint),
+    ) -> RunResult {
+        let setup = self.setup(i, controller.clone());
+        sim::run_unrecorded(&setup, &self.scenarios[i].trajectory, from, at_consultation)
     }
 
     /// Simulates `controller` on every scenario in parallel; results in scenario order.
@@ -285,25 +305,46 @@ enum Node {
 #[derive(Debug, Clone, Default)]
 struct DecisionTree {
     nodes: Vec<Node>,
+    /// The run paused before each decision node's step, for at most
+    /// [`MAX_TREE_CHECKPOINTS`] nodes (indexed like `nodes`).
+    checkpoints: Vec<Option<Box<Checkpoint>>>,
+    kept: usize,
+}
+
+/// Where a candidate's path through a tree ends.
+enum Lookup<'t> {
+    /// The run is known.
+    Known(RunStats),
+    /// The run leaves the tree: simulate it, from the deepest checkpoint on its path if any.
+    Miss(Option<&'t Checkpoint>),
 }
 
 impl DecisionTree {
-    /// Follows the planner's answers from the root; the stats if the run is known.
-    fn lookup(&self, controller: &Controller, accel_max: f64) -> Option<RunStats> {
+    /// Follows the planner's answers from the root.
+    fn lookup(&self, controller: &Controller, accel_max: f64) -> Lookup<'_> {
         let mut i = 0usize;
+        let mut resume = None;
         loop {
-            match self.nodes.get(i)? {
-                Node::Done(s) => return Some(*s),
-                Node::Decision { obs, children } => {
+            match self.nodes.get(i) {
+                None => return Lookup::Miss(resume),
+                Some(Node::Done(s)) => return Lookup::Known(*s),
+                Some(Node::Decision { obs, children }) => {
+                    if let Some(c) = self.checkpoints[i].as_deref() {
+                        resume = Some(c);
+                    }
                     let k = key(controller.outputs(obs, accel_max));
-                    i = children.iter().find(|c| c.0 == k)?.1 as usize;
+                    match children.iter().find(|c| c.0 == k) {
+                        Some(c) => i = c.1 as usize,
+                        None => return Lookup::Miss(resume),
+                    }
                 }
             }
         }
     }
 
-    /// Adds a simulated run's path (its consultations in order).
-    fn insert(&mut self, run: &RunResult, stats: RunStats) {
+    /// Adds a simulated run's path (its consultations in order) and the checkpoints taken
+    /// before its last `checkpoints.len()` consultations.
+    fn insert(&mut self, run: &RunResult, stats: RunStats, checkpoints: Vec<Checkpoint>) {
         let path: Vec<(Observation, Key)> = run
             .steps
             .iter()
@@ -318,12 +359,26 @@ impl DecisionTree {
         };
         if self.nodes.len() + path.len() + 1 > MAX_TREE_NODES {
             self.nodes.clear();
+            self.checkpoints.clear();
+            self.kept = 0;
         }
         if self.nodes.is_empty() {
             self.nodes.push(node_at(0));
+            self.checkpoints.push(None);
         }
+        // Path index of the first checkpoint (the run resumed after the earlier ones).
+        let first = path.len().saturating_sub(checkpoints.len());
+        let mut checkpoints = checkpoints.into_iter();
         let mut i = 0usize;
         for (k, (_, kk)) in path.iter().enumerate() {
+            if k >= first {
+                if let Some(c) = checkpoints.next() {
+                    if self.checkpoints[i].is_none() && self.kept < MAX_TREE_CHECKPOINTS {
+                        self.checkpoints[i] = Some(Box::new(c));
+                        self.kept += 1;
+                    }
+                }
+            }
             let next = self.nodes.len() as u32;
             let Node::Decision { children, .. } = &mut self.nodes[i] else {
                 return; // inconsistent with the tree: cannot happen for a deterministic sim
@@ -333,6 +388,7 @@ impl DecisionTree {
                 None => {
                     children.push((*kk, next));
                     self.nodes.push(node_at(k + 1));
+                    self.checkpoints.push(None);
                     i = next as usize;
                 }
             }
@@ -375,13 +431,15 @@ impl<'a> Evaluator<'a> {
                 let stats = candidates
                     .iter()
                     .map(|c| {
-                        if let Some(s) = tree.lookup(c, accel_max) {
-                            return s;
-                        }
+                        let from = match tree.lookup(c, accel_max) {
+                            Lookup::Known(s) => return s,
+                            Lookup::Miss(from) => from,
+                        };
                         sims += 1;
-                        let run = set.run(i, c);
+                        let mut checkpoints = Vec::new();
+                        let run = set.run_from(i, c, from, |cp| checkpoints.push(cp));
                         let s = RunStats::of(&run, &set.robot);
-                        tree.insert(&run, s);
+                        tree.insert(&run, s, checkpoints);
                         s
                     })
                     .collect();
