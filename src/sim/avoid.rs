@@ -393,9 +393,15 @@ pub fn first_contact(
             .map(|s| s.end().0)
             .unwrap_or_else(Vec2::zeros)
     };
+    let provable = t_end <= traj.horizon();
     for i in 0..traj.len() {
         let r = robot_radius + traj.radius(i);
         if (start - traj.position(i, plan.t0)).norm() - r - reach > BOUND_SLACK_M {
+            continue;
+        }
+        if provable && stays_clear(plan, &dirs, traj, i, r) {
+            // The gap is positive over the whole motion: the advancement below would only
+            // find positive gaps.
             continue;
         }
         let mut t = plan.t0;
@@ -431,6 +437,88 @@ pub fn first_contact(
         }
     }
     hit
+}
+
+/// Margin by which [`stays_clear`] must prove the gap positive, m: far above the round-off
+/// of its bounds (O(1e-13)) and of the obstacles' straightness (O(1e-8) over a run).
+const PROOF_SLACK_M: f64 = 1e-6;
+
+/// Halvings of a segment piece in [`stays_clear`] before it gives up (pieces of 1/64 of a
+/// segment at most).
+const PROOF_DEPTH: u32 = 6;
+
+/// Whether the robot's motion under `plan` (`dirs`: the unit vectors of its segments' start
+/// headings) stays more than [`PROOF_SLACK_M`] away from contact with obstacle `i`
+/// (`r`: the sum of both radii) over the whole plan; false when that is not proven (the
+/// caller then checks exactly). On a piece of a segment the robot's position is within
+/// `A h^2 / 8` of its chord (`A` the bound on its acceleration: `|a|` on a straight line,
+/// `v w` on an arc, 0 in place) and the obstacle's within its largest distance from its
+/// own chord at the bends of its path, so the distance of the two chords' relative motion
+/// (exact for two linear motions) less both is a lower bound of the true distance. Pieces
+/// whose bound fails are halved, down to [`PROOF_DEPTH`].
+fn stays_clear(
+    plan: &StepPlan,
+    dirs: &[Vec2],
+    traj: &ObstacleTrajectory,
+    i: usize,
+    r: f64,
+) -> bool {
+    plan.segments.iter().zip(dirs).all(|(s, &d)| {
+        let accel = if s.turn_rate_rps == 0.0 {
+            s.accel_mps2.abs()
+        } else if s.v0_mps > 0.0 {
+            s.v0_mps * s.turn_rate_rps.abs()
+        } else {
+            0.0
+        };
+        let robot = |t: f64| s.at_dir(t - s.t0, d).0;
+        let t1 = s.t0 + s.duration;
+        piece_clear(
+            &robot,
+            accel,
+            traj,
+            i,
+            r,
+            (s.t0, robot(s.t0)),
+            (t1, robot(t1)),
+            0,
+        )
+    })
+}
+
+/// [`stays_clear`] on one piece `[a.0, b.0]` of a segment, with the robot's positions at
+/// its ends.
+#[allow(clippy::too_many_arguments)]
+fn piece_clear(
+    robot: &impl Fn(f64) -> Vec2,
+    accel: f64,
+    traj: &ObstacleTrajectory,
+    i: usize,
+    r: f64,
+    a: (f64, Vec2),
+    b: (f64, Vec2),
+    depth: u32,
+) -> bool {
+    let h = b.0 - a.0;
+    if h <= 0.0 {
+        return (a.1 - traj.position(i, a.0)).norm() - r > PROOF_SLACK_M;
+    }
+    let (oa, ob) = (traj.position(i, a.0), traj.position(i, b.0));
+    let bend = traj
+        .bends_between(i, a.0, b.0)
+        .map(|t| (traj.position(i, t) - (oa + (ob - oa) * ((t - a.0) / h))).norm())
+        .fold(0.0, f64::max);
+    let bound = min_distance_sq_linear(a.1, b.1, oa, ob).sqrt() - accel * h * h / 8.0 - bend;
+    if bound - r > PROOF_SLACK_M {
+        return true;
+    }
+    if depth >= PROOF_DEPTH {
+        return false;
+    }
+    let tm = a.0 + 0.5 * h;
+    let m = (tm, robot(tm));
+    piece_clear(robot, accel, traj, i, r, a, m, depth + 1)
+        && piece_clear(robot, accel, traj, i, r, m, b, depth + 1)
 }
 
 #[cfg(test)]
@@ -531,6 +619,53 @@ mod tests {
         assert!(
             (cw - brute).abs() < 0.02,
             "walls {cw} vs brute force {brute}"
+        );
+    }
+
+    #[test]
+    fn stays_clear_only_when_a_fine_scan_finds_no_contact() {
+        // A turning step (deceleration, arc, acceleration, cruise) against obstacles that
+        // cross its path at many offsets, some bouncing off the wall at x = 20.
+        let r = RobotParams::default();
+        let m = ModelParams::default();
+        let s = RobotState {
+            pos: Vec2::new(14.0, 10.0),
+            heading_rad: 0.0,
+            speed_mps: 0.2,
+        };
+        let req = StepRequest {
+            t0: 0.0,
+            heading_rad: 0.6,
+            accel_mps2: 0.05,
+            stop_at: None,
+        };
+        let plan = plan_step(&s, &req, &r, &m);
+        let dirs: Vec<Vec2> = plan
+            .segments
+            .iter()
+            .map(|s| crate::math::unit(s.heading0_rad))
+            .collect();
+        let (mut proven, mut touching) = (0, 0);
+        for k in 0..60 {
+            let x = 11.0 + 0.14 * k as f64;
+            let sc = one_obstacle(x, 12.8, 0.15, -0.12, 0.3);
+            let traj = ObstacleTrajectory::new(&sc, 20.0, 0.05, 20.0);
+            let rsum = r.radius_m + 0.3;
+            let min_gap = (0..=16000)
+                .map(|j| {
+                    let t = j as f64 * 0.001;
+                    (plan.at(t).0 - traj.position(0, t)).norm() - rsum
+                })
+                .fold(f64::INFINITY, f64::min);
+            if stays_clear(&plan, &dirs, &traj, 0, rsum) {
+                proven += 1;
+                assert!(min_gap > 0.0, "x {x}: proven clear, min gap {min_gap}");
+            }
+            touching += usize::from(min_gap <= 0.0);
+        }
+        assert!(
+            proven > 10 && touching > 3,
+            "{proven} proven, {touching} touching"
         );
     }
 

@@ -33,7 +33,15 @@ pub struct ObstacleTrajectory {
     states: Vec<(Vec2, Vec2)>,
     /// Upper bound on any obstacle's speed (kinetic energy is conserved).
     speed_bound: f64,
+    /// Per obstacle, the grid indices where its interpolated path bends (the displacement
+    /// of the sub-step changes, by a bounce), ascending: between two of them it is a
+    /// straight line at constant speed (up to round-off, [`VERTEX_TOLERANCE_M`] a sub-step).
+    vertices: Vec<Vec<u32>>,
 }
+
+/// Change of an obstacle's displacement over a sub-step, per axis, below which its path is
+/// taken not to bend, m (round-off on positions of O(10) m is O(1e-15)).
+pub const VERTEX_TOLERANCE_M: f64 = 1e-12;
 
 impl ObstacleTrajectory {
     /// Integrates the scenario's obstacles from 0 to at least `horizon_secs`.
@@ -70,6 +78,7 @@ impl ObstacleTrajectory {
             );
             states.extend(bodies.iter().map(|b| (b.p, b.v)));
         }
+        let vertices = (0..n).map(|i| vertices(&states, n, i, steps)).collect();
         Self {
             ids: scenario.obstacles.iter().map(|o| o.id).collect(),
             radii: scenario.obstacles.iter().map(|o| o.radius).collect(),
@@ -78,7 +87,20 @@ impl ObstacleTrajectory {
             steps,
             states,
             speed_bound,
+            vertices,
         }
+    }
+
+    /// Times strictly between `ta` and `tb` at which obstacle `i`'s path bends: on every
+    /// interval between them (and `ta`, `tb`) [`ObstacleTrajectory::position`] is linear in
+    /// time, within [`VERTEX_TOLERANCE_M`] per sub-step (times up to the horizon).
+    pub fn bends_between(&self, i: usize, ta: f64, tb: f64) -> impl Iterator<Item = f64> + '_ {
+        let v = &self.vertices[i];
+        let first = v.partition_point(|&k| k as f64 * self.dt <= ta);
+        v[first..]
+            .iter()
+            .map(|&k| k as f64 * self.dt)
+            .take_while(move |&t| t < tb)
     }
 
     /// Number of obstacles.
@@ -176,6 +198,25 @@ impl ObstacleTrajectory {
     pub fn dt(&self) -> f64 {
         self.dt
     }
+}
+
+/// The grid indices where obstacle `i`'s displacement per sub-step leaves the one at the
+/// last bend by more than [`VERTEX_TOLERANCE_M`] on an axis.
+fn vertices(states: &[(Vec2, Vec2)], n: usize, i: usize, steps: usize) -> Vec<u32> {
+    let disp = |k: usize| states[(k + 1) * n + i].0 - states[k * n + i].0;
+    let mut out = Vec::new();
+    let Some(mut anchor) = (steps > 0).then(|| disp(0)) else {
+        return out;
+    };
+    for k in 1..steps {
+        let d = disp(k);
+        let dd = d - anchor;
+        if dd.x.abs() > VERTEX_TOLERANCE_M || dd.y.abs() > VERTEX_TOLERANCE_M {
+            out.push(k as u32);
+            anchor = d;
+        }
+    }
+    out
 }
 
 const MAX_EVENTS_PER_SUBSTEP: usize = 10_000;
