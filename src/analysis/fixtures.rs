@@ -49,7 +49,7 @@ pub fn decision(step: u32) -> DecisionMsg {
 /// A check (`ok` as an upper bound).
 pub fn check(name: &str, value: f64, limit: f64) -> ConstraintCheck {
     ConstraintCheck {
-        name: name.into(),
+        name: name.to_string().into(),
         value,
         limit,
         ok: value <= limit,

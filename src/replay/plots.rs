@@ -45,7 +45,7 @@ pub const LOWER_BOUNDS: [&str; 5] = [
 /// none where that is not a finite number or the limit is zero (the field clearance: its
 /// value stays in the decision panel).
 pub fn limit_ratio(c: &ConstraintCheck) -> Option<f64> {
-    let r = if LOWER_BOUNDS.contains(&c.name.as_str()) {
+    let r = if LOWER_BOUNDS.contains(&c.name.as_ref()) {
         c.limit / c.value
     } else {
         c.value / c.limit
@@ -243,7 +243,7 @@ pub fn plotted_checks(rec: &crate::record::Recording) -> Vec<String> {
         .iter()
         .flat_map(|m| &m.checks)
         .filter(|c| limit_ratio(c).is_some())
-        .map(|c| c.name.clone())
+        .map(|c| c.name.to_string())
         .collect();
     names.sort();
     names.dedup();

@@ -155,7 +155,7 @@ fn lower_bound_checks_are_the_ones_violated_from_below() {
             .flat_map(|c| &c.checks)
             .filter(|k| !k.ok)
         {
-            if LOWER_BOUNDS.contains(&k.name.as_str()) {
+            if LOWER_BOUNDS.contains(&k.name.as_ref()) {
                 assert!(k.value < k.limit, "{}: {k:?}", p.display());
                 seen.0 += 1;
             } else {
@@ -174,7 +174,7 @@ fn lower_bound_checks_are_the_ones_violated_from_below() {
 #[test]
 fn limit_ratio_is_one_at_the_limit_and_above_one_when_violated() {
     let check = |name: &str, value: f64, limit: f64| crate::robot::ConstraintCheck {
-        name: name.into(),
+        name: name.to_string().into(),
         value,
         limit,
         ok: true,

@@ -1,6 +1,8 @@
 //! The kinematic and dynamic constraint checks of a planned step (SPEC 4): value, limit,
 //! whether it holds.
 
+use std::borrow::Cow;
+
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -9,7 +11,10 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct ConstraintCheck {
     /// Name, e.g. `steering_rate_dps`.
-    pub name: String,
+    // Borrowed for the simulator's own checks, so that planning a step allocates no names
+    // (the doc line above is the schema's description: the recorded schema stays the same);
+    // owned when read back.
+    pub name: Cow<'static, str>,
     /// Value the plan reaches.
     pub value: f64,
     /// The limit (upper bound unless the name ends in `_min`).
@@ -18,17 +23,17 @@ pub struct ConstraintCheck {
 }
 
 impl ConstraintCheck {
-    pub(crate) fn upper(name: &str, value: f64, limit: f64) -> Self {
+    pub(crate) fn upper(name: &'static str, value: f64, limit: f64) -> Self {
         Self {
-            name: name.to_string(),
+            name: Cow::Borrowed(name),
             value,
             limit,
             ok: value <= limit + 1e-9,
         }
     }
-    pub(crate) fn lower(name: &str, value: f64, limit: f64) -> Self {
+    pub(crate) fn lower(name: &'static str, value: f64, limit: f64) -> Self {
         Self {
-            name: name.to_string(),
+            name: Cow::Borrowed(name),
             value,
             limit,
             ok: value >= limit - 1e-9,

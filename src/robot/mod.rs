@@ -114,6 +114,20 @@ impl StepPlan {
         self.checks.iter().find(|c| !c.ok)
     }
 
+    /// The points of [`StepPlan::samples`], without collecting them.
+    pub fn sample_points(&self, max_dt: f64) -> impl Iterator<Item = (f64, Vec2)> + '_ {
+        let inner = self.segments.iter().flat_map(move |s| {
+            let n = ((s.duration / max_dt).ceil() as usize).max(1);
+            let dir0 = unit(s.heading0_rad);
+            (0..n).map(move |i| {
+                let tau = s.duration * i as f64 / n as f64;
+                (s.t0 + tau, s.at_dir(tau, dir0).0)
+            })
+        });
+        let end = self.segments.last().map(|s| (s.t0 + s.duration, s.end().0));
+        inner.chain(end)
+    }
+
     /// The number of [`StepPlan::samples`].
     fn samples_len(&self, max_dt: f64) -> usize {
         self.segments
@@ -126,17 +140,7 @@ impl StepPlan {
     /// Samples of (t, position) along the plan, at most `max_dt` apart, plus the end.
     pub fn samples(&self, max_dt: f64) -> Vec<(f64, Vec2)> {
         let mut out = Vec::with_capacity(self.samples_len(max_dt));
-        for s in &self.segments {
-            let n = ((s.duration / max_dt).ceil() as usize).max(1);
-            let dir0 = unit(s.heading0_rad);
-            for i in 0..n {
-                let tau = s.duration * i as f64 / n as f64;
-                out.push((s.t0 + tau, s.at_dir(tau, dir0).0));
-            }
-        }
-        if let Some(s) = self.segments.last() {
-            out.push((s.t0 + s.duration, s.end().0));
-        }
+        out.extend(self.sample_points(max_dt));
         out
     }
 }

@@ -396,8 +396,7 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
     let lo = model.field_margin_m + robot.radius_m;
     let hi = model.field_m - model.field_margin_m - robot.radius_m;
     let clearance = plan
-        .samples(0.5)
-        .iter()
+        .sample_points(0.5)
         .map(|(_, p)| (p.x - lo).min(hi - p.x).min(p.y - lo).min(hi - p.y))
         .fold(f64::INFINITY, f64::min);
     plan.checks

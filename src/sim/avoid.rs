@@ -125,17 +125,19 @@ pub fn search(
     let n = (model.avoidance_max_deg / model.avoidance_step_deg).floor() as usize;
     for k in 1..=n {
         let mag = k as f64 * model.avoidance_step_deg;
-        let mut pair: Vec<(f64, StepPlan, Vec<usize>, f64)> = [-mag, mag]
-            .into_iter()
-            .map(|c| {
-                let p = plan_for(c);
-                let (cf, mc) = conflicts(&p, record);
-                (c, p, cf, mc)
-            })
-            .collect();
         let ok = |p: &StepPlan, cf: &[usize]| {
             cf.is_empty() && p.inside_field() && p.kinematically_feasible()
         };
+        let mut pair = [-mag, mag].map(|c| {
+            let p = plan_for(c);
+            // Unrecorded, the conflicts of a direction that is out anyway are never read.
+            let (cf, mc) = if record || ok(&p, &[]) {
+                conflicts(&p, record)
+            } else {
+                (Vec::new(), f64::INFINITY)
+            };
+            (c, p, cf, mc)
+        });
         if !record && pair.iter().all(|(_, p, cf, _)| ok(p, cf)) {
             // Both sides free: the larger clearance decides, so compute it.
             for e in pair.iter_mut() {

@@ -339,7 +339,7 @@ impl Sim<'_> {
                 events.push(ev(
                     crit_id,
                     EventData::StallInfeasible {
-                        constraint: violation.map(|c| c.name),
+                        constraint: violation.map(|c| c.name.into_owned()),
                     },
                 ));
             }

@@ -301,7 +301,12 @@ impl<'a> Ctx<'a> {
                 .iter()
                 .filter_map(|d| self.constraints.get(&d.step))
                 .filter(|c| c.plan_rejected)
-                .flat_map(|c| c.checks.iter().filter(|k| !k.ok).map(|k| k.name.clone()))
+                .flat_map(|c| {
+                    c.checks
+                        .iter()
+                        .filter(|k| !k.ok)
+                        .map(|k| k.name.to_string())
+                })
                 .collect();
             violated.sort();
             violated.dedup();
@@ -466,7 +471,7 @@ pub fn binding_constraint(c: &ConstraintsMsg) -> Option<BindingConstraint> {
             let margin = if k.ok { gap } else { -gap };
             let scale = k.limit.abs().max(k.value.abs()).max(1e-12);
             BindingConstraint {
-                name: k.name.clone(),
+                name: k.name.to_string(),
                 value: k.value,
                 limit: k.limit,
                 ok: k.ok,
