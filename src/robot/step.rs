@@ -395,11 +395,74 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
     ));
     let lo = model.field_margin_m + robot.radius_m;
     let hi = model.field_m - model.field_margin_m - robot.radius_m;
-    let clearance = plan
-        .sample_points(0.5)
-        .map(|(_, p)| (p.x - lo).min(hi - p.x).min(p.y - lo).min(hi - p.y))
-        .fold(f64::INFINITY, f64::min);
+    let clearance = field_clearance(&plan, 0.5, lo, hi);
     plan.checks
         .push(ConstraintCheck::lower(FIELD_CHECK, clearance, 0.0));
     plan
+}
+
+/// The smallest distance to the walls `lo`, `hi` (on both axes) over the points of
+/// [`StepPlan::samples`]`(max_dt)`, bit for bit, reading on a straight segment whose speed
+/// stays non-negative only its first and last sample: there the distance along the line
+/// grows from one sample to the next (by about 0.1 mm at least, far above round-off),
+/// each coordinate is a monotone function of it in floating point too (a product and a
+/// sum with fixed operands), and so is each wall term, whose extremes are then at the ends.
+fn field_clearance(plan: &StepPlan, max_dt: f64, lo: f64, hi: f64) -> f64 {
+    let wall = |p: Vec2| (p.x - lo).min(hi - p.x).min(p.y - lo).min(hi - p.y);
+    let mut best = f64::INFINITY;
+    for s in &plan.segments {
+        let n = ((s.duration / max_dt).ceil() as usize).max(1);
+        let dir0 = unit(s.heading0_rad);
+        let at = |i: usize| wall(s.at_dir(s.duration * i as f64 / n as f64, dir0).0);
+        let monotone = s.turn_rate_rps == 0.0
+            && s.v0_mps >= 0.0
+            && s.v0_mps + s.accel_mps2 * s.duration >= 0.0;
+        if monotone {
+            best = best.min(at(0)).min(at(n - 1));
+        } else {
+            for i in 0..n {
+                best = best.min(at(i));
+            }
+        }
+    }
+    if let Some(s) = plan.segments.last() {
+        best = best.min(wall(s.end().0));
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn field_clearance_is_the_minimum_over_every_sample() {
+        let (r, m) = (RobotParams::default(), ModelParams::default());
+        let (lo, hi) = (0.075, 19.925);
+        let mut n = 0;
+        for k in 0..400 {
+            let f = k as f64;
+            let state = RobotState {
+                pos: Vec2::new(0.5 + (f * 0.37) % 19.0, 0.5 + (f * 0.61) % 19.0),
+                heading_rad: (f * 0.9) % 6.2 - 3.1,
+                speed_mps: [0.0, 0.05, 0.2][k % 3],
+            };
+            let req = StepRequest {
+                t0: 4.0 + f,
+                heading_rad: (f * 1.3) % 6.2 - 3.1,
+                accel_mps2: 0.005 + (f * 0.007) % 0.045,
+                stop_at: (k % 5 == 0).then(|| Vec2::new(19.0, 19.0)),
+            };
+            let plan = plan_step(&state, &req, &r, &m);
+            let full = plan
+                .samples(0.5)
+                .iter()
+                .map(|(_, p)| (p.x - lo).min(hi - p.x).min(p.y - lo).min(hi - p.y))
+                .fold(f64::INFINITY, f64::min);
+            let fast = field_clearance(&plan, 0.5, lo, hi);
+            assert_eq!(fast.to_bits(), full.to_bits(), "plan {k}: {fast} vs {full}");
+            n += plan.segments.len();
+        }
+        assert!(n > 1000);
+    }
 }
