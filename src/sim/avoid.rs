@@ -2,7 +2,7 @@
 //! ground-truth collision check over continuous time.
 
 use crate::frame::{AvoidanceMsg, BlockedDirection};
-use crate::math::Vec2;
+use crate::math::{unit, Vec2};
 use crate::params::{ModelParams, Prediction};
 use crate::robot::StepPlan;
 use crate::world::{ObstacleSnapshot, ObstacleTrajectory};
@@ -44,9 +44,23 @@ pub fn conflicts_of(
         let samples = samples.get_or_insert_with(|| plan.samples(model.prediction_sample_secs));
         predicted_clearance(&pred, samples, &snapshot[i], robot_radius)
     };
+    let mut dirs: Option<Vec<Vec2>> = None;
+    let mut proven = |i: usize, threshold: f64| {
+        let dirs = dirs
+            .get_or_insert_with(|| plan.segments.iter().map(|s| unit(s.heading0_rad)).collect());
+        prediction_clears(
+            plan,
+            dirs,
+            &pred,
+            &snapshot[i],
+            robot_radius,
+            model.prediction_sample_secs,
+            threshold,
+        )
+    };
     if !need_min {
         for &i in checked {
-            if bound(i) < margin && exact(i) < margin {
+            if bound(i) < margin && !proven(i, margin) && exact(i) < margin {
                 conflicts.push(i);
             }
         }
@@ -65,6 +79,10 @@ pub fn conflicts_of(
         if b > min_clear && b >= margin {
             // Every later obstacle has a larger bound: none can conflict or lower the minimum.
             break;
+        }
+        if proven(i, margin.max(min_clear)) {
+            // Neither a conflict nor below the minimum so far.
+            continue;
         }
         let c = exact(i);
         min_clear = min_clear.min(c);
@@ -452,12 +470,7 @@ const PROOF_DEPTH: u32 = 6;
 /// Whether the robot's motion under `plan` (`dirs`: the unit vectors of its segments' start
 /// headings) stays more than [`PROOF_SLACK_M`] away from contact with obstacle `i`
 /// (`r`: the sum of both radii) over the whole plan; false when that is not proven (the
-/// caller then checks exactly). On a piece of a segment the robot's position is within
-/// `A h^2 / 8` of its chord (`A` the bound on its acceleration: `|a|` on a straight line,
-/// `v w` on an arc, 0 in place) and the obstacle's within its largest distance from its
-/// own chord at the bends of its path, so the distance of the two chords' relative motion
-/// (exact for two linear motions) less both is a lower bound of the true distance. Pieces
-/// whose bound fails are halved, down to [`PROOF_DEPTH`].
+/// caller then checks exactly).
 fn stays_clear(
     plan: &StepPlan,
     dirs: &[Vec2],
@@ -465,62 +478,142 @@ fn stays_clear(
     i: usize,
     r: f64,
 ) -> bool {
+    let bend_error = |ta: f64, tb: f64, oa: Vec2, ob: Vec2| {
+        traj.bends_between(i, ta, tb)
+            .map(|t| (traj.position(i, t) - (oa + (ob - oa) * ((t - ta) / (tb - ta)))).norm())
+            .fold(0.0, f64::max)
+    };
+    motion_clears(
+        plan,
+        dirs,
+        |t| traj.position(i, t),
+        bend_error,
+        |_| 0.0,
+        r + PROOF_SLACK_M,
+    )
+}
+
+/// Whether [`predicted_clearance`] of obstacle `o` against `plan`'s samples every
+/// `sample_secs` provably exceeds `threshold` (by [`PROOF_SLACK_M`]): the samples' polyline
+/// is within `A hs^2 / 8` of the exact motion on a segment whose samples are `hs` apart, so
+/// the proof of [`motion_clears`] against the predicted motion, with that as its extra
+/// margin, bounds the clearance from below.
+fn prediction_clears(
+    plan: &StepPlan,
+    dirs: &[Vec2],
+    pred: &Predictor,
+    o: &ObstacleSnapshot,
+    robot_radius: f64,
+    sample_secs: f64,
+    threshold: f64,
+) -> bool {
+    let Some(t_end) = plan.segments.last().map(|s| s.t0 + s.duration) else {
+        return false;
+    };
+    let extra = |s: &crate::robot::Segment| {
+        let hs = s.duration / ((s.duration / sample_secs).ceil()).max(1.0);
+        segment_accel_bound(s) * hs * hs / 8.0
+    };
+    let threshold = threshold + robot_radius + o.radius + PROOF_SLACK_M;
+    if !pred.bounces_before(o, t_end) {
+        let at = |t: f64| o.pos + o.vel * (t - pred.t0);
+        return motion_clears(plan, dirs, at, |_, _, _, _| 0.0, extra, threshold);
+    }
+    let mut pieces = Vec::new();
+    pred.pieces(o, t_end, &mut pieces);
+    let at = |t: f64| {
+        let k = pieces.iter().rposition(|q| q.t <= t).unwrap_or(0);
+        let q = pieces[k];
+        q.p + q.v * (t - q.t)
+    };
+    let bend_error = |ta: f64, tb: f64, oa: Vec2, ob: Vec2| {
+        pieces
+            .iter()
+            .filter(|q| q.t > ta && q.t < tb)
+            .map(|q| (at(q.t) - (oa + (ob - oa) * ((q.t - ta) / (tb - ta)))).norm())
+            .fold(0.0, f64::max)
+    };
+    motion_clears(plan, dirs, at, bend_error, extra, threshold)
+}
+
+/// Whether the distance between the robot's motion under `plan` and an obstacle's centre
+/// moving as `obstacle(t)` provably exceeds `threshold` plus, on each segment, `extra(s)`
+/// over the whole plan. `bend_error(ta, tb, o(ta), o(tb))` bounds the obstacle's distance
+/// from its chord over `[ta, tb]` (0 where its motion is linear). On a piece of a segment
+/// the robot's position is within `A h^2 / 8` of its chord (`A` the bound on its
+/// acceleration: `|a|` on a straight line, `v w` on an arc, 0 in place), so the distance of
+/// the two chords' relative motion (exact for two linear motions) less both errors is a
+/// lower bound of the true distance. Pieces whose bound fails are halved, down to
+/// [`PROOF_DEPTH`].
+fn motion_clears(
+    plan: &StepPlan,
+    dirs: &[Vec2],
+    obstacle: impl Fn(f64) -> Vec2,
+    bend_error: impl Fn(f64, f64, Vec2, Vec2) -> f64,
+    extra: impl Fn(&crate::robot::Segment) -> f64,
+    threshold: f64,
+) -> bool {
     plan.segments.iter().zip(dirs).all(|(s, &d)| {
-        let accel = if s.turn_rate_rps == 0.0 {
-            s.accel_mps2.abs()
-        } else if s.v0_mps > 0.0 {
-            s.v0_mps * s.turn_rate_rps.abs()
-        } else {
-            0.0
+        let proof = Proof {
+            robot: |t: f64| s.at_dir(t - s.t0, d).0,
+            accel: segment_accel_bound(s),
+            obstacle: &obstacle,
+            bend_error: &bend_error,
+            threshold: threshold + extra(s),
         };
-        let robot = |t: f64| s.at_dir(t - s.t0, d).0;
         let t1 = s.t0 + s.duration;
-        piece_clear(
-            &robot,
-            accel,
-            traj,
-            i,
-            r,
-            (s.t0, robot(s.t0)),
-            (t1, robot(t1)),
-            0,
-        )
+        proof.piece((s.t0, (proof.robot)(s.t0)), (t1, (proof.robot)(t1)), 0)
     })
 }
 
-/// [`stays_clear`] on one piece `[a.0, b.0]` of a segment, with the robot's positions at
-/// its ends.
-#[allow(clippy::too_many_arguments)]
-fn piece_clear(
-    robot: &impl Fn(f64) -> Vec2,
+/// The bound on the robot's acceleration along a segment, m/s^2: `|a|` on a straight line,
+/// `v w` (centripetal) on an arc at constant speed, 0 for a rotation in place.
+fn segment_accel_bound(s: &crate::robot::Segment) -> f64 {
+    if s.turn_rate_rps == 0.0 {
+        s.accel_mps2.abs()
+    } else if s.v0_mps > 0.0 {
+        s.v0_mps * s.turn_rate_rps.abs()
+    } else {
+        0.0
+    }
+}
+
+/// One segment's part of [`motion_clears`].
+struct Proof<R, O, B> {
+    robot: R,
     accel: f64,
-    traj: &ObstacleTrajectory,
-    i: usize,
-    r: f64,
-    a: (f64, Vec2),
-    b: (f64, Vec2),
-    depth: u32,
-) -> bool {
-    let h = b.0 - a.0;
-    if h <= 0.0 {
-        return (a.1 - traj.position(i, a.0)).norm() - r > PROOF_SLACK_M;
+    obstacle: O,
+    bend_error: B,
+    threshold: f64,
+}
+
+impl<R, O, B> Proof<R, O, B>
+where
+    R: Fn(f64) -> Vec2,
+    O: Fn(f64) -> Vec2,
+    B: Fn(f64, f64, Vec2, Vec2) -> f64,
+{
+    /// The proof on the piece `[a.0, b.0]`, with the robot's positions at its ends.
+    fn piece(&self, a: (f64, Vec2), b: (f64, Vec2), depth: u32) -> bool {
+        let h = b.0 - a.0;
+        let oa = (self.obstacle)(a.0);
+        if h <= 0.0 {
+            return (a.1 - oa).norm() > self.threshold;
+        }
+        let ob = (self.obstacle)(b.0);
+        let bound = min_distance_sq_linear(a.1, b.1, oa, ob).sqrt()
+            - self.accel * h * h / 8.0
+            - (self.bend_error)(a.0, b.0, oa, ob);
+        if bound > self.threshold {
+            return true;
+        }
+        if depth >= PROOF_DEPTH {
+            return false;
+        }
+        let tm = a.0 + 0.5 * h;
+        let m = (tm, (self.robot)(tm));
+        self.piece(a, m, depth + 1) && self.piece(m, b, depth + 1)
     }
-    let (oa, ob) = (traj.position(i, a.0), traj.position(i, b.0));
-    let bend = traj
-        .bends_between(i, a.0, b.0)
-        .map(|t| (traj.position(i, t) - (oa + (ob - oa) * ((t - a.0) / h))).norm())
-        .fold(0.0, f64::max);
-    let bound = min_distance_sq_linear(a.1, b.1, oa, ob).sqrt() - accel * h * h / 8.0 - bend;
-    if bound - r > PROOF_SLACK_M {
-        return true;
-    }
-    if depth >= PROOF_DEPTH {
-        return false;
-    }
-    let tm = a.0 + 0.5 * h;
-    let m = (tm, robot(tm));
-    piece_clear(robot, accel, traj, i, r, a, m, depth + 1)
-        && piece_clear(robot, accel, traj, i, r, m, b, depth + 1)
 }
 
 #[cfg(test)]
@@ -624,29 +717,36 @@ mod tests {
         );
     }
 
+    /// A step from `pos` at 0.2 m/s heading +x, starting at `t0`, that turns to `heading_rad`
+    /// (deceleration, arc, acceleration, cruise), with its segments' start directions.
+    fn turning_step(
+        pos: Vec2,
+        t0: f64,
+        heading_rad: f64,
+        accel_mps2: f64,
+    ) -> (StepPlan, Vec<Vec2>) {
+        let s = RobotState {
+            pos,
+            heading_rad: 0.0,
+            speed_mps: 0.2,
+        };
+        let req = StepRequest {
+            t0,
+            heading_rad,
+            accel_mps2,
+            stop_at: None,
+        };
+        let plan = plan_step(&s, &req, &RobotParams::default(), &ModelParams::default());
+        let dirs = plan.segments.iter().map(|s| unit(s.heading0_rad)).collect();
+        (plan, dirs)
+    }
+
     #[test]
     fn stays_clear_only_when_a_fine_scan_finds_no_contact() {
         // A turning step (deceleration, arc, acceleration, cruise) against obstacles that
         // cross its path at many offsets, some bouncing off the wall at x = 20.
         let r = RobotParams::default();
-        let m = ModelParams::default();
-        let s = RobotState {
-            pos: Vec2::new(14.0, 10.0),
-            heading_rad: 0.0,
-            speed_mps: 0.2,
-        };
-        let req = StepRequest {
-            t0: 0.0,
-            heading_rad: 0.6,
-            accel_mps2: 0.05,
-            stop_at: None,
-        };
-        let plan = plan_step(&s, &req, &r, &m);
-        let dirs: Vec<Vec2> = plan
-            .segments
-            .iter()
-            .map(|s| crate::math::unit(s.heading0_rad))
-            .collect();
+        let (plan, dirs) = turning_step(Vec2::new(14.0, 10.0), 0.0, 0.6, 0.05);
         let (mut proven, mut touching) = (0, 0);
         for k in 0..60 {
             let x = 11.0 + 0.14 * k as f64;
@@ -669,6 +769,46 @@ mod tests {
             proven > 10 && touching > 3,
             "{proven} proven, {touching} touching"
         );
+    }
+
+    #[test]
+    fn prediction_clears_only_above_the_predicted_clearance() {
+        let r = RobotParams::default();
+        let m = ModelParams::default();
+        let (plan, dirs) = turning_step(Vec2::new(15.0, 10.0), 3.0, -0.7, 0.04);
+        let samples = plan.samples(m.prediction_sample_secs);
+        let mut proven = 0;
+        for k in 0..200 {
+            let f = k as f64;
+            // Around the path, some heading into the wall at x = 20 (a predicted bounce).
+            let o = ObstacleSnapshot {
+                id: 0,
+                pos: Vec2::new(14.0 + (f * 0.37) % 5.5, 6.0 + (f * 0.53) % 5.0),
+                vel: Vec2::new(0.2 * ((f * 0.7).cos()), 0.2 * ((f * 0.7).sin())),
+                radius: 0.25 + (f * 0.11) % 0.5,
+            };
+            for field in [Some(20.0), None] {
+                let pred = Predictor { t0: 3.0, field };
+                let exact = predicted_clearance(&pred, &samples, &o, r.radius_m);
+                for thr in [0.05, 0.3, exact - 0.01] {
+                    let p = prediction_clears(
+                        &plan,
+                        &dirs,
+                        &pred,
+                        &o,
+                        r.radius_m,
+                        m.prediction_sample_secs,
+                        thr,
+                    );
+                    assert!(
+                        !p || exact > thr,
+                        "obstacle {k}: proven above {thr}, is {exact}"
+                    );
+                    proven += usize::from(p);
+                }
+            }
+        }
+        assert!(proven > 100, "{proven}");
     }
 
     #[test]
