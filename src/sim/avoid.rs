@@ -414,12 +414,16 @@ pub fn first_contact(
             .unwrap_or_else(Vec2::zeros)
     };
     let provable = t_end <= traj.horizon();
+    let length = plan.length();
     for i in 0..traj.len() {
         let r = robot_radius + traj.radius(i);
         if (start - traj.position(i, plan.t0)).norm() - r - reach > BOUND_SLACK_M {
             continue;
         }
-        if provable && stays_clear(plan, &dirs, traj, i, r) {
+        if provable
+            && (path_distance(start, traj, i, plan.t0, t_end) - r - length > PROOF_SLACK_M
+                || stays_clear(plan, &dirs, traj, i, r))
+        {
             // The gap is positive over the whole motion: the advancement below would only
             // find positive gaps.
             continue;
@@ -466,6 +470,20 @@ const PROOF_SLACK_M: f64 = 1e-6;
 /// Halvings of a segment piece in [`stays_clear`] before it gives up (pieces of 1/64 of a
 /// segment at most).
 const PROOF_DEPTH: u32 = 6;
+
+/// The distance from `p` to obstacle `i`'s path from `ta` to `tb` (a polyline through its
+/// bends): a robot that stays within its path length of `p` (its start) comes no closer to
+/// the obstacle than this less that length.
+fn path_distance(p: Vec2, traj: &ObstacleTrajectory, i: usize, ta: f64, tb: f64) -> f64 {
+    let mut from = traj.position(i, ta);
+    let mut best = f64::INFINITY;
+    for t in traj.bends_between(i, ta, tb).chain(std::iter::once(tb)) {
+        let to = traj.position(i, t);
+        best = best.min(min_distance_sq_linear(p, p, from, to));
+        from = to;
+    }
+    best.sqrt()
+}
 
 /// Whether the robot's motion under `plan` (`dirs`: the unit vectors of its segments' start
 /// headings) stays more than [`PROOF_SLACK_M`] away from contact with obstacle `i`
