@@ -18,10 +18,10 @@ pub struct Predictor {
 
 /// One straight piece of a predicted obstacle path: from `t` on, `p + v (t' - t)`.
 #[derive(Debug, Clone, Copy)]
-struct Piece {
-    t: f64,
-    p: Vec2,
-    v: Vec2,
+pub(crate) struct Piece {
+    pub(crate) t: f64,
+    pub(crate) p: Vec2,
+    pub(crate) v: Vec2,
 }
 
 impl Predictor {
@@ -47,7 +47,7 @@ impl Predictor {
 
     /// Whether the predicted path bounces off a wall before `t_end` (no allocation: most
     /// obstacles do not bounce within a step).
-    fn bounces_before(&self, o: &ObstacleSnapshot, t_end: f64) -> bool {
+    pub(crate) fn bounces_before(&self, o: &ObstacleSnapshot, t_end: f64) -> bool {
         let Some(f) = self.field else { return false };
         let (lo, hi) = (o.radius, f - o.radius);
         let horizon = t_end - self.t0;
@@ -60,7 +60,7 @@ impl Predictor {
 
     /// The predicted path from `t0` to `t_end` as straight pieces, the first starting at
     /// `t0`, one more after every wall bounce.
-    fn pieces(&self, o: &ObstacleSnapshot, t_end: f64, out: &mut Vec<Piece>) {
+    pub(crate) fn pieces(&self, o: &ObstacleSnapshot, t_end: f64, out: &mut Vec<Piece>) {
         out.clear();
         let mut cur = Piece {
             t: self.t0,
@@ -224,7 +224,7 @@ pub fn first_conflict(
 
 /// Squared `math::min_distance_linear` (the minimum of the square roots is the square root
 /// of the minimum, bit for bit, so callers take one root at the end).
-fn min_distance_sq_linear(a0: Vec2, a1: Vec2, b0: Vec2, b1: Vec2) -> f64 {
+pub(crate) fn min_distance_sq_linear(a0: Vec2, a1: Vec2, b0: Vec2, b1: Vec2) -> f64 {
     let d0 = a0 - b0;
     let dd = (a1 - a0) - (b1 - b0);
     let denom = dd.norm_squared();
