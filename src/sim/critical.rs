@@ -22,18 +22,25 @@ pub struct SearchParams {
 }
 
 /// Picks the critical obstacle for a robot at `pos` heading `heading_rad` with velocity `vel`.
+/// With `trace` false (an unrecorded run) the verdicts are not kept (`candidates` is empty)
+/// and an obstacle too far away is rejected without its angle; the critical obstacle is the
+/// same.
 pub fn select(
     pos: Vec2,
     heading_rad: f64,
     vel: Vec2,
     obstacles: &[ObstacleSnapshot],
     p: &SearchParams,
+    trace: bool,
 ) -> Selection {
-    let mut candidates = Vec::with_capacity(obstacles.len());
+    let mut candidates = Vec::with_capacity(if trace { obstacles.len() } else { 0 });
     let mut best: Option<(usize, f64)> = None;
     for (i, o) in obstacles.iter().enumerate() {
         let rel = o.pos - pos;
         let gap = rel.norm() - o.radius - p.robot_radius_m;
+        if !trace && gap >= p.extended_radius_m {
+            continue;
+        }
         let axis_angle = controller_angle_deg(heading_rad, bearing(rel));
         // (v_O - v_R) . (p_R - p_O) > 0: the obstacle closes in on the robot.
         let closing = if rel.norm() > 0.0 {
@@ -52,6 +59,9 @@ pub fn select(
         };
         if reason.is_none() && best.is_none_or(|(_, g)| gap < g) {
             best = Some((i, gap));
+        }
+        if !trace {
+            continue;
         }
         candidates.push(CandidateMsg {
             id: o.id,
@@ -107,7 +117,7 @@ mod tests {
             obs(3, 7.0, 5.5, -0.1, 0.0), // ahead-left, closing
             obs(4, 6.5, 4.8, -0.1, 0.0), // ahead-right, closing, nearer
         ];
-        let s = select(pos, 0.0, vel, &list, &P);
+        let s = select(pos, 0.0, vel, &list, &P, true);
         let r: Vec<_> = s.candidates.iter().map(|c| c.reason).collect();
         assert_eq!(r[0], Some(RejectReason::OutsideCone));
         assert_eq!(r[1], Some(RejectReason::MovingAway));
@@ -115,6 +125,9 @@ mod tests {
         assert_eq!(r[3], Some(RejectReason::NotNearest));
         assert_eq!(r[4], None);
         assert_eq!(s.critical, Some(4));
+        let untraced = select(pos, 0.0, vel, &list, &P, false);
+        assert_eq!(untraced.critical, Some(4));
+        assert!(untraced.candidates.is_empty());
         assert!(s.candidates[4].accepted);
         assert!(s.candidates[3].axis_angle_deg < 0.0, "left is negative");
     }
@@ -127,6 +140,7 @@ mod tests {
             Vec2::new(0.2, 0.0),
             &[obs(0, 2.0, 0.0, 0.0, 0.0)],
             &P,
+            true,
         );
         assert_eq!(s.critical, Some(0));
     }
@@ -134,7 +148,7 @@ mod tests {
     #[test]
     fn no_obstacles_no_critical() {
         assert_eq!(
-            select(Vec2::zeros(), 0.0, Vec2::zeros(), &[], &P).critical,
+            select(Vec2::zeros(), 0.0, Vec2::zeros(), &[], &P, true).critical,
             None
         );
     }

@@ -107,8 +107,14 @@ impl Sim<'_> {
     pub(super) fn sense(&self, step: u32, t: f64, state: &RobotState) -> Sensed {
         let snapshot = self.traj.snapshot(t);
         let vel = unit(state.heading_rad) * state.speed_mps;
-        let selection =
-            critical::select(state.pos, state.heading_rad, vel, &snapshot, &self.search);
+        let selection = critical::select(
+            state.pos,
+            state.heading_rad,
+            vel,
+            &snapshot,
+            &self.search,
+            self.record,
+        );
         let goal_bearing = bearing(self.goal - state.pos);
         let robot_radius = self.setup.robot.radius_m;
         let observation = selection.critical.map(|i| {
