@@ -78,7 +78,7 @@ impl ObstacleTrajectory {
             );
             states.extend(bodies.iter().map(|b| (b.p, b.v)));
         }
-        let vertices = (0..n).map(|i| vertices(&states, n, i, steps)).collect();
+        let vertices = vertices(&states, n, steps);
         Self {
             ids: scenario.obstacles.iter().map(|o| o.id).collect(),
             radii: scenario.obstacles.iter().map(|o| o.radius).collect(),
@@ -200,20 +200,24 @@ impl ObstacleTrajectory {
     }
 }
 
-/// The grid indices where obstacle `i`'s displacement per sub-step leaves the one at the
-/// last bend by more than [`VERTEX_TOLERANCE_M`] on an axis.
-fn vertices(states: &[(Vec2, Vec2)], n: usize, i: usize, steps: usize) -> Vec<u32> {
-    let disp = |k: usize| states[(k + 1) * n + i].0 - states[k * n + i].0;
-    let mut out = Vec::new();
-    let Some(mut anchor) = (steps > 0).then(|| disp(0)) else {
+/// Per obstacle, the grid indices where its displacement per sub-step leaves the one at its
+/// last bend by more than [`VERTEX_TOLERANCE_M`] on an axis (one pass over the grid, in the
+/// order the states are stored).
+fn vertices(states: &[(Vec2, Vec2)], n: usize, steps: usize) -> Vec<Vec<u32>> {
+    let mut out = vec![Vec::new(); n];
+    if steps == 0 {
         return out;
-    };
+    }
+    let disp = |k: usize, i: usize| states[(k + 1) * n + i].0 - states[k * n + i].0;
+    let mut anchors: Vec<Vec2> = (0..n).map(|i| disp(0, i)).collect();
     for k in 1..steps {
-        let d = disp(k);
-        let dd = d - anchor;
-        if dd.x.abs() > VERTEX_TOLERANCE_M || dd.y.abs() > VERTEX_TOLERANCE_M {
-            out.push(k as u32);
-            anchor = d;
+        for (i, (anchor, bends)) in anchors.iter_mut().zip(out.iter_mut()).enumerate() {
+            let d = disp(k, i);
+            let dd = d - *anchor;
+            if dd.x.abs() > VERTEX_TOLERANCE_M || dd.y.abs() > VERTEX_TOLERANCE_M {
+                bends.push(k as u32);
+                *anchor = d;
+            }
         }
     }
     out
