@@ -62,9 +62,19 @@ pub fn conflicts_of(
             threshold,
         )
     };
+    let t_end = plan.t_end();
+    let mut sweep: Option<Vec<(Vec2, Vec2, f64)>> = None;
+    let mut swept_clear = |i: usize, threshold: f64| {
+        let sweep = sweep.get_or_insert_with(|| robot_sweep(plan));
+        sweeps_clear(sweep, &pred, &snapshot[i], t_end, threshold + robot_radius)
+    };
     if !need_min {
         for &i in checked {
-            if bound(i) < margin && !proven(i, margin) && exact(i) < margin {
+            if bound(i) < margin
+                && !swept_clear(i, margin)
+                && !proven(i, margin)
+                && exact(i) < margin
+            {
                 conflicts.push(i);
             }
         }
@@ -84,7 +94,8 @@ pub fn conflicts_of(
             // Every later obstacle has a larger bound: none can conflict or lower the minimum.
             break;
         }
-        if proven(i, margin.max(min_clear)) {
+        let threshold = margin.max(min_clear);
+        if swept_clear(i, threshold) || proven(i, threshold) {
             // Neither a conflict nor below the minimum so far.
             continue;
         }
@@ -96,6 +107,78 @@ pub fn conflicts_of(
     }
     conflicts.sort_by_key(|&i| checked.iter().position(|&j| j == i));
     (conflicts, min_clear)
+}
+
+/// Where the robot can be during `plan`, as pieces `(a, b, r)`: every point of the motion,
+/// and of the polyline through its samples, lies within `r` of the segment `a`-`b`. A
+/// straight segment is its own line (`r` = 0); an arc or a rotation in place lies within
+/// its path length of its start.
+fn robot_sweep(plan: &StepPlan) -> Vec<(Vec2, Vec2, f64)> {
+    plan.segments
+        .iter()
+        .map(|s| {
+            if s.turn_rate_rps == 0.0 {
+                (s.p0, s.p0 + unit(s.heading0_rad) * s.length(), 0.0)
+            } else {
+                (s.p0, s.p0, s.length())
+            }
+        })
+        .collect()
+}
+
+/// Whether every point of the robot's `sweep` stays farther than `threshold` (+ the
+/// obstacle's radius and [`BOUND_SLACK_M`]) from every point of the obstacle's predicted
+/// path up to `t_end`, whatever the times: then no pair of simultaneous positions, sampled
+/// or exact, comes that close, and [`predicted_clearance`] exceeds `threshold` less the
+/// robot's radius (the caller adds it to `threshold`).
+fn sweeps_clear(
+    sweep: &[(Vec2, Vec2, f64)],
+    pred: &Predictor,
+    o: &ObstacleSnapshot,
+    t_end: f64,
+    threshold: f64,
+) -> bool {
+    let need = threshold + o.radius + BOUND_SLACK_M;
+    let clears = |q0: Vec2, q1: Vec2| {
+        sweep
+            .iter()
+            .all(|&(a, b, r)| segment_distance(a, b, q0, q1) - r > need)
+    };
+    if !pred.bounces_before(o, t_end) {
+        return clears(o.pos, o.pos + o.vel * (t_end - pred.t0));
+    }
+    let mut pieces = Vec::new();
+    pred.pieces(o, t_end, &mut pieces);
+    pieces.iter().enumerate().all(|(k, q)| {
+        let end = pieces
+            .get(k + 1)
+            .map_or_else(|| q.p + q.v * (t_end - q.t), |n| n.p);
+        clears(q.p, end)
+    })
+}
+
+/// Smallest distance between the segments `p0`-`p1` and `q0`-`q1` (0 when they cross).
+fn segment_distance(p0: Vec2, p1: Vec2, q0: Vec2, q1: Vec2) -> f64 {
+    let cross = |a: Vec2, b: Vec2, c: Vec2| (b - a).perp(&(c - a));
+    let (d1, d2) = (cross(q0, q1, p0), cross(q0, q1, p1));
+    let (d3, d4) = (cross(p0, p1, q0), cross(p0, p1, q1));
+    if d1 * d2 <= 0.0 && d3 * d4 <= 0.0 {
+        return 0.0;
+    }
+    let to_segment = |x: Vec2, a: Vec2, b: Vec2| {
+        let ab = b - a;
+        let l2 = ab.norm_squared();
+        let s = if l2 > 0.0 {
+            ((x - a).dot(&ab) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (x - (a + ab * s)).norm()
+    };
+    to_segment(p0, q0, q1)
+        .min(to_segment(p1, q0, q1))
+        .min(to_segment(q0, p0, p1))
+        .min(to_segment(q1, p0, p1))
 }
 
 /// The avoidance search: the smallest correction (in `avoidance_step_deg` steps, either
@@ -687,5 +770,86 @@ mod tests {
         // At contact the gap is ~0 (within the 1 ms resolution).
         let gap = (plan.at(t).0 - traj.position(0, t)).norm() - r.radius_m - 0.3;
         assert!(gap <= 0.0 && gap > -0.001, "{gap}");
+    }
+
+    #[test]
+    fn segment_distance_matches_a_dense_scan() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut crossing = 0;
+        for _ in 0..300 {
+            let mut p = || Vec2::new(rng.random_range(0.0..4.0), rng.random_range(0.0..4.0));
+            let (p0, p1, q0, q1) = (p(), p(), p(), p());
+            let d = segment_distance(p0, p1, q0, q1);
+            let n = 400;
+            let mut best = f64::INFINITY;
+            for a in 0..=n {
+                let x = p0 + (p1 - p0) * (a as f64 / n as f64);
+                for b in 0..=n {
+                    let y = q0 + (q1 - q0) * (b as f64 / n as f64);
+                    best = best.min((x - y).norm());
+                }
+            }
+            crossing += usize::from(d == 0.0);
+            // Never above the true distance, and close to it.
+            assert!(d <= best + 1e-12, "{d} > {best}");
+            assert!(best - d < 0.02, "{d} vs {best}");
+        }
+        assert!(crossing > 10 && crossing < 290, "{crossing}");
+    }
+
+    #[test]
+    fn a_swept_clearance_never_exceeds_the_sampled_one() {
+        // Turning steps against obstacles around them, straight and wall-bouncing: whenever
+        // the sweep proves a threshold, the sampled clearance is above it.
+        let model = ModelParams::default();
+        let (mut proven, mut tried) = (0, 0);
+        for k in 0..40 {
+            let heading = -1.2 + 0.06 * k as f64;
+            let (plan, _) = turning_step(Vec2::new(16.5, 10.0), 0.0, heading, 0.05);
+            let sweep = robot_sweep(&plan);
+            let samples = plan.samples(model.prediction_sample_secs);
+            let pred = Predictor::new(&model, plan.t0);
+            for j in 0..30 {
+                let pos = Vec2::new(14.0 + 0.18 * j as f64, 9.0 + 0.1 * j as f64);
+                let o = ObstacleSnapshot {
+                    id: 0,
+                    pos,
+                    vel: Vec2::new(0.15, 0.08 - 0.006 * j as f64),
+                    radius: 0.3,
+                };
+                let clear = predicted_clearance(&pred, &samples, &o, 0.05);
+                for threshold in [0.05, 0.5, 1.0] {
+                    tried += 1;
+                    if sweeps_clear(&sweep, &pred, &o, plan.t_end(), threshold + 0.05) {
+                        proven += 1;
+                        assert!(clear > threshold, "{clear} <= {threshold} (k {k}, j {j})");
+                    }
+                }
+            }
+            // Resting obstacles just outside the margin of the middle of the turn, on every
+            // side.
+            let arc = plan.segments.iter().find(|s| s.turn_rate_rps != 0.0);
+            let Some(mid) = arc.map(|s| s.at(0.5 * s.duration).0) else {
+                continue;
+            };
+            for j in 0..24 {
+                let o = ObstacleSnapshot {
+                    id: 1,
+                    pos: mid + unit(j as f64 * 0.2618) * (0.05 + 0.05 + 0.02),
+                    vel: Vec2::zeros(),
+                    radius: 0.05,
+                };
+                let clear = predicted_clearance(&pred, &samples, &o, 0.05);
+                for threshold in [0.01, 0.05] {
+                    tried += 1;
+                    if sweeps_clear(&sweep, &pred, &o, plan.t_end(), threshold + 0.05) {
+                        proven += 1;
+                        assert!(clear > threshold, "{clear} <= {threshold} (k {k}, j {j})");
+                    }
+                }
+            }
+        }
+        assert!(proven > 200 && proven < tried, "{proven} of {tried}");
     }
 }

@@ -213,6 +213,10 @@ impl Sim<'_> {
         let (mut choice, conflicts0) = avoid::search(
             |corr| {
                 let h = apply_deviation(planned.heading_rad, corr);
+                if h.to_bits() == planned.heading_rad.to_bits() {
+                    // The uncorrected direction, bit for bit: its plan is the base plan.
+                    return base.clone();
+                }
                 self.make_plan(&sensed.state, sensed.t, h, planned.accel_mps2)
             },
             sensed.state.pos,
