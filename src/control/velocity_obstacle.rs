@@ -41,18 +41,14 @@ pub struct Scene<'a> {
 pub struct VelocityObstacle {
     /// Sensing range, m.
     pub range_m: f64,
-    /// Candidate deviations, deg (negative = left), in increasing order.
-    pub deviations_deg: Vec<f64>,
-    /// Candidate accelerations, m/s^2, in increasing order.
-    pub accels_mps2: Vec<f64>,
-    /// Conflict margin on top of the two radii, m (the avoidance's).
-    pub margin_m: f64,
-    pub robot_radius_m: f64,
-    /// Step length dT, s (the cruise speed of an acceleration is `a dT / 4`).
-    pub dt_secs: f64,
-    pub accel_max_mps2: f64,
-    pub sample_secs: f64,
+    /// The robot (radius, cruise speed of an acceleration, a_max).
+    pub robot: RobotParams,
+    /// The model (the avoidance's margin, prediction and sampling).
     pub model: ModelParams,
+    /// The candidates, not yet evaluated, in the order of the search: increasing cost; at
+    /// equal cost the smaller deviation, left before right (the clearance decides between
+    /// the two sides), the larger acceleration.
+    candidates: Vec<Candidate>,
 }
 
 /// Why a model's Approach 7 parameters cannot make a planner.
@@ -69,7 +65,7 @@ pub enum VoParamsError {
 }
 
 /// One evaluated candidate (internal; recorded as a [`VoCandidateMsg`]).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Candidate {
     deviation_deg: f64,
     accel_mps2: f64,
@@ -110,38 +106,50 @@ impl VelocityObstacle {
             return Err(VoParamsError::AccelLevels(p.accel_levels));
         }
         let n = (max / step + 1e-9).floor() as i64;
-        let deviations_deg = (-n..=n).map(|k| k as f64 * step).collect();
         let (lo, hi) = (robot.accel_min_mps2, robot.accel_max_mps2);
         let levels = p.accel_levels as usize;
-        let accels_mps2 = if levels == 1 {
+        let accels: Vec<f64> = if levels == 1 {
             vec![hi]
         } else {
             (0..levels)
                 .map(|k| lo + (hi - lo) * k as f64 / (levels - 1) as f64)
                 .collect()
         };
-        Ok(Self {
+        let mut vo = Self {
             range_m: range,
-            deviations_deg,
-            accels_mps2,
-            margin_m: model.avoidance_clearance_m,
-            robot_radius_m: robot.radius_m,
-            dt_secs: robot.dt_secs,
-            accel_max_mps2: hi,
-            sample_secs: model.prediction_sample_secs,
+            robot: robot.clone(),
             model: model.clone(),
-        })
-    }
-
-    /// Cruise speed of an acceleration, m/s.
-    fn speed(&self, accel: f64) -> f64 {
-        accel * self.dt_secs / 4.0
+            candidates: Vec::new(),
+        };
+        let mut candidates: Vec<Candidate> = accels
+            .iter()
+            .flat_map(|&a| (-n..=n).map(move |k| (k as f64 * step, a)))
+            .map(|(d, a)| Candidate {
+                deviation_deg: d,
+                accel_mps2: a,
+                cost: vo.cost(d, a),
+                feasible: false,
+                inside_field: false,
+                min_clearance: f64::NAN,
+                conflict: None,
+            })
+            .collect();
+        candidates.sort_by(|a, b| {
+            a.cost
+                .total_cmp(&b.cost)
+                .then(a.deviation_deg.abs().total_cmp(&b.deviation_deg.abs()))
+                .then(a.deviation_deg.total_cmp(&b.deviation_deg))
+                .then(b.accel_mps2.total_cmp(&a.accel_mps2))
+        });
+        vo.candidates = candidates;
+        Ok(vo)
     }
 
     /// Distance of a candidate's velocity to the preferred one (toward G at full speed),
     /// m/s; even in the deviation, so that the two sides tie exactly.
     pub fn cost(&self, deviation_deg: f64, accel: f64) -> f64 {
-        let (v, vp) = (self.speed(accel), self.speed(self.accel_max_mps2));
+        let v = self.robot.cruise_speed(accel);
+        let vp = self.robot.cruise_speed(self.robot.accel_max_mps2);
         let c = deviation_deg.abs().to_radians().cos();
         (v * v + vp * vp - 2.0 * v * vp * c).max(0.0).sqrt()
     }
@@ -168,15 +176,16 @@ impl VelocityObstacle {
             return;
         }
         let pred = Predictor::new(&self.model, plan.t0);
-        let samples = plan.samples(self.sample_secs);
+        let samples = plan.samples(self.model.prediction_sample_secs);
+        let (radius, margin) = (self.robot.radius_m, self.model.avoidance_clearance_m);
         for &i in considered {
             let o = &scene.snapshot[i];
-            let clearance = predicted_clearance(&pred, &samples, o, self.robot_radius_m);
+            let clearance = predicted_clearance(&pred, &samples, o, radius);
             c.min_clearance = c.min_clearance.min(clearance);
-            if clearance < self.margin_m {
+            if clearance < margin {
                 // The time of the conflict; at the boundary round-off may find none, then
                 // the conflict is put at the end of the step.
-                let t = first_conflict(&pred, &samples, o, self.robot_radius_m, self.margin_m)
+                let t = first_conflict(&pred, &samples, o, radius, margin)
                     .unwrap_or_else(|| plan.t_end());
                 if c.conflict.is_none_or(|(_, t0)| t < t0) {
                     c.conflict = Some((i, t));
@@ -185,38 +194,9 @@ impl VelocityObstacle {
         }
     }
 
-    /// Every candidate in the order of the search: increasing cost; at equal cost the
-    /// smaller deviation, left before right (the clearance decides between the two sides),
-    /// the larger acceleration.
-    fn candidates(&self) -> Vec<Candidate> {
-        let mut cands: Vec<Candidate> = self
-            .accels_mps2
-            .iter()
-            .flat_map(|&a| {
-                self.deviations_deg.iter().map(move |&d| Candidate {
-                    deviation_deg: d,
-                    accel_mps2: a,
-                    cost: self.cost(d, a),
-                    feasible: false,
-                    inside_field: false,
-                    min_clearance: f64::NAN,
-                    conflict: None,
-                })
-            })
-            .collect();
-        cands.sort_by(|a, b| {
-            a.cost
-                .total_cmp(&b.cost)
-                .then(a.deviation_deg.abs().total_cmp(&b.deviation_deg.abs()))
-                .then(a.deviation_deg.total_cmp(&b.deviation_deg))
-                .then(b.accel_mps2.total_cmp(&a.accel_mps2))
-        });
-        cands
-    }
-
     /// The candidate set in search order, as (deviation deg, acceleration m/s^2).
     pub fn candidate_set(&self) -> Vec<(f64, f64)> {
-        self.candidates()
+        self.candidates
             .iter()
             .map(|c| (c.deviation_deg, c.accel_mps2))
             .collect()
@@ -228,7 +208,7 @@ impl VelocityObstacle {
     /// candidates; the choice and the work are the same either way.
     pub fn plan(&self, scene: &Scene, record: bool) -> PlannerOutput {
         let considered = self.considered(scene);
-        let mut cands = self.candidates();
+        let mut cands = self.candidates.clone();
         let total = cands.len();
         let mut end = total;
         for k in 0..total {
@@ -255,7 +235,7 @@ impl VelocityObstacle {
                 .map(|c| VoCandidateMsg {
                     deviation_deg: c.deviation_deg,
                     accel_mps2: c.accel_mps2,
-                    speed_mps: self.speed(c.accel_mps2),
+                    speed_mps: self.robot.cruise_speed(c.accel_mps2),
                     cost: c.cost,
                     free: c.free(),
                     feasible: c.feasible,
@@ -284,8 +264,9 @@ impl VelocityObstacle {
 /// the usable one whose first conflict comes latest (then the cheaper); with none usable the
 /// cheapest (its step will not run).
 fn choose(cands: &[Candidate]) -> usize {
-    let evaluated = || cands.iter().enumerate();
-    let free = evaluated()
+    let free = cands
+        .iter()
+        .enumerate()
         .filter(|(_, c)| c.free())
         .min_by(|(i, a), (j, b)| {
             a.cost
@@ -296,7 +277,9 @@ fn choose(cands: &[Candidate]) -> usize {
     if let Some((i, _)) = free {
         return i;
     }
-    let latest = evaluated()
+    let latest = cands
+        .iter()
+        .enumerate()
         .filter(|(_, c)| c.usable())
         .max_by(|(i, a), (j, b)| {
             let ta = a.conflict.map_or(f64::INFINITY, |c| c.1);
@@ -418,7 +401,7 @@ mod tests {
     #[test]
     fn no_obstacle_means_straight_to_goal_at_full_speed() {
         let (vo, out) = decide(&[]);
-        assert_eq!(outputs(&out), (0.0, vo.accel_max_mps2));
+        assert_eq!(outputs(&out), (0.0, vo.robot.accel_max_mps2));
         let trace = out.velocity_obstacle.unwrap();
         assert_eq!(trace.chosen, 0);
         assert_eq!(trace.chosen_cost, 0.0);
@@ -464,7 +447,7 @@ mod tests {
         let (vo, out) = decide(&[o]);
         let (dev, accel) = outputs(&out);
         assert!(
-            accel < vo.accel_max_mps2 || dev > 0.0,
+            accel < vo.robot.accel_max_mps2 || dev > 0.0,
             "neither slower nor behind: deviation {dev}, acceleration {accel}"
         );
         let (gap, usable) = brute_clearance(dev, accel, &[o]);

@@ -39,7 +39,7 @@ const COLORS: [RGBColor; 7] = [
 ];
 
 /// `A4 ga-flc`; Approach 7 marked as not in the paper.
-fn approach_label(num: u8, name: &str) -> String {
+pub(crate) fn approach_label(num: u8, name: &str) -> String {
     if crate::control::Approach::parse(name).is_some_and(|a| !a.in_paper()) {
         format!("A{num} {name} (not in the paper)")
     } else {

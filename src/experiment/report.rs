@@ -667,14 +667,8 @@ pub fn markdown(r: &Report, plots: &[String]) -> String {
         s += &format!("## {n} obstacles\n\n| approach | runs | reached | mean | std | mean with failures | std with failures | paper mean | paper std | diff | timeouts | collisions | behind | after unforeseen bounce | `all` view: reached | `all` view: mean with failures | stalls | deadlocks | CPU median us | CPU p99 us |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
         for c in r.table.iter().filter(|c| c.obstacles == n) {
             s += &format!(
-                "| A{} {}{}{} | {} | {} | {} | {} | {:.3} | {:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3} | {} | {} | {:.1} | {:.1} |\n",
-                c.approach_number,
-                c.approach,
-                if Approach::parse(&c.approach).is_some_and(|a| !a.in_paper()) {
-                    " (not in the paper)"
-                } else {
-                    ""
-                },
+                "| {}{} | {} | {} | {} | {} | {:.3} | {:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3} | {} | {} | {:.1} | {:.1} |\n",
+                super::plots::approach_label(c.approach_number, &c.approach),
                 c.kb_fitness
                     .as_ref()
                     .map(|f| format!(" (fitness {f})"))

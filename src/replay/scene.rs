@@ -41,8 +41,6 @@ const PLANNED: u32 = 0x3C78D8FF;
 const CORRECTED: u32 = 0x00B050FF;
 const VO_FREE: u32 = 0x00B05099;
 const VO_BLOCKED: u32 = 0xE0303099;
-/// Cruise speed drawn at the direction arrows' length, m/s (a_max dT / 4).
-const VO_FULL_SPEED_MPS: f64 = 0.2;
 
 fn p32(p: Vec2) -> [f32; 2] {
     [p.x as f32, p.y as f32]
@@ -264,8 +262,16 @@ impl Poses {
 }
 
 /// Arrows at a pose: the heading; at a decision also the goal bearing, the planner's
-/// direction and the corrected (final) one, labelled where the avoidance corrected.
-fn pose_arrows(p: &PoseSample, d: Option<&DecisionMsg>, color: u32, out: &mut Arrows) -> usize {
+/// direction and the corrected (final) one, labelled where the avoidance corrected; for
+/// Approach 7 its evaluated candidate velocities, `full_speed` (the robot's top cruise
+/// speed, m/s) drawn at the direction arrows' length.
+fn pose_arrows(
+    p: &PoseSample,
+    d: Option<&DecisionMsg>,
+    color: u32,
+    full_speed: f64,
+    out: &mut Arrows,
+) -> usize {
     let at = p32(p.pos);
     out.push(
         p32(unit(p.heading_rad) * HEADING_ARROW_M),
@@ -285,7 +291,7 @@ fn pose_arrows(p: &PoseSample, d: Option<&DecisionMsg>, color: u32, out: &mut Ar
     if let Some(v) = &d.velocity_obstacle {
         for c in &v.candidates {
             let dir = apply_deviation(d.goal_bearing, c.deviation_deg);
-            let scale = DIRECTION_ARROW_M * c.speed_mps / VO_FULL_SPEED_MPS;
+            let scale = DIRECTION_ARROW_M * c.speed_mps / full_speed;
             let color = if c.free { VO_FREE } else { VO_BLOCKED };
             out.push(p32(unit(dir) * scale), at, color, 0.5, String::new());
             extra += 1;
@@ -369,6 +375,8 @@ pub fn log_robot(rec: &RecordingStream, run: &Run, poses: &Poses) -> Result<usiz
     let color = Palette::robot(run.index);
     let ended = format!("{} (ended: {})", run.label, run.rec.summary.outcome);
     let decisions = &run.rec.decisions;
+    let robot = &run.rec.config.robot;
+    let full_speed = robot.cruise_speed(robot.accel_max_mps2);
     let mut rows = 0;
     let stepped: Vec<(PoseSample, usize, Option<usize>)> = poses.stepped_poses.clone();
     let timed: Vec<(PoseSample, usize, Option<usize>)> = poses
@@ -421,7 +429,7 @@ pub fn log_robot(rec: &RecordingStream, run: &Run, poses: &Poses) -> Result<usiz
         rows += send_path(rec, run, times, list, end.is_some(), &stepped)?;
         let mut arrows = Arrows::default();
         for (p, _, d) in list {
-            let k = pose_arrows(p, d.map(|i| &decisions[i]), color, &mut arrows);
+            let k = pose_arrows(p, d.map(|i| &decisions[i]), color, full_speed, &mut arrows);
             arrows.lengths.push(k);
         }
         rows += arrows.send(rec, &run.ent("scene/arrows"), times)?;

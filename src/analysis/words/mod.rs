@@ -85,12 +85,12 @@ pub fn vo_words(v: &VoTraceMsg) -> String {
     }
     let rejected = v.chosen;
     if rejected > 0 {
-        let blockers: Vec<String> = vo_blockers(v)
+        let blockers = vo_blockers(v);
+        let other = rejected - blockers.iter().map(|e| e.1).sum::<usize>();
+        let mut why: Vec<String> = blockers
             .iter()
             .map(|(o, n, t)| format!("obstacle {o}: {n}, first conflict in {t:.1} s"))
             .collect();
-        let other = rejected - vo_blockers(v).iter().map(|e| e.1).sum::<usize>();
-        let mut why = blockers;
         if other > 0 {
             why.push(format!("{other} infeasible or leaving the field"));
         }
