@@ -10,15 +10,27 @@ pub use checks::{ConstraintCheck, FIELD_CHECK};
 pub use segment::{Phase, RobotState, Segment};
 pub use step::{plan_step, StepRequest};
 
+use smallvec::{smallvec, SmallVec};
+
 use crate::math::{bearing, unit, wrap_pi, Vec2};
 use crate::params::RobotParams;
+
+/// The segments of one step, inline: a step has at most five (a turn of two, then at most
+/// three of speed change, cruise and final approach), so planning one allocates nothing.
+pub type Segments = SmallVec<[Segment; 6]>;
+/// The constraint checks of one step, inline (a step makes at most twelve).
+pub type Checks = SmallVec<[ConstraintCheck; 12]>;
+
+/// The samples `(t, position)` of one step, inline up to a step of 16 s at the default 0.25 s
+/// (65 samples); longer or finer ones spill to the heap.
+pub type Samples = SmallVec<[(f64, Vec2); 72]>;
 
 /// A planned (or executed) step: its segments and its constraint checks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepPlan {
     pub t0: f64,
-    pub segments: Vec<Segment>,
-    pub checks: Vec<ConstraintCheck>,
+    pub segments: Segments,
+    pub checks: Checks,
     /// Whether this step ends at the goal.
     pub final_approach: bool,
 }
@@ -28,7 +40,7 @@ impl StepPlan {
     pub fn stationary(state: &RobotState, t0: f64, duration: f64) -> Self {
         Self {
             t0,
-            segments: vec![Segment {
+            segments: smallvec![Segment {
                 phase: Phase::Stationary,
                 t0,
                 duration,
@@ -38,7 +50,7 @@ impl StepPlan {
                 accel_mps2: 0.0,
                 turn_rate_rps: 0.0,
             }],
-            checks: Vec::new(),
+            checks: Checks::new(),
             final_approach: false,
         }
     }
@@ -121,7 +133,7 @@ impl StepPlan {
             let dir0 = unit(s.heading0_rad);
             (0..n).map(move |i| {
                 let tau = s.duration * i as f64 / n as f64;
-                (s.t0 + tau, s.at_dir(tau, dir0).0)
+                (s.t0 + tau, s.pos_at_dir(tau, dir0))
             })
         });
         let end = self.segments.last().map(|s| (s.t0 + s.duration, s.end().0));
@@ -138,8 +150,8 @@ impl StepPlan {
     }
 
     /// Samples of (t, position) along the plan, at most `max_dt` apart, plus the end.
-    pub fn samples(&self, max_dt: f64) -> Vec<(f64, Vec2)> {
-        let mut out = Vec::with_capacity(self.samples_len(max_dt));
+    pub fn samples(&self, max_dt: f64) -> Samples {
+        let mut out = Samples::with_capacity(self.samples_len(max_dt));
         out.extend(self.sample_points(max_dt));
         out
     }
@@ -161,8 +173,8 @@ pub fn alignment(state: &RobotState, goal: Vec2, robot: &RobotParams) -> StepPla
     };
     StepPlan {
         t0: 0.0,
-        segments: vec![seg],
-        checks: vec![ConstraintCheck::upper(
+        segments: smallvec![seg],
+        checks: smallvec![ConstraintCheck::upper(
             "steering_rate_dps",
             (dtheta / dur).abs().to_degrees(),
             robot.steer_rate_max_dps,

@@ -62,19 +62,34 @@ impl Segment {
     /// [`Segment::at`] with the unit vector of the start heading given (`unit(heading0_rad)`,
     /// computed once by callers that evaluate a segment many times; the same numbers).
     pub fn at_dir(&self, tau: f64, dir0: Vec2) -> (Vec2, f64, f64) {
+        let p = self.pos_at_dir(tau, dir0);
+        let tau = tau.clamp(0.0, self.duration);
+        let w = self.turn_rate_rps;
+        if w != 0.0 && self.v0_mps > 0.0 {
+            (p, wrap_pi(self.heading0_rad + w * tau), self.v0_mps)
+        } else if w != 0.0 {
+            (p, wrap_pi(self.heading0_rad + w * tau), 0.0)
+        } else {
+            let v = (self.v0_mps + self.accel_mps2 * tau).max(0.0);
+            (p, self.heading0_rad, v)
+        }
+    }
+
+    /// The position of [`Segment::at_dir`] alone (the same numbers, without the heading's
+    /// wrap and the speed: what the samples, the field check and the contact check read).
+    #[inline]
+    pub fn pos_at_dir(&self, tau: f64, dir0: Vec2) -> Vec2 {
         let tau = tau.clamp(0.0, self.duration);
         let w = self.turn_rate_rps;
         if w != 0.0 && self.v0_mps > 0.0 {
             let th = self.heading0_rad + w * tau;
             let r = self.v0_mps / w;
-            let p = self.p0 + Vec2::new(r * (th.sin() - dir0.y), r * (dir0.x - th.cos()));
-            (p, wrap_pi(th), self.v0_mps)
+            self.p0 + Vec2::new(r * (th.sin() - dir0.y), r * (dir0.x - th.cos()))
         } else if w != 0.0 {
-            (self.p0, wrap_pi(self.heading0_rad + w * tau), 0.0)
+            self.p0
         } else {
             let s = self.v0_mps * tau + 0.5 * self.accel_mps2 * tau * tau;
-            let v = (self.v0_mps + self.accel_mps2 * tau).max(0.0);
-            (self.p0 + dir0 * s, self.heading0_rad, v)
+            self.p0 + dir0 * s
         }
     }
 

@@ -2,7 +2,7 @@
 //! acceleration (alignment aside), with the turn, the speed change, the cruise and the final
 //! approach that stops at G, and the checks of SPEC 4.
 
-use super::{ConstraintCheck, Phase, RobotState, Segment, StepPlan, FIELD_CHECK};
+use super::{Checks, ConstraintCheck, Phase, RobotState, Segment, Segments, StepPlan, FIELD_CHECK};
 use crate::math::{bearing, unit, wrap_pi, Vec2};
 use crate::params::{ModelParams, RobotParams};
 
@@ -57,14 +57,14 @@ pub fn plan_step(
 }
 
 struct Partial {
-    segments: Vec<Segment>,
-    checks: Vec<ConstraintCheck>,
+    segments: Segments,
+    checks: Checks,
     turn_end: (Vec2, f64, f64),
     elapsed: f64,
 }
 
 fn push(
-    segs: &mut Vec<Segment>,
+    segs: &mut Segments,
     t: &mut f64,
     phase: Phase,
     duration: f64,
@@ -96,8 +96,8 @@ fn build(
     model: &ModelParams,
 ) -> Partial {
     let dt = robot.dt_secs;
-    let mut segs = Vec::new();
-    let mut checks = Vec::new();
+    let mut segs = Segments::new();
+    let mut checks = Checks::new();
     let mut t = req.t0;
     let mut cur = (state.pos, state.heading_rad, state.speed_mps);
     let dtheta = wrap_pi(heading - state.heading_rad);
@@ -409,27 +409,44 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
 /// sum with fixed operands), and so is each wall term, whose extremes are then at the ends.
 fn field_clearance(plan: &StepPlan, max_dt: f64, lo: f64, hi: f64) -> f64 {
     let wall = |p: Vec2| (p.x - lo).min(hi - p.x).min(p.y - lo).min(hi - p.y);
-    let mut best = f64::INFINITY;
-    for s in &plan.segments {
-        let n = ((s.duration / max_dt).ceil() as usize).max(1);
-        let dir0 = unit(s.heading0_rad);
-        let at = |i: usize| wall(s.at_dir(s.duration * i as f64 / n as f64, dir0).0);
-        let monotone = s.turn_rate_rps == 0.0
-            && s.v0_mps >= 0.0
-            && s.v0_mps + s.accel_mps2 * s.duration >= 0.0;
-        if monotone {
-            best = best.min(at(0)).min(at(n - 1));
-        } else {
-            for i in 0..n {
-                best = best.min(at(i));
+    let monotone = |s: &Segment| {
+        s.turn_rate_rps == 0.0 && s.v0_mps >= 0.0 && s.v0_mps + s.accel_mps2 * s.duration >= 0.0
+    };
+    // The minimum does not depend on the order: the straight segments and the end first, so
+    // that it is low when the others come.
+    let mut best = plan
+        .segments
+        .last()
+        .map_or(f64::INFINITY, |s| wall(s.end().0));
+    for pass_monotone in [true, false] {
+        for s in plan
+            .segments
+            .iter()
+            .filter(|s| monotone(s) == pass_monotone)
+        {
+            let n = ((s.duration / max_dt).ceil() as usize).max(1);
+            let dir0 = unit(s.heading0_rad);
+            let at = |i: usize| wall(s.pos_at_dir(s.duration * i as f64 / n as f64, dir0));
+            if pass_monotone {
+                best = best.min(at(0)).min(at(n - 1));
+            } else if s.turn_rate_rps == 0.0
+                || wall(s.p0) - s.length() - FIELD_BOUND_SLACK_M <= best
+            {
+                // Otherwise (an arc, or a rotation in place) none of its samples can lower
+                // the minimum: each lies within the arc's length of its start, and the wall
+                // term is 1-Lipschitz.
+                for i in 0..n {
+                    best = best.min(at(i));
+                }
             }
         }
     }
-    if let Some(s) = plan.segments.last() {
-        best = best.min(wall(s.end().0));
-    }
     best
 }
+
+/// Slack of the bound in [`field_clearance`], m: far above the round-off of a sample's
+/// position (O(1e-14) m).
+const FIELD_BOUND_SLACK_M: f64 = 1e-9;
 
 #[cfg(test)]
 mod tests {

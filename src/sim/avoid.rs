@@ -1,15 +1,22 @@
 //! The collision-avoidance scheme (paper section 2.3.2, SPEC 6) and the simulator's
 //! ground-truth collision check over continuous time.
 
+use smallvec::SmallVec;
+
 use crate::frame::{AvoidanceMsg, BlockedDirection};
 use crate::math::{unit, Vec2};
 use crate::params::ModelParams;
-use crate::robot::StepPlan;
-use crate::world::predict::min_distance_sq_linear;
+use crate::robot::{Samples, StepPlan};
 pub use crate::world::predict::{
     clearance_lower_bound, predicted_clearance, Predictor, BOUND_SLACK_M,
 };
+use crate::world::predict::{min_distance_sq_linear, Pieces};
 use crate::world::{ObstacleSnapshot, ObstacleTrajectory};
+
+/// The unit vectors of a plan's segments' start headings (inline, as its segments).
+type Dirs = SmallVec<[Vec2; 6]>;
+/// A plan's [`robot_sweep`] (inline, one piece a segment).
+type Sweep = SmallVec<[(Vec2, Vec2, f64); 6]>;
 
 /// A direction the avoidance scheme accepted.
 #[derive(Debug, Clone)]
@@ -43,12 +50,12 @@ pub fn conflicts_of(
         clearance_lower_bound(start, reach, horizon, &snapshot[i], robot_radius) - BOUND_SLACK_M
     };
     let pred = Predictor::new(model, plan.t0);
-    let mut samples: Option<Vec<(f64, Vec2)>> = None;
+    let mut samples: Option<Samples> = None;
     let mut exact = |i: usize| {
         let samples = samples.get_or_insert_with(|| plan.samples(model.prediction_sample_secs));
         predicted_clearance(&pred, samples, &snapshot[i], robot_radius)
     };
-    let mut dirs: Option<Vec<Vec2>> = None;
+    let mut dirs: Option<Dirs> = None;
     let mut proven = |i: usize, threshold: f64| {
         let dirs = dirs
             .get_or_insert_with(|| plan.segments.iter().map(|s| unit(s.heading0_rad)).collect());
@@ -63,7 +70,7 @@ pub fn conflicts_of(
         )
     };
     let t_end = plan.t_end();
-    let mut sweep: Option<Vec<(Vec2, Vec2, f64)>> = None;
+    let mut sweep: Option<Sweep> = None;
     let mut swept_clear = |i: usize, threshold: f64| {
         let sweep = sweep.get_or_insert_with(|| robot_sweep(plan));
         sweeps_clear(sweep, &pred, &snapshot[i], t_end, threshold + robot_radius)
@@ -87,7 +94,7 @@ pub fn conflicts_of(
     // In order of increasing bound, so that the minimum falls early and more obstacles are
     // skipped; the minimum does not depend on the order, and the conflicts are reported in
     // the order of `checked`.
-    let mut order: Vec<(f64, usize)> = checked.iter().map(|&i| (bound(i), i)).collect();
+    let mut order: SmallVec<[(f64, usize); 64]> = checked.iter().map(|&i| (bound(i), i)).collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0));
     for (b, i) in order {
         if b > min_clear && b >= margin {
@@ -113,7 +120,7 @@ pub fn conflicts_of(
 /// and of the polyline through its samples, lies within `r` of the segment `a`-`b`. A
 /// straight segment is its own line (`r` = 0); an arc or a rotation in place lies within
 /// its path length of its start.
-fn robot_sweep(plan: &StepPlan) -> Vec<(Vec2, Vec2, f64)> {
+fn robot_sweep(plan: &StepPlan) -> Sweep {
     plan.segments
         .iter()
         .map(|s| {
@@ -147,7 +154,7 @@ fn sweeps_clear(
     if !pred.bounces_before(o, t_end) {
         return clears(o.pos, o.pos + o.vel * (t_end - pred.t0));
     }
-    let mut pieces = Vec::new();
+    let mut pieces = Pieces::new();
     pred.pieces(o, t_end, &mut pieces);
     pieces.iter().enumerate().all(|(k, q)| {
         let end = pieces
@@ -297,7 +304,7 @@ pub fn first_contact(
     let (start, _, _) = plan.at(plan.t0);
     let reach = plan.length() + traj.speed_bound() * (t_end - plan.t0);
     // `plan.at`, with every segment's start direction computed once.
-    let dirs: Vec<Vec2> = plan
+    let dirs: Dirs = plan
         .segments
         .iter()
         .map(|s| crate::math::unit(s.heading0_rad))
@@ -305,7 +312,7 @@ pub fn first_contact(
     let robot_at = |t: f64| -> Vec2 {
         for (s, &d) in plan.segments.iter().zip(&dirs) {
             if t <= s.t0 + s.duration {
-                return s.at_dir(t - s.t0, d).0;
+                return s.pos_at_dir(t - s.t0, d);
             }
         }
         plan.segments
@@ -330,9 +337,20 @@ pub fn first_contact(
         }
         let mut t = plan.t0;
         let mut inside = false;
+        // While inside, the circles overlap for certain until this time: the gap grows no
+        // faster than `v_rel`, so the steps before it need not look (they would change
+        // nothing), which leaves every step's time, and the result, the same.
+        let mut overlap_until = f64::NEG_INFINITY;
         loop {
             if hit.is_some_and(|(th, _)| t >= th) {
                 break;
+            }
+            if inside && t < overlap_until {
+                if t >= t_end {
+                    break;
+                }
+                t = (t + 0.01).min(t_end);
+                continue;
             }
             let gap = (robot_at(t) - traj.position(i, t)).norm() - r;
             if gap <= 0.0 {
@@ -346,6 +364,9 @@ pub fn first_contact(
                 }
             } else {
                 inside = false;
+            }
+            if inside && v_rel > 0.0 {
+                overlap_until = t + (-gap - OVERLAP_SLACK_M) / v_rel;
             }
             if t >= t_end {
                 break;
@@ -362,6 +383,10 @@ pub fn first_contact(
     }
     hit
 }
+
+/// Depth of overlap below which [`first_contact`] does not rely on the circles overlapping
+/// between looks, m: far above the round-off of a gap (O(1e-15) m).
+const OVERLAP_SLACK_M: f64 = 1e-9;
 
 /// Margin by which [`stays_clear`] must prove the gap positive, m: far above the round-off
 /// of its bounds (O(1e-13)) and of the obstacles' straightness (O(1e-8) over a run).
@@ -437,7 +462,7 @@ fn prediction_clears(
         let at = |t: f64| o.pos + o.vel * (t - pred.t0);
         return motion_clears(plan, dirs, at, |_, _, _, _| 0.0, extra, threshold);
     }
-    let mut pieces = Vec::new();
+    let mut pieces = Pieces::new();
     pred.pieces(o, t_end, &mut pieces);
     let at = |t: f64| {
         let k = pieces.iter().rposition(|q| q.t <= t).unwrap_or(0);
@@ -473,7 +498,7 @@ fn motion_clears(
 ) -> bool {
     plan.segments.iter().zip(dirs).all(|(s, &d)| {
         let proof = Proof {
-            robot: |t: f64| s.at_dir(t - s.t0, d).0,
+            robot: |t: f64| s.pos_at_dir(t - s.t0, d),
             accel: segment_accel_bound(s),
             obstacle: &obstacle,
             bend_error: &bend_error,
@@ -770,6 +795,118 @@ mod tests {
         // At contact the gap is ~0 (within the 1 ms resolution).
         let gap = (plan.at(t).0 - traj.position(0, t)).norm() - r.radius_m - 0.3;
         assert!(gap <= 0.0 && gap > -0.001, "{gap}");
+    }
+
+    /// The advancement of [`first_contact`] without its shortcuts (no bound, no proof, a look
+    /// at every step while inside): the times it looks at are the same, so the result must be.
+    fn plain_contact(
+        plan: &StepPlan,
+        traj: &ObstacleTrajectory,
+        robot_radius: f64,
+        counts: impl Fn(f64, usize) -> bool,
+        ignored: &mut Vec<(f64, usize)>,
+    ) -> Option<(f64, usize)> {
+        let t_end = plan.t_end();
+        let v_rel = plan.max_speed() + traj.speed_bound();
+        let mut hit: Option<(f64, usize)> = None;
+        for i in 0..traj.len() {
+            let r = robot_radius + traj.radius(i);
+            let (mut t, mut inside) = (plan.t0, false);
+            loop {
+                if hit.is_some_and(|(th, _)| t >= th) {
+                    break;
+                }
+                let gap = (plan.at(t).0 - traj.position(i, t)).norm() - r;
+                if gap <= 0.0 {
+                    if !inside {
+                        if counts(t, i) {
+                            hit = Some((t, i));
+                            break;
+                        }
+                        ignored.push((t, i));
+                        inside = true;
+                    }
+                } else {
+                    inside = false;
+                }
+                if t >= t_end {
+                    break;
+                }
+                let adv = if inside {
+                    0.01
+                } else if v_rel > 0.0 {
+                    (gap / v_rel).max(1e-3)
+                } else {
+                    t_end - t
+                };
+                t = (t + adv).min(t_end);
+            }
+        }
+        hit
+    }
+
+    #[test]
+    fn contacts_are_those_of_the_plain_advancement() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (r, m) = (RobotParams::default(), ModelParams::default());
+        let (mut contacts, mut passes) = (0, 0);
+        for k in 0..300 {
+            let pos = Vec2::new(rng.random_range(4.0..16.0), rng.random_range(4.0..16.0));
+            let state = RobotState {
+                pos,
+                heading_rad: rng.random_range(-3.1..3.1),
+                speed_mps: [0.0, 0.1, 0.2][k % 3],
+            };
+            let t0 = 4.0;
+            let plan = if k % 2 == 0 {
+                StepPlan::stationary(&state, t0, r.dt_secs)
+            } else {
+                let req = StepRequest {
+                    t0,
+                    heading_rad: rng.random_range(-3.1..3.1),
+                    accel_mps2: 0.05,
+                    stop_at: None,
+                };
+                plan_step(&state, &req, &r, &m)
+            };
+            // Obstacles aimed at the robot's start, some fast enough to pass through it.
+            let obstacles = (0..4)
+                .map(|id| {
+                    let a: f64 = rng.random_range(-3.1..3.1);
+                    let d: f64 = rng.random_range(0.2..3.0);
+                    let speed: f64 = rng.random_range(0.02..0.3);
+                    let (x, y) = (pos.x + d * a.cos(), pos.y + d * a.sin());
+                    Obstacle {
+                        id,
+                        x: x.clamp(0.5, 19.5),
+                        y: y.clamp(0.5, 19.5),
+                        vx: -speed * a.cos(),
+                        vy: -speed * a.sin(),
+                        radius: rng.random_range(0.1..0.4),
+                    }
+                })
+                .collect();
+            let sc = Scenario {
+                case: 1,
+                seed: None,
+                obstacles,
+            };
+            let traj = ObstacleTrajectory::new(&sc, 20.0, 0.05, 30.0);
+            // Contacts count only after 10 s, so that earlier ones are passed through.
+            let counts = |t: f64, _: usize| t > 10.0;
+            let (mut fast_ignored, mut plain_ignored) = (Vec::new(), Vec::new());
+            let fast = first_contact(&plan, &traj, r.radius_m, counts, &mut fast_ignored);
+            let plain = plain_contact(&plan, &traj, r.radius_m, counts, &mut plain_ignored);
+            assert_eq!(fast, plain, "scene {k}");
+            assert_eq!(fast_ignored, plain_ignored, "scene {k}");
+            contacts += usize::from(fast.is_some());
+            passes += fast_ignored.len();
+        }
+        assert!(
+            contacts > 30 && passes > 30,
+            "{contacts} contacts, {passes} passes"
+        );
     }
 
     #[test]

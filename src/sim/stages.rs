@@ -77,7 +77,7 @@ pub struct Executed {
     /// The motion that runs (stationary for a stall).
     pub plan: StepPlan,
     /// The checks recorded for the step (of the executed plan, or of the rejected one).
-    pub checks: Vec<crate::robot::ConstraintCheck>,
+    pub checks: crate::robot::Checks,
     pub plan_rejected: bool,
     pub final_heading: f64,
     pub events: Vec<Event>,
@@ -484,7 +484,7 @@ impl Sim<'_> {
             step: sensed.step,
             t,
             plan_rejected: executed.plan_rejected,
-            checks: executed.checks.clone(),
+            checks: executed.checks.to_vec(),
         }))?;
         for e in &executed.events {
             self.emit_event(sink, e)?;

@@ -16,6 +16,9 @@ pub struct Predictor {
     pub field: Option<f64>,
 }
 
+/// The pieces of one predicted path (inline: a step sees a few bounces at most).
+pub(crate) type Pieces = smallvec::SmallVec<[Piece; 8]>;
+
 /// One straight piece of a predicted obstacle path: from `t` on, `p + v (t' - t)`.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Piece {
@@ -38,7 +41,7 @@ impl Predictor {
 
     /// Predicted centre at `t` (>= `t0`).
     pub fn at(&self, o: &ObstacleSnapshot, t: f64) -> Vec2 {
-        let mut pieces = Vec::new();
+        let mut pieces = Pieces::new();
         self.pieces(o, t, &mut pieces);
         let k = pieces.iter().rposition(|q| q.t <= t).unwrap_or(0);
         let q = pieces[k];
@@ -60,7 +63,7 @@ impl Predictor {
 
     /// The predicted path from `t0` to `t_end` as straight pieces, the first starting at
     /// `t0`, one more after every wall bounce.
-    pub(crate) fn pieces(&self, o: &ObstacleSnapshot, t_end: f64, out: &mut Vec<Piece>) {
+    pub(crate) fn pieces(&self, o: &ObstacleSnapshot, t_end: f64, out: &mut Pieces) {
         out.clear();
         let mut cur = Piece {
             t: self.t0,
@@ -117,7 +120,7 @@ fn for_each_linear_piece(
     mut f: impl FnMut(f64, f64, Vec2, Vec2, Vec2, Vec2) -> bool,
 ) {
     let t_end = samples.last().map(|s| s.0).unwrap_or(pred.t0);
-    let mut pieces = Vec::new();
+    let mut pieces = Pieces::new();
     if pred.bounces_before(o, t_end) {
         pred.pieces(o, t_end, &mut pieces);
     }
