@@ -101,6 +101,7 @@ impl RobotStateMsg {
             duration,
             p0: crate::math::Vec2::new(self.x, self.y),
             heading0_rad: self.theta,
+            dir0: crate::math::unit(self.theta),
             v0_mps: self.speed,
             accel_mps2: self.accel,
             turn_rate_rps: self.turn_rate,

@@ -46,6 +46,7 @@ impl StepPlan {
                 duration,
                 p0: state.pos,
                 heading0_rad: state.heading_rad,
+                dir0: unit(state.heading_rad),
                 v0_mps: 0.0,
                 accel_mps2: 0.0,
                 turn_rate_rps: 0.0,
@@ -130,7 +131,7 @@ impl StepPlan {
     pub fn sample_points(&self, max_dt: f64) -> impl Iterator<Item = (f64, Vec2)> + '_ {
         let inner = self.segments.iter().flat_map(move |s| {
             let n = ((s.duration / max_dt).ceil() as usize).max(1);
-            let dir0 = unit(s.heading0_rad);
+            let dir0 = s.dir0;
             (0..n).map(move |i| {
                 let tau = s.duration * i as f64 / n as f64;
                 (s.t0 + tau, s.pos_at_dir(tau, dir0))
@@ -167,6 +168,7 @@ pub fn alignment(state: &RobotState, goal: Vec2, robot: &RobotParams) -> StepPla
         duration: dur,
         p0: state.pos,
         heading0_rad: state.heading_rad,
+        dir0: unit(state.heading_rad),
         v0_mps: 0.0,
         accel_mps2: 0.0,
         turn_rate_rps: dtheta / dur,

@@ -5,7 +5,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use crate::math::{unit, wrap_pi, Vec2};
+use crate::math::{wrap_pi, Vec2};
 
 /// Motion phase of a segment (recorded on `/robot/state`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
@@ -51,12 +51,15 @@ pub struct Segment {
     pub v0_mps: f64,
     pub accel_mps2: f64,
     pub turn_rate_rps: f64,
+    /// `unit(heading0_rad)`, computed once when the segment is made (every position on it
+    /// reads it).
+    pub dir0: Vec2,
 }
 
 impl Segment {
     /// Pose and speed `tau` seconds into the segment (exact).
     pub fn at(&self, tau: f64) -> (Vec2, f64, f64) {
-        self.at_dir(tau, unit(self.heading0_rad))
+        self.at_dir(tau, self.dir0)
     }
 
     /// [`Segment::at`] with the unit vector of the start heading given (`unit(heading0_rad)`,

@@ -78,6 +78,7 @@ fn push(
         duration,
         p0: from.0,
         heading0_rad: from.1,
+        dir0: unit(from.1),
         v0_mps: from.2,
         accel_mps2: accel,
         turn_rate_rps: rate,
@@ -425,7 +426,7 @@ fn field_clearance(plan: &StepPlan, max_dt: f64, lo: f64, hi: f64) -> f64 {
             .filter(|s| monotone(s) == pass_monotone)
         {
             let n = ((s.duration / max_dt).ceil() as usize).max(1);
-            let dir0 = unit(s.heading0_rad);
+            let dir0 = s.dir0;
             let at = |i: usize| wall(s.pos_at_dir(s.duration * i as f64 / n as f64, dir0));
             if pass_monotone {
                 best = best.min(at(0)).min(at(n - 1));

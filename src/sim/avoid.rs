@@ -4,7 +4,7 @@
 use smallvec::SmallVec;
 
 use crate::frame::{AvoidanceMsg, BlockedDirection};
-use crate::math::{unit, Vec2};
+use crate::math::Vec2;
 use crate::params::ModelParams;
 use crate::robot::{Samples, StepPlan};
 pub use crate::world::predict::{
@@ -57,8 +57,7 @@ pub fn conflicts_of(
     };
     let mut dirs: Option<Dirs> = None;
     let mut proven = |i: usize, threshold: f64| {
-        let dirs = dirs
-            .get_or_insert_with(|| plan.segments.iter().map(|s| unit(s.heading0_rad)).collect());
+        let dirs = dirs.get_or_insert_with(|| plan.segments.iter().map(|s| s.dir0).collect());
         prediction_clears(
             plan,
             dirs,
@@ -125,7 +124,7 @@ fn robot_sweep(plan: &StepPlan) -> Sweep {
         .iter()
         .map(|s| {
             if s.turn_rate_rps == 0.0 {
-                (s.p0, s.p0 + unit(s.heading0_rad) * s.length(), 0.0)
+                (s.p0, s.p0 + s.dir0 * s.length(), 0.0)
             } else {
                 (s.p0, s.p0, s.length())
             }
@@ -304,11 +303,7 @@ pub fn first_contact(
     let (start, _, _) = plan.at(plan.t0);
     let reach = plan.length() + traj.speed_bound() * (t_end - plan.t0);
     // `plan.at`, with every segment's start direction computed once.
-    let dirs: Dirs = plan
-        .segments
-        .iter()
-        .map(|s| crate::math::unit(s.heading0_rad))
-        .collect();
+    let dirs: Dirs = plan.segments.iter().map(|s| s.dir0).collect();
     let robot_at = |t: f64| -> Vec2 {
         for (s, &d) in plan.segments.iter().zip(&dirs) {
             if t <= s.t0 + s.duration {
@@ -680,7 +675,7 @@ mod tests {
             stop_at: None,
         };
         let plan = plan_step(&s, &req, &RobotParams::default(), &ModelParams::default());
-        let dirs = plan.segments.iter().map(|s| unit(s.heading0_rad)).collect();
+        let dirs = plan.segments.iter().map(|s| s.dir0).collect();
         (plan, dirs)
     }
 
@@ -973,7 +968,7 @@ mod tests {
             for j in 0..24 {
                 let o = ObstacleSnapshot {
                     id: 1,
-                    pos: mid + unit(j as f64 * 0.2618) * (0.05 + 0.05 + 0.02),
+                    pos: mid + crate::math::unit(j as f64 * 0.2618) * (0.05 + 0.05 + 0.02),
                     vel: Vec2::zeros(),
                     radius: 0.05,
                 };
