@@ -187,9 +187,14 @@ impl Recording {
                 Some(Err(e)) => return Err(bad(e.to_string())),
                 None => continue, // unknown topics are skipped (forward compatible)
             };
-            let value: serde_json::Value =
-                serde_json::from_slice(&m.data).map_err(|e| bad(e.to_string()))?;
-            if let Some((field, x)) = super::validate::oversized_number(&value) {
+            let oversized = if super::validate::may_hold_oversized(&m.data) {
+                let value: serde_json::Value =
+                    serde_json::from_slice(&m.data).map_err(|e| bad(e.to_string()))?;
+                super::validate::oversized_number(&value)
+            } else {
+                None
+            };
+            if let Some((field, x)) = oversized {
                 return Err(RecordingError::Invalid {
                     path: p(),
                     problem: Problem {

@@ -45,6 +45,69 @@ fn problem(topic: &'static str, index: usize, field: &str, detail: String) -> Pr
     }
 }
 
+/// Integer digits of a number that stays below [`MAX_MAGNITUDE`] = 10^9 whatever follows
+/// them (a mantissa of `k` integer digits and an exponent `e` is below 10^(k + e)).
+const SAFE_DIGITS: i64 = 9;
+
+/// Whether the JSON text `json` may hold a number above [`MAX_MAGNITUDE`]: false only when
+/// every number outside its strings is, by its digits alone, below it (rounding can reach
+/// 10^9 at most, which is not above it). Reading a recording walks the parsed message with
+/// [`oversized_number`] only when this says it may: most messages are far inside.
+pub fn may_hold_oversized(json: &[u8]) -> bool {
+    let (n, mut i) = (json.len(), 0);
+    let digits = |i: &mut usize| {
+        let start = *i;
+        while *i < n && json[*i].is_ascii_digit() {
+            *i += 1;
+        }
+        *i - start
+    };
+    while i < n {
+        match json[i] {
+            b'"' => {
+                i += 1;
+                while i < n && json[i] != b'"' {
+                    i += if json[i] == b'\\' { 2 } else { 1 };
+                }
+                i += 1;
+            }
+            b'-' | b'0'..=b'9' => {
+                if json[i] == b'-' {
+                    i += 1;
+                }
+                let int_digits = digits(&mut i) as i64;
+                if i < n && json[i] == b'.' {
+                    i += 1;
+                    digits(&mut i);
+                }
+                let mut exponent = 0i64;
+                if i < n && (json[i] == b'e' || json[i] == b'E') {
+                    i += 1;
+                    let negative = i < n && json[i] == b'-';
+                    if i < n && (json[i] == b'-' || json[i] == b'+') {
+                        i += 1;
+                    }
+                    let start = i;
+                    let len = digits(&mut i);
+                    if len > 4 {
+                        return true;
+                    }
+                    let e: i64 = std::str::from_utf8(&json[start..i])
+                        .ok()
+                        .and_then(|d| d.parse().ok())
+                        .unwrap_or(i64::MAX / 2);
+                    exponent = if negative { -e } else { e };
+                }
+                if int_digits + exponent > SAFE_DIGITS {
+                    return true;
+                }
+            }
+            _ => i += 1,
+        }
+    }
+    false
+}
+
 /// The first number in `v` whose magnitude exceeds [`MAX_MAGNITUDE`], as (JSON path, value).
 pub fn oversized_number(v: &Value) -> Option<(String, f64)> {
     fn walk(v: &Value, path: &mut String, key: &str) -> Option<(String, f64)> {
@@ -322,5 +385,45 @@ mod tests {
         assert_eq!(oversized_number(&v), None);
         let v: Value = serde_json::json!({ "step": 4, "x": 2.0e12 });
         assert_eq!(oversized_number(&v).map(|p| p.0), Some("x".to_string()));
+    }
+
+    #[test]
+    fn the_quick_scan_passes_no_oversized_number_by() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let (mut caught, mut quick) = (0, 0);
+        for _ in 0..5000 {
+            // Numbers of every magnitude around the limit, as serde_json writes them (with
+            // and without exponents), next to strings that look like numbers.
+            let x = rng.random_range(-1.0..1.0f64) * 10f64.powi(rng.random_range(-12..14));
+            let n = rng.random_range(0..2_000_000_000u64);
+            let v = serde_json::json!({
+                "label": "1e99 \"9999999999\"",
+                "x": x,
+                "k": n,
+                "list": [0.5, { "y": -x }],
+            });
+            let text = serde_json::to_vec(&v).unwrap();
+            let scan = may_hold_oversized(&text);
+            if oversized_number(&v).is_some() {
+                assert!(scan, "{}", String::from_utf8_lossy(&text));
+                caught += 1;
+            }
+            quick += usize::from(!scan);
+        }
+        assert!(
+            caught > 500 && quick > 500,
+            "{caught} caught, {quick} quick"
+        );
+        for (text, may) in [
+            ("[999999999.99]", false),
+            ("[1000000000.5]", true),
+            ("[-9.5e8, 2.5e-300]", false),
+            ("[1.5e9]", true),
+            ("[1E+10]", true),
+            ("[\"12345678901\"]", false),
+        ] {
+            assert_eq!(may_hold_oversized(text.as_bytes()), may, "{text}");
+        }
     }
 }

@@ -152,9 +152,17 @@ impl StepPlan {
 
     /// Samples of (t, position) along the plan, at most `max_dt` apart, plus the end.
     pub fn samples(&self, max_dt: f64) -> Samples {
-        let mut out = Samples::with_capacity(self.samples_len(max_dt));
-        out.extend(self.sample_points(max_dt));
+        let mut out = Samples::new();
+        self.samples_into(max_dt, &mut out);
         out
+    }
+
+    /// [`StepPlan::samples`] written into `out` (cleared first), where it lives: the inline
+    /// samples are too large to move around cheaply.
+    pub fn samples_into(&self, max_dt: f64, out: &mut Samples) {
+        out.clear();
+        out.reserve(self.samples_len(max_dt));
+        out.extend(self.sample_points(max_dt));
     }
 }
 

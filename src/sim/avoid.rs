@@ -8,7 +8,7 @@ use crate::math::Vec2;
 use crate::params::ModelParams;
 use crate::robot::{Samples, StepPlan};
 pub use crate::world::predict::{
-    clearance_lower_bound, predicted_clearance, Predictor, BOUND_SLACK_M,
+    clearance_lower_bound, predicted_clearance, predicted_within, Predictor, BOUND_SLACK_M,
 };
 use crate::world::predict::{min_distance_sq_linear, Pieces};
 use crate::world::{ObstacleSnapshot, ObstacleTrajectory};
@@ -50,10 +50,12 @@ pub fn conflicts_of(
         clearance_lower_bound(start, reach, horizon, &snapshot[i], robot_radius) - BOUND_SLACK_M
     };
     let pred = Predictor::new(model, plan.t0);
-    let mut samples: Option<Samples> = None;
+    let mut samples = Samples::new();
     let mut exact = |i: usize| {
-        let samples = samples.get_or_insert_with(|| plan.samples(model.prediction_sample_secs));
-        predicted_clearance(&pred, samples, &snapshot[i], robot_radius)
+        if samples.is_empty() {
+            plan.samples_into(model.prediction_sample_secs, &mut samples);
+        }
+        predicted_clearance(&pred, &samples, &snapshot[i], robot_radius)
     };
     let mut dirs: Option<Dirs> = None;
     let mut proven = |i: usize, threshold: f64| {
@@ -75,12 +77,14 @@ pub fn conflicts_of(
         sweeps_clear(sweep, &pred, &snapshot[i], t_end, threshold + robot_radius)
     };
     if !need_min {
+        let mut samples = Samples::new();
         for &i in checked {
-            if bound(i) < margin
-                && !swept_clear(i, margin)
-                && !proven(i, margin)
-                && exact(i) < margin
-            {
+            if bound(i) < margin && !swept_clear(i, margin) && !proven(i, margin) && {
+                if samples.is_empty() {
+                    plan.samples_into(model.prediction_sample_secs, &mut samples);
+                }
+                predicted_within(&pred, &samples, &snapshot[i], robot_radius, margin)
+            } {
                 conflicts.push(i);
             }
         }

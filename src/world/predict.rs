@@ -184,6 +184,27 @@ pub fn predicted_clearance(
     best - robot_radius - o.radius
 }
 
+/// Whether [`predicted_clearance`] is below `margin`, answered at the first piece that comes
+/// closer: `sqrt` and the two subtractions are monotone, so the minimum is below the margin
+/// exactly when one piece's value is (the same answer, bit for bit, without the rest).
+pub fn predicted_within(
+    pred: &Predictor,
+    samples: &[(f64, Vec2)],
+    o: &ObstacleSnapshot,
+    robot_radius: f64,
+    margin: f64,
+) -> bool {
+    if samples.len() == 1 {
+        return predicted_clearance(pred, samples, o, robot_radius) < margin;
+    }
+    let mut within = false;
+    for_each_linear_piece(pred, samples, o, |_, _, ra, rb, oa, ob| {
+        within = min_distance_sq_linear(ra, rb, oa, ob).sqrt() - robot_radius - o.radius < margin;
+        !within
+    });
+    within
+}
+
 /// The first time at which the sampled robot motion comes closer to the obstacle, as `pred`
 /// predicts it, than `r_R + r_O + margin`: the earliest root of the squared distance on the
 /// first linear piece that reaches inside, or None if no piece does. It agrees with
