@@ -14,8 +14,9 @@ use serde::{Deserialize, Serialize};
 use crate::control::Approach;
 use crate::params::{ModelParams, RobotParams};
 use crate::record::McapSink;
+use crate::sim::RunSetup;
 use crate::train::template::ApproachTemplate;
-use crate::world::{checked_test_seed, Scenario};
+use crate::world::{checked_test_seed, ObstacleTrajectory, Scenario};
 
 /// File name of the experiment manifest in the output directory.
 pub const MANIFEST: &str = "experiment.json";
@@ -87,6 +88,15 @@ pub fn run_file_name(a: Approach, n: usize, seed: u64) -> String {
     format!("{}-n{n}-s{seed}.mcap", a.name())
 }
 
+/// What a setup's obstacle trajectory depends on ([`RunSetup::trajectory`]'s inputs).
+fn trajectory_key(s: &RunSetup) -> (Scenario, [u64; 3]) {
+    let horizon = s.model.time_limit(&s.robot) + s.robot.dt_secs;
+    (
+        s.scenario.clone(),
+        [s.model.field_m, s.model.substep_secs, horizon].map(f64::to_bits),
+    )
+}
+
 /// Result of running a plan.
 #[derive(Debug, Clone)]
 pub struct Executed {
@@ -109,28 +119,55 @@ pub fn execute(
         &dir.join(MANIFEST),
         (serde_json::to_string_pretty(plan)? + "\n").as_bytes(),
     )?;
-    let results: Vec<anyhow::Result<Option<PathBuf>>> = plan
-        .runs
+    // The runs of one scenario (consecutive in the plan) share its obstacle trajectory: it
+    // depends on the scenario and the model only, and computing it was a fifth of the time.
+    let mut groups: Vec<&[PlannedRun]> = Vec::new();
+    let mut rest = plan.runs.as_slice();
+    while let Some(first) = rest.first() {
+        let len = rest
+            .iter()
+            .take_while(|r| r.obstacles == first.obstacles && r.seed == first.seed)
+            .count();
+        let (group, tail) = rest.split_at(len);
+        groups.push(group);
+        rest = tail;
+    }
+    let results: Vec<anyhow::Result<Option<PathBuf>>> = groups
         .par_iter()
-        .map(|r| {
-            if stop.load(Ordering::Relaxed) {
-                return Ok(None);
-            }
-            let t = templates
+        .flat_map_iter(|group| {
+            let mut shared: Option<((Scenario, [u64; 3]), ObstacleTrajectory)> = None;
+            group
                 .iter()
-                .find(|(a, n, _)| *a == r.approach && *n == r.obstacles)
-                .map(|x| &x.2)
-                .ok_or_else(|| {
-                    anyhow::anyhow!("no controller for {} at N = {}", r.approach, r.obstacles)
-                })?;
-            let sc = Scenario::generate(r.obstacles, r.seed, &plan.model)?;
-            let setup = t.setup(sc, &robot, &plan.model);
-            let path = dir.join(&r.file);
-            let mut sink = McapSink::create(&path)?;
-            crate::sim::run(&setup, None, &mut sink, true)?;
-            sink.finish()?;
-            progress(r);
-            Ok(Some(path))
+                .map(|r| {
+                    if stop.load(Ordering::Relaxed) {
+                        return Ok(None);
+                    }
+                    let t = templates
+                        .iter()
+                        .find(|(a, n, _)| *a == r.approach && *n == r.obstacles)
+                        .map(|x| &x.2)
+                        .ok_or_else(|| {
+                            anyhow::anyhow!(
+                                "no controller for {} at N = {}",
+                                r.approach,
+                                r.obstacles
+                            )
+                        })?;
+                    let sc = Scenario::generate(r.obstacles, r.seed, &plan.model)?;
+                    let setup = t.setup(sc, &robot, &plan.model);
+                    let key = trajectory_key(&setup);
+                    if !shared.as_ref().is_some_and(|(k, _)| *k == key) {
+                        shared = Some((key, setup.trajectory()));
+                    }
+                    let traj = shared.as_ref().map(|(_, traj)| traj);
+                    let path = dir.join(&r.file);
+                    let mut sink = McapSink::create(&path)?;
+                    crate::sim::run(&setup, traj, &mut sink, true)?;
+                    sink.finish()?;
+                    progress(r);
+                    Ok(Some(path))
+                })
+                .collect::<Vec<_>>()
         })
         .collect();
     let mut written = Vec::new();
