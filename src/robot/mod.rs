@@ -141,6 +141,42 @@ impl StepPlan {
         inner.chain(end)
     }
 
+    /// Two consecutive points of [`StepPlan::samples`]`(max_dt)`, about those whose interval
+    /// holds `t` (clamped to the plan), computed alone: the same numbers, bit for bit, as in
+    /// the full list. None for a plan without segments.
+    pub fn sample_window(&self, max_dt: f64, t: f64) -> Option<[(f64, Vec2); 2]> {
+        let last = self.segments.len().checked_sub(1)?;
+        let k = self
+            .segments
+            .iter()
+            .position(|s| t < s.t0 + s.duration)
+            .unwrap_or(last);
+        let s = &self.segments[k];
+        let n = ((s.duration / max_dt).ceil() as usize).max(1);
+        let point = |s: &Segment, i: usize, n: usize| {
+            let tau = s.duration * i as f64 / n as f64;
+            (s.t0 + tau, s.pos_at_dir(tau, s.dir0))
+        };
+        // About the sample at or before `t` (a window of the list either way, which is what
+        // callers rely on; `t` only picks it).
+        let frac = if s.duration > 0.0 {
+            (t - s.t0) / s.duration
+        } else {
+            0.0
+        };
+        let i = ((frac * n as f64).max(0.0) as usize).min(n - 1);
+        let a = point(s, i, n);
+        let b = if i + 1 < n {
+            point(s, i + 1, n)
+        } else if let Some(next) = self.segments.get(k + 1) {
+            let m = ((next.duration / max_dt).ceil() as usize).max(1);
+            point(next, 0, m)
+        } else {
+            (s.t0 + s.duration, s.end().0)
+        };
+        Some([a, b])
+    }
+
     /// The number of [`StepPlan::samples`].
     fn samples_len(&self, max_dt: f64) -> usize {
         self.segments
@@ -197,6 +233,34 @@ pub fn alignment(state: &RobotState, goal: Vec2, robot: &RobotParams) -> StepPla
 mod tests {
     use super::*;
     use crate::params::ModelParams;
+
+    #[test]
+    fn a_sample_window_is_two_consecutive_samples_bit_for_bit() {
+        let m = ModelParams::default();
+        let mut checked = 0;
+        for (k, plan) in step::spread_of_plans(300).into_iter().enumerate() {
+            let samples = plan.samples(m.prediction_sample_secs);
+            let bits = |(t, p): (f64, Vec2)| [t.to_bits(), p.x.to_bits(), p.y.to_bits()];
+            for j in 0..40 {
+                let t = plan.t0 - 1.0 + (plan.duration() + 2.0) * j as f64 / 39.0;
+                let [a, b] = plan.sample_window(m.prediction_sample_secs, t).unwrap();
+                let found = samples
+                    .windows(2)
+                    .any(|w| bits(w[0]) == bits(a) && bits(w[1]) == bits(b));
+                assert!(found, "plan {k}, t = {t}: {a:?} {b:?} is not a window");
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 12_000);
+        assert!(StepPlan {
+            t0: 0.0,
+            segments: Segments::new(),
+            checks: Checks::new(),
+            final_approach: false
+        }
+        .sample_window(0.25, 1.0)
+        .is_none());
+    }
 
     fn setup() -> (RobotParams, ModelParams) {
         (RobotParams::default(), ModelParams::default())

@@ -449,16 +449,13 @@ fn field_clearance(plan: &StepPlan, max_dt: f64, lo: f64, hi: f64) -> f64 {
 /// position (O(1e-14) m).
 const FIELD_BOUND_SLACK_M: f64 = 1e-9;
 
+/// `count` plans of every kind over the field: from rest and moving, turning or not, some
+/// final approaches (a deterministic spread for tests).
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn field_clearance_is_the_minimum_over_every_sample() {
-        let (r, m) = (RobotParams::default(), ModelParams::default());
-        let (lo, hi) = (0.075, 19.925);
-        let mut n = 0;
-        for k in 0..400 {
+pub(crate) fn spread_of_plans(count: usize) -> Vec<StepPlan> {
+    let (r, m) = (RobotParams::default(), ModelParams::default());
+    (0..count)
+        .map(|k| {
             let f = k as f64;
             let state = RobotState {
                 pos: Vec2::new(0.5 + (f * 0.37) % 19.0, 0.5 + (f * 0.61) % 19.0),
@@ -471,7 +468,20 @@ mod tests {
                 accel_mps2: 0.005 + (f * 0.007) % 0.045,
                 stop_at: (k % 5 == 0).then(|| Vec2::new(19.0, 19.0)),
             };
-            let plan = plan_step(&state, &req, &r, &m);
+            plan_step(&state, &req, &r, &m)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn field_clearance_is_the_minimum_over_every_sample() {
+        let (lo, hi) = (0.075, 19.925);
+        let mut n = 0;
+        for (k, plan) in spread_of_plans(400).into_iter().enumerate() {
             let full = plan
                 .samples(0.5)
                 .iter()

@@ -80,10 +80,14 @@ pub fn conflicts_of(
         let mut samples = Samples::new();
         for &i in checked {
             if bound(i) < margin && !swept_clear(i, margin) && !proven(i, margin) && {
-                if samples.is_empty() {
-                    plan.samples_into(model.prediction_sample_secs, &mut samples);
+                let o = &snapshot[i];
+                let sample_secs = model.prediction_sample_secs;
+                within_at_closest(plan, &pred, o, robot_radius, margin, sample_secs) || {
+                    if samples.is_empty() {
+                        plan.samples_into(sample_secs, &mut samples);
+                    }
+                    predicted_within(&pred, &samples, o, robot_radius, margin)
                 }
-                predicted_within(&pred, &samples, &snapshot[i], robot_radius, margin)
             } {
                 conflicts.push(i);
             }
@@ -117,6 +121,50 @@ pub fn conflicts_of(
     }
     conflicts.sort_by_key(|&i| checked.iter().position(|&j| j == i));
     (conflicts, min_clear)
+}
+
+/// Whether one sample interval, the one about the time the robot's segment chords come
+/// closest to obstacle `o`, is already inside the margin: then [`predicted_within`] holds
+/// (it asks whether any interval is), without the other samples. Nearly every obstacle that
+/// gets this far conflicts. Only for an obstacle predicted straight over the whole step,
+/// whose predicted position on an interval is then read exactly as `predicted_within` reads
+/// it; false (not known) otherwise.
+fn within_at_closest(
+    plan: &StepPlan,
+    pred: &Predictor,
+    o: &ObstacleSnapshot,
+    robot_radius: f64,
+    margin: f64,
+    sample_secs: f64,
+) -> bool {
+    let Some(last) = plan.segments.last() else {
+        return false;
+    };
+    // The time of the last sample, as `predicted_within` takes the end of the prediction.
+    if pred.bounces_before(o, last.t0 + last.duration) {
+        return false;
+    }
+    let at = |t: f64| o.pos + o.vel * (t - pred.t0);
+    let mut best = (f64::INFINITY, plan.t0);
+    for s in &plan.segments {
+        let t1 = s.t0 + s.duration;
+        let d0 = s.p0 - at(s.t0);
+        let dd = (s.end().0 - s.p0) - (at(t1) - at(s.t0));
+        let denom = dd.norm_squared();
+        let u = if denom < 1e-18 {
+            0.0
+        } else {
+            (-d0.dot(&dd) / denom).clamp(0.0, 1.0)
+        };
+        let d = (d0 + dd * u).norm_squared();
+        if d < best.0 {
+            best = (d, s.t0 + u * s.duration);
+        }
+    }
+    let Some([(ta, pa), (tb, pb)]) = plan.sample_window(sample_secs, best.1) else {
+        return false;
+    };
+    min_distance_sq_linear(pa, pb, at(ta), at(tb)).sqrt() - robot_radius - o.radius < margin
 }
 
 /// Where the robot can be during `plan`, as pieces `(a, b, r)`: every point of the motion,
@@ -751,6 +799,49 @@ mod tests {
             }
         }
         assert!(proven > 100, "{proven}");
+    }
+
+    #[test]
+    fn the_closest_interval_finds_only_real_conflicts() {
+        let r = RobotParams::default();
+        let m = ModelParams::default();
+        let (mut quick, mut conflicts) = (0, 0);
+        for (start, t0, heading, accel) in [
+            (Vec2::new(15.0, 10.0), 3.0, -0.7, 0.04),
+            (Vec2::new(5.0, 5.0), 8.0, 0.3, 0.01),
+            (Vec2::new(10.0, 14.0), 20.0, 1.4, 0.05),
+        ] {
+            let (plan, _) = turning_step(start, t0, heading, accel);
+            let samples = plan.samples(m.prediction_sample_secs);
+            for k in 0..300 {
+                let f = k as f64;
+                let o = ObstacleSnapshot {
+                    id: 0,
+                    pos: start + Vec2::new((f * 0.37) % 6.0 - 1.0, (f * 0.53) % 6.0 - 3.0),
+                    vel: Vec2::new(0.2 * (f * 0.7).cos(), 0.2 * (f * 0.7).sin()),
+                    radius: 0.1 + (f * 0.11) % 0.4,
+                };
+                for field in [Some(20.0), None] {
+                    let pred = Predictor { t0, field };
+                    for margin in [0.05, 0.5] {
+                        let q = within_at_closest(&plan, &pred, &o, r.radius_m, margin, 0.25);
+                        let full = predicted_within(&pred, &samples, &o, r.radius_m, margin);
+                        assert!(!q || full, "obstacle {k}: a quick conflict that is none");
+                        assert_eq!(
+                            full,
+                            predicted_clearance(&pred, &samples, &o, r.radius_m) < margin
+                        );
+                        quick += usize::from(q);
+                        conflicts += usize::from(full);
+                    }
+                }
+            }
+        }
+        // The quick look answers most conflicts.
+        assert!(
+            conflicts > 300 && quick * 10 > conflicts * 7,
+            "{quick} of {conflicts}"
+        );
     }
 
     #[test]
