@@ -235,6 +235,30 @@ mod tests {
     use crate::params::ModelParams;
 
     #[test]
+    fn the_end_speed_is_that_of_the_end_bit_for_bit() {
+        let mut n = 0;
+        for plan in step::spread_of_plans(300) {
+            for s in plan.segments.iter().chain(
+                alignment(
+                    &RobotState {
+                        pos: Vec2::new(3.0, 4.0),
+                        heading_rad: 2.0,
+                        speed_mps: 0.0,
+                    },
+                    Vec2::new(19.0, 19.0),
+                    &RobotParams::default(),
+                )
+                .segments
+                .iter(),
+            ) {
+                assert_eq!(s.end_speed().to_bits(), s.end().2.to_bits(), "{s:?}");
+                n += 1;
+            }
+        }
+        assert!(n > 900, "{n}");
+    }
+
+    #[test]
     fn a_sample_window_is_two_consecutive_samples_bit_for_bit() {
         let m = ModelParams::default();
         let mut checked = 0;

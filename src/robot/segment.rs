@@ -112,6 +112,20 @@ impl Segment {
 
     /// Largest speed in the segment.
     pub fn max_speed(&self) -> f64 {
-        self.v0_mps.max(self.end().2)
+        self.v0_mps.max(self.end_speed())
+    }
+
+    /// The speed of [`Segment::end`] alone (the same number, without the position and the
+    /// heading).
+    pub fn end_speed(&self) -> f64 {
+        let w = self.turn_rate_rps;
+        if w != 0.0 && self.v0_mps > 0.0 {
+            self.v0_mps
+        } else if w != 0.0 {
+            0.0
+        } else {
+            let tau = self.duration.clamp(0.0, self.duration);
+            (self.v0_mps + self.accel_mps2 * tau).max(0.0)
+        }
     }
 }

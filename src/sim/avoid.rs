@@ -13,8 +13,9 @@ pub use crate::world::predict::{
 use crate::world::predict::{min_distance_sq_linear, Pieces};
 use crate::world::{ObstacleSnapshot, ObstacleTrajectory};
 
-/// The unit vectors of a plan's segments' start headings (inline, as its segments).
-type Dirs = SmallVec<[Vec2; 6]>;
+/// One vector a segment of a plan, e.g. its start direction or its end (inline, as its
+/// segments).
+type PerSegment = SmallVec<[Vec2; 6]>;
 /// A plan's [`robot_sweep`] (inline, one piece a segment).
 type Sweep = SmallVec<[(Vec2, Vec2, f64); 6]>;
 
@@ -57,7 +58,7 @@ pub fn conflicts_of(
         }
         predicted_clearance(&pred, &samples, &snapshot[i], robot_radius)
     };
-    let mut dirs: Option<Dirs> = None;
+    let mut dirs: Option<PerSegment> = None;
     let mut proven = |i: usize, threshold: f64| {
         let dirs = dirs.get_or_insert_with(|| plan.segments.iter().map(|s| s.dir0).collect());
         prediction_clears(
@@ -78,17 +79,26 @@ pub fn conflicts_of(
     };
     if !need_min {
         let mut samples = Samples::new();
+        let sample_secs = model.prediction_sample_secs;
+        let mut ends = PerSegment::new();
         for &i in checked {
-            if bound(i) < margin && !swept_clear(i, margin) && !proven(i, margin) && {
-                let o = &snapshot[i];
-                let sample_secs = model.prediction_sample_secs;
-                within_at_closest(plan, &pred, o, robot_radius, margin, sample_secs) || {
+            if bound(i) >= margin || swept_clear(i, margin) {
+                continue;
+            }
+            // Nearly every obstacle that gets here conflicts: the quick look first, then
+            // the proof of clearance, then every sample.
+            let o = &snapshot[i];
+            if ends.is_empty() {
+                ends.extend(plan.segments.iter().map(|s| s.end().0));
+            }
+            if within_at_closest(plan, &ends, &pred, o, robot_radius, margin, sample_secs)
+                || !proven(i, margin) && {
                     if samples.is_empty() {
                         plan.samples_into(sample_secs, &mut samples);
                     }
                     predicted_within(&pred, &samples, o, robot_radius, margin)
                 }
-            } {
+            {
                 conflicts.push(i);
             }
         }
@@ -128,9 +138,10 @@ pub fn conflicts_of(
 /// (it asks whether any interval is), without the other samples. Nearly every obstacle that
 /// gets this far conflicts. Only for an obstacle predicted straight over the whole step,
 /// whose predicted position on an interval is then read exactly as `predicted_within` reads
-/// it; false (not known) otherwise.
+/// it; false (not known) otherwise. `ends` are the segments' end positions.
 fn within_at_closest(
     plan: &StepPlan,
+    ends: &[Vec2],
     pred: &Predictor,
     o: &ObstacleSnapshot,
     robot_radius: f64,
@@ -146,10 +157,10 @@ fn within_at_closest(
     }
     let at = |t: f64| o.pos + o.vel * (t - pred.t0);
     let mut best = (f64::INFINITY, plan.t0);
-    for s in &plan.segments {
+    for (s, &end) in plan.segments.iter().zip(ends) {
         let t1 = s.t0 + s.duration;
         let d0 = s.p0 - at(s.t0);
-        let dd = (s.end().0 - s.p0) - (at(t1) - at(s.t0));
+        let dd = (end - s.p0) - (at(t1) - at(s.t0));
         let denom = dd.norm_squared();
         let u = if denom < 1e-18 {
             0.0
@@ -353,9 +364,9 @@ pub fn first_contact(
     // the robot during the plan: skipping it changes nothing (the advancement below would
     // only find positive gaps).
     let (start, _, _) = plan.at(plan.t0);
-    let reach = plan.length() + traj.speed_bound() * (t_end - plan.t0);
+    let (length, duration) = (plan.length(), t_end - plan.t0);
     // `plan.at`, with every segment's start direction computed once.
-    let dirs: Dirs = plan.segments.iter().map(|s| s.dir0).collect();
+    let dirs: PerSegment = plan.segments.iter().map(|s| s.dir0).collect();
     let robot_at = |t: f64| -> Vec2 {
         for (s, &d) in plan.segments.iter().zip(&dirs) {
             if t <= s.t0 + s.duration {
@@ -368,9 +379,9 @@ pub fn first_contact(
             .unwrap_or_else(Vec2::zeros)
     };
     let provable = t_end <= traj.horizon();
-    let length = plan.length();
     for i in 0..traj.len() {
         let r = robot_radius + traj.radius(i);
+        let reach = length + traj.path_speed(i) * duration;
         if (start - traj.position(i, plan.t0)).norm() - r - reach > BOUND_SLACK_M {
             continue;
         }
@@ -813,6 +824,7 @@ mod tests {
         ] {
             let (plan, _) = turning_step(start, t0, heading, accel);
             let samples = plan.samples(m.prediction_sample_secs);
+            let ends: Vec<Vec2> = plan.segments.iter().map(|s| s.end().0).collect();
             for k in 0..300 {
                 let f = k as f64;
                 let o = ObstacleSnapshot {
@@ -824,7 +836,8 @@ mod tests {
                 for field in [Some(20.0), None] {
                     let pred = Predictor { t0, field };
                     for margin in [0.05, 0.5] {
-                        let q = within_at_closest(&plan, &pred, &o, r.radius_m, margin, 0.25);
+                        let q =
+                            within_at_closest(&plan, &ends, &pred, &o, r.radius_m, margin, 0.25);
                         let full = predicted_within(&pred, &samples, &o, r.radius_m, margin);
                         assert!(!q || full, "obstacle {k}: a quick conflict that is none");
                         assert_eq!(

@@ -33,6 +33,9 @@ pub struct ObstacleTrajectory {
     states: Vec<(Vec2, Vec2)>,
     /// Upper bound on any obstacle's speed (kinetic energy is conserved).
     speed_bound: f64,
+    /// Per obstacle, the largest speed of its interpolated path (the largest sub-step
+    /// displacement over the sub-step, or the speed it is extrapolated at past the horizon).
+    path_speeds: Vec<f64>,
     /// Per obstacle, the grid indices where its interpolated path bends (the displacement
     /// of the sub-step changes, by a bounce), ascending: between two of them it is a
     /// straight line at constant speed (up to round-off, [`VERTEX_TOLERANCE_M`] a sub-step).
@@ -79,6 +82,14 @@ impl ObstacleTrajectory {
             states.extend(bodies.iter().map(|b| (b.p, b.v)));
         }
         let vertices = vertices(&states, n, steps);
+        let path_speeds = (0..n)
+            .map(|i| {
+                let last = states[steps * n + i].1.norm();
+                (0..steps)
+                    .map(|k| (states[(k + 1) * n + i].0 - states[k * n + i].0).norm() / dt)
+                    .fold(last, f64::max)
+            })
+            .collect();
         Self {
             ids: scenario.obstacles.iter().map(|o| o.id).collect(),
             radii: scenario.obstacles.iter().map(|o| o.radius).collect(),
@@ -87,6 +98,7 @@ impl ObstacleTrajectory {
             steps,
             states,
             speed_bound,
+            path_speeds,
             vertices,
         }
     }
@@ -121,6 +133,12 @@ impl ObstacleTrajectory {
     /// Upper bound on any obstacle's speed, m/s.
     pub fn speed_bound(&self) -> f64 {
         self.speed_bound
+    }
+
+    /// The largest speed along obstacle `i`'s path ([`ObstacleTrajectory::position`]), m/s:
+    /// it moves no farther than this times the time (up to round-off) over any interval.
+    pub fn path_speed(&self, i: usize) -> f64 {
+        self.path_speeds[i]
     }
 
     /// Field side the walls are at.
@@ -350,6 +368,46 @@ mod tests {
             vy,
             radius: r,
         }
+    }
+
+    #[test]
+    fn no_obstacle_outruns_its_path_speed() {
+        let m = ModelParams::default();
+        let mut pairs = 0;
+        for seed in 0..6 {
+            let s = Scenario::generate(16, 1_000_000 + seed, &m).unwrap();
+            let tr = ObstacleTrajectory::new(&s, 20.0, 0.05, 330.0);
+            for i in 0..tr.len() {
+                assert!(tr.path_speed(i) <= tr.speed_bound() * (1.0 + 1e-12));
+                // The bound is the obstacle's real top speed, not a loose one: its fastest
+                // sub-step (or its drift past the horizon).
+                let dt = 0.05;
+                let h = tr.horizon();
+                let fastest = (0..tr.grid_len())
+                    .map(|k| {
+                        let t = k as f64 * dt;
+                        (tr.position(i, t + dt) - tr.position(i, t)).norm() / dt
+                    })
+                    .fold(
+                        (tr.position(i, h + 10.0) - tr.position(i, h)).norm() / 10.0,
+                        f64::max,
+                    );
+                assert!(
+                    (fastest - tr.path_speed(i)).abs() < 1e-9,
+                    "obstacle {i}: {fastest} vs {}",
+                    tr.path_speed(i)
+                );
+                for k in 0..200 {
+                    let ta = (k as f64 * 1.618) % 320.0;
+                    let tb = ta + [0.013, 0.4, 4.0, 16.0][k % 4];
+                    let moved = (tr.position(i, tb) - tr.position(i, ta)).norm();
+                    let bound = tr.path_speed(i) * (tb - ta);
+                    assert!(moved <= bound + 1e-12, "obstacle {i}: {moved} > {bound}");
+                    pairs += 1;
+                }
+            }
+        }
+        assert_eq!(pairs, 19_200);
     }
 
     #[test]
