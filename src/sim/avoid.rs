@@ -379,14 +379,14 @@ pub fn first_contact(
             .unwrap_or_else(Vec2::zeros)
     };
     let provable = t_end <= traj.horizon();
-    for i in 0..traj.len() {
+    for (i, at_t0) in traj.positions(plan.t0).enumerate() {
         let r = robot_radius + traj.radius(i);
         let reach = length + traj.path_speed(i) * duration;
-        if (start - traj.position(i, plan.t0)).norm() - r - reach > BOUND_SLACK_M {
+        if (start - at_t0).norm() - r - reach > BOUND_SLACK_M {
             continue;
         }
         if provable
-            && (path_distance(start, traj, i, plan.t0, t_end) - r - length > PROOF_SLACK_M
+            && (path_distance(start, traj, i, (plan.t0, at_t0), t_end) - r - length > PROOF_SLACK_M
                 || stays_clear(plan, &dirs, traj, i, r))
         {
             // The gap is positive over the whole motion: the advancement below would only
@@ -454,11 +454,17 @@ const PROOF_SLACK_M: f64 = 1e-6;
 /// segment at most).
 const PROOF_DEPTH: u32 = 6;
 
-/// The distance from `p` to obstacle `i`'s path from `ta` to `tb` (a polyline through its
-/// bends): a robot that stays within its path length of `p` (its start) comes no closer to
-/// the obstacle than this less that length.
-fn path_distance(p: Vec2, traj: &ObstacleTrajectory, i: usize, ta: f64, tb: f64) -> f64 {
-    let mut from = traj.position(i, ta);
+/// The distance from `p` to obstacle `i`'s path from `ta` (where it is at `from`) to `tb` (a
+/// polyline through its bends): a robot that stays within its path length of `p` (its start)
+/// comes no closer to the obstacle than this less that length.
+fn path_distance(
+    p: Vec2,
+    traj: &ObstacleTrajectory,
+    i: usize,
+    (ta, from): (f64, Vec2),
+    tb: f64,
+) -> f64 {
+    let mut from = from;
     let mut best = f64::INFINITY;
     for t in traj.bends_between(i, ta, tb).chain(std::iter::once(tb)) {
         let to = traj.position(i, t);

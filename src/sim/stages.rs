@@ -497,7 +497,7 @@ impl Sim<'_> {
         let (p, heading, speed) = plan.at(tc);
         let op = self.traj.position(i, tc);
         let angle = controller_angle_deg(heading, bearing(op - p));
-        let at_decision = self.traj.snapshot(plan.t0)[i];
+        let at_decision = self.traj.snapshot_of(i, plan.t0);
         let predicted = avoid::Predictor::new(&self.setup.model, plan.t0).at(&at_decision, tc);
         CollisionMsg {
             obstacle: self.traj.id(i),

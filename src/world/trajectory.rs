@@ -173,8 +173,19 @@ impl ObstacleTrajectory {
     /// Position of obstacle `i` at time `t` (linear between grid points; times past the
     /// horizon are extrapolated along the last velocity).
     pub fn position(&self, i: usize, t: f64) -> Vec2 {
+        self.position_on_grid(i, t, self.grid(t))
+    }
+
+    /// The position of every obstacle at time `t`, in order (those of
+    /// [`ObstacleTrajectory::position`], with the grid point found once).
+    pub fn positions(&self, t: f64) -> impl Iterator<Item = Vec2> + '_ {
+        let grid = self.grid(t);
+        (0..self.len()).map(move |i| self.position_on_grid(i, t, grid))
+    }
+
+    /// [`ObstacleTrajectory::position`] with `t`'s grid point `(k, frac)` given.
+    fn position_on_grid(&self, i: usize, t: f64, (k, frac): (usize, f64)) -> Vec2 {
         let n = self.len();
-        let (k, frac) = self.grid(t);
         let (p0, v0) = self.states[k * n + i];
         if k >= self.steps {
             return p0 + v0 * (t - self.horizon()).max(0.0);
@@ -188,16 +199,24 @@ impl ObstacleTrajectory {
 
     /// State of every obstacle at time `t`; the velocity is the one in force at `t`.
     pub fn snapshot(&self, t: f64) -> Vec<ObstacleSnapshot> {
-        let n = self.len();
-        let (k, _) = self.grid(t);
-        (0..n)
-            .map(|i| ObstacleSnapshot {
-                id: self.ids[i],
-                pos: self.position(i, t),
-                vel: self.states[k * n + i].1,
-                radius: self.radii[i],
-            })
+        let grid = self.grid(t);
+        (0..self.len())
+            .map(|i| self.snapshot_on_grid(i, t, grid))
             .collect()
+    }
+
+    /// Obstacle `i`'s entry of [`ObstacleTrajectory::snapshot`] alone.
+    pub fn snapshot_of(&self, i: usize, t: f64) -> ObstacleSnapshot {
+        self.snapshot_on_grid(i, t, self.grid(t))
+    }
+
+    fn snapshot_on_grid(&self, i: usize, t: f64, grid: (usize, f64)) -> ObstacleSnapshot {
+        ObstacleSnapshot {
+            id: self.ids[i],
+            pos: self.position_on_grid(i, t, grid),
+            vel: self.states[grid.0 * self.len() + i].1,
+            radius: self.radii[i],
+        }
     }
 
     /// State of every obstacle at grid index `k`.
