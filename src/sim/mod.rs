@@ -159,10 +159,26 @@ pub fn run_unrecorded(
     setup: &RunSetup,
     traj: &ObstacleTrajectory,
     from: Option<&Checkpoint>,
+    at_consultation: impl FnMut(Checkpoint),
+) -> RunResult {
+    run_unrecorded_with(setup, &setup.controller, traj, from, at_consultation)
+}
+
+/// [`run_unrecorded`] with `controller` deciding instead of the setup's own (whose
+/// controller is then not used).
+pub fn run_unrecorded_with(
+    setup: &RunSetup,
+    controller: &Controller,
+    traj: &ObstacleTrajectory,
+    from: Option<&Checkpoint>,
     mut at_consultation: impl FnMut(Checkpoint),
 ) -> RunResult {
     let mut hook = |st: &RunState| at_consultation(Checkpoint(st.clone()));
-    match Sim::new(setup, traj, false).run(&mut NullSink, from.map(|c| c.0.clone()), &mut hook) {
+    let sim = Sim {
+        controller,
+        ..Sim::new(setup, traj, false)
+    };
+    match sim.run(&mut NullSink, from.map(|c| c.0.clone()), &mut hook) {
         Ok(r) => r,
         Err(never) => match never {},
     }
@@ -171,6 +187,9 @@ pub fn run_unrecorded(
 /// One run in progress: the setup, the obstacles' motion and the search parameters.
 pub(crate) struct Sim<'a> {
     setup: &'a RunSetup,
+    /// The controller that decides (the setup's, or one lent to the run: training's
+    /// candidates are not copied into a setup of their own for every run).
+    controller: &'a Controller,
     traj: &'a ObstacleTrajectory,
     record: bool,
     goal: Vec2,
@@ -240,6 +259,7 @@ impl<'a> Sim<'a> {
         let (robot, model) = (&setup.robot, &setup.model);
         Self {
             setup,
+            controller: &setup.controller,
             traj,
             record,
             goal: Vec2::new(model.goal[0], model.goal[1]),

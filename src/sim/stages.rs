@@ -146,7 +146,7 @@ impl Sim<'_> {
     /// is built only when recording; the outputs are the same either way.
     pub(super) fn plan(&self, sensed: &Sensed) -> Planned {
         let a_max = self.setup.robot.accel_max_mps2;
-        let controller = &self.setup.controller;
+        let controller = self.controller;
         let step =
             |heading: f64, accel: f64| self.make_plan(&sensed.state, sensed.t, heading, accel);
         let scene = Scene {

@@ -145,8 +145,16 @@ impl TrainingSet {
         from: Option<&Checkpoint>,
         at_consultation: impl FnMut(Checkpoint),
     ) -> RunResult {
-        let setup = self.setup(i, controller.clone());
-        sim::run_unrecorded(&setup, &self.scenarios[i].trajectory, from, at_consultation)
+        // The candidate decides; the setup's own controller is a placeholder (no copy of
+        // the candidate for every run).
+        let setup = self.setup(i, Controller::Default);
+        sim::run_unrecorded_with(
+            &setup,
+            controller,
+            &self.scenarios[i].trajectory,
+            from,
+            at_consultation,
+        )
     }
 
     /// Simulates `controller` on every scenario in parallel; results in scenario order.
