@@ -6,6 +6,8 @@
 
 use std::collections::BTreeSet;
 
+use smallvec::SmallVec;
+
 use super::avoid::{self, Choice};
 use super::critical::{self, Selection};
 use super::{Event, Sim};
@@ -182,15 +184,23 @@ impl Sim<'_> {
             planned.accel_mps2,
         );
         let scheme = self.setup.model.avoidance;
-        let everyone: Vec<usize> = (0..sensed.snapshot.len()).collect();
-        let checked: Vec<usize> = match scheme {
+        let everyone: SmallVec<[usize; 32]> = (0..sensed.snapshot.len()).collect();
+        let checked: SmallVec<[usize; 32]> = match scheme {
             AvoidanceMode::All => everyone.clone(),
             AvoidanceMode::Critical | AvoidanceMode::Single => {
                 sensed.selection.critical.into_iter().collect()
             }
         };
+        // The ids of the checked and verified obstacles are only ever recorded.
+        let ids = |of: &[usize]| -> Vec<u32> {
+            if self.record {
+                of.iter().map(|&i| sensed.snapshot[i].id).collect()
+            } else {
+                Vec::new()
+            }
+        };
         let mut msg = AvoidanceMsg {
-            checked: checked.iter().map(|&i| sensed.snapshot[i].id).collect(),
+            checked: ids(&checked),
             conflicts: Vec::new(),
             conflict_found: false,
             correction_deg: 0.0,
@@ -236,7 +246,7 @@ impl Sim<'_> {
         if scheme == AvoidanceMode::Single {
             // The paper's one correction, checked against every sensed obstacle: a conflict
             // that remains stops the robot for the step (SPEC 6).
-            msg.verified = sensed.snapshot.iter().map(|o| o.id).collect();
+            msg.verified = ids(&everyone);
             if let Some(c) = choice.as_mut() {
                 let (left, min_clear) = avoid::conflicts_of(
                     &c.plan,
