@@ -385,9 +385,11 @@ pub fn first_contact(
         if (start - at_t0).norm() - r - reach > BOUND_SLACK_M {
             continue;
         }
+        // A robot that stays where it is (standing, or rotating in place) is as close to the
+        // obstacle as its path's distance: the proof below cannot do better than that.
         if provable
             && (path_distance(start, traj, i, (plan.t0, at_t0), t_end) - r - length > PROOF_SLACK_M
-                || stays_clear(plan, &dirs, traj, i, r))
+                || length > 0.0 && stays_clear(plan, &dirs, traj, i, r))
         {
             // The gap is positive over the whole motion: the advancement below would only
             // find positive gaps.
