@@ -90,10 +90,10 @@ pub fn run_file_name(a: Approach, n: usize, seed: u64) -> String {
 
 /// What a setup's obstacle trajectory depends on ([`RunSetup::trajectory`]'s inputs).
 fn trajectory_key(s: &RunSetup) -> (Scenario, [u64; 3]) {
-    let horizon = s.model.time_limit(&s.robot) + s.robot.dt_secs;
+    let (field, substep, horizon) = s.trajectory_params();
     (
         s.scenario.clone(),
-        [s.model.field_m, s.model.substep_secs, horizon].map(f64::to_bits),
+        [field, substep, horizon].map(f64::to_bits),
     )
 }
 

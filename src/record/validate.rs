@@ -88,14 +88,12 @@ pub fn may_hold_oversized(json: &[u8]) -> bool {
                         i += 1;
                     }
                     let start = i;
-                    let len = digits(&mut i);
-                    if len > 4 {
+                    if digits(&mut i) > 4 {
                         return true;
                     }
-                    let e: i64 = std::str::from_utf8(&json[start..i])
-                        .ok()
-                        .and_then(|d| d.parse().ok())
-                        .unwrap_or(i64::MAX / 2);
+                    let e = json[start..i]
+                        .iter()
+                        .fold(0i64, |e, d| 10 * e + i64::from(d - b'0'));
                     exponent = if negative { -e } else { e };
                 }
                 if int_digits + exponent > SAFE_DIGITS {

@@ -130,15 +130,10 @@ impl StepPlan {
     /// The points of [`StepPlan::samples`], without collecting them.
     pub fn sample_points(&self, max_dt: f64) -> impl Iterator<Item = (f64, Vec2)> + '_ {
         let inner = self.segments.iter().flat_map(move |s| {
-            let n = ((s.duration / max_dt).ceil() as usize).max(1);
-            let dir0 = s.dir0;
-            (0..n).map(move |i| {
-                let tau = s.duration * i as f64 / n as f64;
-                (s.t0 + tau, s.pos_at_dir(tau, dir0))
-            })
+            let n = s.sample_count(max_dt);
+            (0..n).map(move |i| s.sample(i, n))
         });
-        let end = self.segments.last().map(|s| (s.t0 + s.duration, s.end().0));
-        inner.chain(end)
+        inner.chain(self.segments.last().map(end_sample))
     }
 
     /// Two consecutive points of [`StepPlan::samples`]`(max_dt)`, about those whose interval
@@ -152,11 +147,7 @@ impl StepPlan {
             .position(|s| t < s.t0 + s.duration)
             .unwrap_or(last);
         let s = &self.segments[k];
-        let n = ((s.duration / max_dt).ceil() as usize).max(1);
-        let point = |s: &Segment, i: usize, n: usize| {
-            let tau = s.duration * i as f64 / n as f64;
-            (s.t0 + tau, s.pos_at_dir(tau, s.dir0))
-        };
+        let n = s.sample_count(max_dt);
         // About the sample at or before `t` (a window of the list either way, which is what
         // callers rely on; `t` only picks it).
         let frac = if s.duration > 0.0 {
@@ -165,23 +156,21 @@ impl StepPlan {
             0.0
         };
         let i = ((frac * n as f64).max(0.0) as usize).min(n - 1);
-        let a = point(s, i, n);
         let b = if i + 1 < n {
-            point(s, i + 1, n)
+            s.sample(i + 1, n)
         } else if let Some(next) = self.segments.get(k + 1) {
-            let m = ((next.duration / max_dt).ceil() as usize).max(1);
-            point(next, 0, m)
+            next.sample(0, next.sample_count(max_dt))
         } else {
-            (s.t0 + s.duration, s.end().0)
+            end_sample(s)
         };
-        Some([a, b])
+        Some([s.sample(i, n), b])
     }
 
     /// The number of [`StepPlan::samples`].
     fn samples_len(&self, max_dt: f64) -> usize {
         self.segments
             .iter()
-            .map(|s| ((s.duration / max_dt).ceil() as usize).max(1))
+            .map(|s| s.sample_count(max_dt))
             .sum::<usize>()
             + 1
     }
@@ -200,6 +189,11 @@ impl StepPlan {
         out.reserve(self.samples_len(max_dt));
         out.extend(self.sample_points(max_dt));
     }
+}
+
+/// The last of [`StepPlan::samples`]: the end of the plan's last segment `s`.
+fn end_sample(s: &Segment) -> (f64, Vec2) {
+    (s.t0 + s.duration, s.end().0)
 }
 
 /// The alignment at the start of a run: rotate in place toward `goal` in dT/4.

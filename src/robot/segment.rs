@@ -59,41 +59,56 @@ pub struct Segment {
 impl Segment {
     /// Pose and speed `tau` seconds into the segment (exact).
     pub fn at(&self, tau: f64) -> (Vec2, f64, f64) {
-        self.at_dir(tau, self.dir0)
-    }
-
-    /// [`Segment::at`] with the unit vector of the start heading given (`unit(heading0_rad)`,
-    /// computed once by callers that evaluate a segment many times; the same numbers).
-    pub fn at_dir(&self, tau: f64, dir0: Vec2) -> (Vec2, f64, f64) {
-        let p = self.pos_at_dir(tau, dir0);
+        let p = self.pos_at(tau);
         let tau = tau.clamp(0.0, self.duration);
-        let w = self.turn_rate_rps;
-        if w != 0.0 && self.v0_mps > 0.0 {
-            (p, wrap_pi(self.heading0_rad + w * tau), self.v0_mps)
-        } else if w != 0.0 {
-            (p, wrap_pi(self.heading0_rad + w * tau), 0.0)
+        let heading = if self.turn_rate_rps != 0.0 {
+            wrap_pi(self.heading0_rad + self.turn_rate_rps * tau)
         } else {
-            let v = (self.v0_mps + self.accel_mps2 * tau).max(0.0);
-            (p, self.heading0_rad, v)
-        }
+            self.heading0_rad
+        };
+        (p, heading, self.speed_at(tau))
     }
 
-    /// The position of [`Segment::at_dir`] alone (the same numbers, without the heading's
-    /// wrap and the speed: what the samples, the field check and the contact check read).
+    /// The position of [`Segment::at`] alone (the same numbers, without the heading's wrap
+    /// and the speed: what the samples, the field check and the contact check read).
     #[inline]
-    pub fn pos_at_dir(&self, tau: f64, dir0: Vec2) -> Vec2 {
+    pub fn pos_at(&self, tau: f64) -> Vec2 {
         let tau = tau.clamp(0.0, self.duration);
         let w = self.turn_rate_rps;
         if w != 0.0 && self.v0_mps > 0.0 {
             let th = self.heading0_rad + w * tau;
             let r = self.v0_mps / w;
-            self.p0 + Vec2::new(r * (th.sin() - dir0.y), r * (dir0.x - th.cos()))
+            self.p0 + Vec2::new(r * (th.sin() - self.dir0.y), r * (self.dir0.x - th.cos()))
         } else if w != 0.0 {
             self.p0
         } else {
             let s = self.v0_mps * tau + 0.5 * self.accel_mps2 * tau * tau;
-            self.p0 + dir0 * s
+            self.p0 + self.dir0 * s
         }
+    }
+
+    /// The speed of [`Segment::at`] alone, `tau` within the segment.
+    fn speed_at(&self, tau: f64) -> f64 {
+        let w = self.turn_rate_rps;
+        if w != 0.0 && self.v0_mps > 0.0 {
+            self.v0_mps
+        } else if w != 0.0 {
+            0.0
+        } else {
+            (self.v0_mps + self.accel_mps2 * tau).max(0.0)
+        }
+    }
+
+    /// The number of samples of [`Segment::sample`] at most `max_dt` apart (at least one).
+    pub fn sample_count(&self, max_dt: f64) -> usize {
+        ((self.duration / max_dt).ceil() as usize).max(1)
+    }
+
+    /// The `i`-th of `n` evenly spaced samples `(t, position)` from the segment's start
+    /// (its end excluded): what [`crate::robot::StepPlan::samples`] lists.
+    pub fn sample(&self, i: usize, n: usize) -> (f64, Vec2) {
+        let tau = self.duration * i as f64 / n as f64;
+        (self.t0 + tau, self.pos_at(tau))
     }
 
     /// Pose and speed at the end.
@@ -118,14 +133,6 @@ impl Segment {
     /// The speed of [`Segment::end`] alone (the same number, without the position and the
     /// heading).
     pub fn end_speed(&self) -> f64 {
-        let w = self.turn_rate_rps;
-        if w != 0.0 && self.v0_mps > 0.0 {
-            self.v0_mps
-        } else if w != 0.0 {
-            0.0
-        } else {
-            let tau = self.duration.clamp(0.0, self.duration);
-            (self.v0_mps + self.accel_mps2 * tau).max(0.0)
-        }
+        self.speed_at(self.duration.clamp(0.0, self.duration))
     }
 }

@@ -425,9 +425,8 @@ fn field_clearance(plan: &StepPlan, max_dt: f64, lo: f64, hi: f64) -> f64 {
             .iter()
             .filter(|s| monotone(s) == pass_monotone)
         {
-            let n = ((s.duration / max_dt).ceil() as usize).max(1);
-            let dir0 = s.dir0;
-            let at = |i: usize| wall(s.pos_at_dir(s.duration * i as f64 / n as f64, dir0));
+            let n = s.sample_count(max_dt);
+            let at = |i: usize| wall(s.sample(i, n).1);
             if pass_monotone {
                 best = best.min(at(0)).min(at(n - 1));
             } else if s.turn_rate_rps == 0.0

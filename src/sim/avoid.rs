@@ -10,11 +10,10 @@ use crate::robot::{Samples, StepPlan};
 pub use crate::world::predict::{
     clearance_lower_bound, predicted_clearance, predicted_within, Predictor, BOUND_SLACK_M,
 };
-use crate::world::predict::{min_distance_sq_linear, Pieces};
+use crate::world::predict::{min_distance_sq_linear, piece_within, Pieces};
 use crate::world::{ObstacleSnapshot, ObstacleTrajectory};
 
-/// One vector a segment of a plan, e.g. its start direction or its end (inline, as its
-/// segments).
+/// One point a segment of a plan, e.g. its end (inline, as its segments).
 type PerSegment = SmallVec<[Vec2; 6]>;
 /// A plan's [`robot_sweep`] (inline, one piece a segment).
 type Sweep = SmallVec<[(Vec2, Vec2, f64); 6]>;
@@ -51,23 +50,16 @@ pub fn conflicts_of(
         clearance_lower_bound(start, reach, horizon, &snapshot[i], robot_radius) - BOUND_SLACK_M
     };
     let pred = Predictor::new(model, plan.t0);
+    let sample_secs = model.prediction_sample_secs;
+    // The plan's samples, made when an obstacle first needs them.
     let mut samples = Samples::new();
-    let mut exact = |i: usize| {
-        if samples.is_empty() {
-            plan.samples_into(model.prediction_sample_secs, &mut samples);
-        }
-        predicted_clearance(&pred, &samples, &snapshot[i], robot_radius)
-    };
-    let mut dirs: Option<PerSegment> = None;
-    let mut proven = |i: usize, threshold: f64| {
-        let dirs = dirs.get_or_insert_with(|| plan.segments.iter().map(|s| s.dir0).collect());
+    let proven = |i: usize, threshold: f64| {
         prediction_clears(
             plan,
-            dirs,
             &pred,
             &snapshot[i],
             robot_radius,
-            model.prediction_sample_secs,
+            sample_secs,
             threshold,
         )
     };
@@ -78,8 +70,6 @@ pub fn conflicts_of(
         sweeps_clear(sweep, &pred, &snapshot[i], t_end, threshold + robot_radius)
     };
     if !need_min {
-        let mut samples = Samples::new();
-        let sample_secs = model.prediction_sample_secs;
         let mut ends = PerSegment::new();
         for &i in checked {
             if bound(i) >= margin || swept_clear(i, margin) {
@@ -92,12 +82,14 @@ pub fn conflicts_of(
                 ends.extend(plan.segments.iter().map(|s| s.end().0));
             }
             if within_at_closest(plan, &ends, &pred, o, robot_radius, margin, sample_secs)
-                || !proven(i, margin) && {
-                    if samples.is_empty() {
-                        plan.samples_into(sample_secs, &mut samples);
-                    }
-                    predicted_within(&pred, &samples, o, robot_radius, margin)
-                }
+                || !proven(i, margin)
+                    && predicted_within(
+                        &pred,
+                        sampled(&mut samples, plan, sample_secs),
+                        o,
+                        robot_radius,
+                        margin,
+                    )
             {
                 conflicts.push(i);
             }
@@ -123,7 +115,8 @@ pub fn conflicts_of(
             // Neither a conflict nor below the minimum so far.
             continue;
         }
-        let c = exact(i);
+        let list = sampled(&mut samples, plan, sample_secs);
+        let c = predicted_clearance(&pred, list, &snapshot[i], robot_radius);
         min_clear = min_clear.min(c);
         if c < margin {
             conflicts.push(i);
@@ -131,6 +124,14 @@ pub fn conflicts_of(
     }
     conflicts.sort_by_key(|&i| checked.iter().position(|&j| j == i));
     (conflicts, min_clear)
+}
+
+/// `plan`'s samples every `sample_secs` in `buf`, made there the first time (empty: not yet).
+fn sampled<'s>(buf: &'s mut Samples, plan: &StepPlan, sample_secs: f64) -> &'s Samples {
+    if buf.is_empty() {
+        plan.samples_into(sample_secs, buf);
+    }
+    buf
 }
 
 /// Whether one sample interval, the one about the time the robot's segment chords come
@@ -175,7 +176,7 @@ fn within_at_closest(
     let Some([(ta, pa), (tb, pb)]) = plan.sample_window(sample_secs, best.1) else {
         return false;
     };
-    min_distance_sq_linear(pa, pb, at(ta), at(tb)).sqrt() - robot_radius - o.radius < margin
+    piece_within(pa, pb, at(ta), at(tb), (robot_radius, o.radius), margin)
 }
 
 /// Where the robot can be during `plan`, as pieces `(a, b, r)`: every point of the motion,
@@ -365,12 +366,11 @@ pub fn first_contact(
     // only find positive gaps).
     let (start, _, _) = plan.at(plan.t0);
     let (length, duration) = (plan.length(), t_end - plan.t0);
-    // `plan.at`, with every segment's start direction computed once.
-    let dirs: PerSegment = plan.segments.iter().map(|s| s.dir0).collect();
+    // `plan.at`, the position alone.
     let robot_at = |t: f64| -> Vec2 {
-        for (s, &d) in plan.segments.iter().zip(&dirs) {
+        for s in &plan.segments {
             if t <= s.t0 + s.duration {
-                return s.pos_at_dir(t - s.t0, d);
+                return s.pos_at(t - s.t0);
             }
         }
         plan.segments
@@ -389,7 +389,7 @@ pub fn first_contact(
         // obstacle as its path's distance: the proof below cannot do better than that.
         if provable
             && (path_distance(start, traj, i, (plan.t0, at_t0), t_end) - r - length > PROOF_SLACK_M
-                || length > 0.0 && stays_clear(plan, &dirs, traj, i, r))
+                || length > 0.0 && stays_clear(plan, traj, i, r))
         {
             // The gap is positive over the whole motion: the advancement below would only
             // find positive gaps.
@@ -409,7 +409,7 @@ pub fn first_contact(
                 if t >= t_end {
                     break;
                 }
-                t = (t + 0.01).min(t_end);
+                t = next_look(t, 0.0, true, v_rel, t_end);
                 continue;
             }
             let gap = (robot_at(t) - traj.position(i, t)).norm() - r;
@@ -431,17 +431,23 @@ pub fn first_contact(
             if t >= t_end {
                 break;
             }
-            let adv = if inside {
-                0.01
-            } else if v_rel > 0.0 {
-                (gap / v_rel).max(1e-3)
-            } else {
-                t_end - t
-            };
-            t = (t + adv).min(t_end);
+            t = next_look(t, gap, inside, v_rel, t_end);
         }
     }
     hit
+}
+
+/// The time of the advancement's look after one at `t` that saw `gap`: 10 ms on while the
+/// circles overlap (`inside`), else as far as the gap can close at `v_rel`, 1 ms at least.
+fn next_look(t: f64, gap: f64, inside: bool, v_rel: f64, t_end: f64) -> f64 {
+    let adv = if inside {
+        0.01
+    } else if v_rel > 0.0 {
+        (gap / v_rel).max(1e-3)
+    } else {
+        t_end - t
+    };
+    (t + adv).min(t_end)
 }
 
 /// Depth of overlap below which [`first_contact`] does not rely on the circles overlapping
@@ -476,17 +482,10 @@ fn path_distance(
     best.sqrt()
 }
 
-/// Whether the robot's motion under `plan` (`dirs`: the unit vectors of its segments' start
-/// headings) stays more than [`PROOF_SLACK_M`] away from contact with obstacle `i`
-/// (`r`: the sum of both radii) over the whole plan; false when that is not proven (the
-/// caller then checks exactly).
-fn stays_clear(
-    plan: &StepPlan,
-    dirs: &[Vec2],
-    traj: &ObstacleTrajectory,
-    i: usize,
-    r: f64,
-) -> bool {
+/// Whether the robot's motion under `plan` stays more than [`PROOF_SLACK_M`] away from
+/// contact with obstacle `i` (`r`: the sum of both radii) over the whole plan; false when
+/// that is not proven (the caller then checks exactly).
+fn stays_clear(plan: &StepPlan, traj: &ObstacleTrajectory, i: usize, r: f64) -> bool {
     let bend_error = |ta: f64, tb: f64, oa: Vec2, ob: Vec2| {
         traj.bends_between(i, ta, tb)
             .map(|t| (traj.position(i, t) - (oa + (ob - oa) * ((t - ta) / (tb - ta)))).norm())
@@ -494,7 +493,6 @@ fn stays_clear(
     };
     motion_clears(
         plan,
-        dirs,
         |t| traj.position(i, t),
         bend_error,
         |_| 0.0,
@@ -509,7 +507,6 @@ fn stays_clear(
 /// margin, bounds the clearance from below.
 fn prediction_clears(
     plan: &StepPlan,
-    dirs: &[Vec2],
     pred: &Predictor,
     o: &ObstacleSnapshot,
     robot_radius: f64,
@@ -520,13 +517,13 @@ fn prediction_clears(
         return false;
     };
     let extra = |s: &crate::robot::Segment| {
-        let hs = s.duration / ((s.duration / sample_secs).ceil()).max(1.0);
+        let hs = s.duration / s.sample_count(sample_secs) as f64;
         segment_accel_bound(s) * hs * hs / 8.0
     };
     let threshold = threshold + robot_radius + o.radius + PROOF_SLACK_M;
     if !pred.bounces_before(o, t_end) {
         let at = |t: f64| o.pos + o.vel * (t - pred.t0);
-        return motion_clears(plan, dirs, at, |_, _, _, _| 0.0, extra, threshold);
+        return motion_clears(plan, at, |_, _, _, _| 0.0, extra, threshold);
     }
     let mut pieces = Pieces::new();
     pred.pieces(o, t_end, &mut pieces);
@@ -542,7 +539,7 @@ fn prediction_clears(
             .map(|q| (at(q.t) - (oa + (ob - oa) * ((q.t - ta) / (tb - ta)))).norm())
             .fold(0.0, f64::max)
     };
-    motion_clears(plan, dirs, at, bend_error, extra, threshold)
+    motion_clears(plan, at, bend_error, extra, threshold)
 }
 
 /// Whether the distance between the robot's motion under `plan` and an obstacle's centre
@@ -556,15 +553,14 @@ fn prediction_clears(
 /// [`PROOF_DEPTH`].
 fn motion_clears(
     plan: &StepPlan,
-    dirs: &[Vec2],
     obstacle: impl Fn(f64) -> Vec2,
     bend_error: impl Fn(f64, f64, Vec2, Vec2) -> f64,
     extra: impl Fn(&crate::robot::Segment) -> f64,
     threshold: f64,
 ) -> bool {
-    plan.segments.iter().zip(dirs).all(|(s, &d)| {
+    plan.segments.iter().all(|s| {
         let proof = Proof {
-            robot: |t: f64| s.pos_at_dir(t - s.t0, d),
+            robot: |t: f64| s.pos_at(t - s.t0),
             accel: segment_accel_bound(s),
             obstacle: &obstacle,
             bend_error: &bend_error,
@@ -727,13 +723,8 @@ mod tests {
     }
 
     /// A step from `pos` at 0.2 m/s heading +x, starting at `t0`, that turns to `heading_rad`
-    /// (deceleration, arc, acceleration, cruise), with its segments' start directions.
-    fn turning_step(
-        pos: Vec2,
-        t0: f64,
-        heading_rad: f64,
-        accel_mps2: f64,
-    ) -> (StepPlan, Vec<Vec2>) {
+    /// (deceleration, arc, acceleration, cruise).
+    fn turning_step(pos: Vec2, t0: f64, heading_rad: f64, accel_mps2: f64) -> StepPlan {
         let s = RobotState {
             pos,
             heading_rad: 0.0,
@@ -745,9 +736,7 @@ mod tests {
             accel_mps2,
             stop_at: None,
         };
-        let plan = plan_step(&s, &req, &RobotParams::default(), &ModelParams::default());
-        let dirs = plan.segments.iter().map(|s| s.dir0).collect();
-        (plan, dirs)
+        plan_step(&s, &req, &RobotParams::default(), &ModelParams::default())
     }
 
     #[test]
@@ -755,7 +744,7 @@ mod tests {
         // A turning step (deceleration, arc, acceleration, cruise) against obstacles that
         // cross its path at many offsets, some bouncing off the wall at x = 20.
         let r = RobotParams::default();
-        let (plan, dirs) = turning_step(Vec2::new(14.0, 10.0), 0.0, 0.6, 0.05);
+        let plan = turning_step(Vec2::new(14.0, 10.0), 0.0, 0.6, 0.05);
         let (mut proven, mut touching) = (0, 0);
         for k in 0..60 {
             let x = 11.0 + 0.14 * k as f64;
@@ -768,7 +757,7 @@ mod tests {
                     (plan.at(t).0 - traj.position(0, t)).norm() - rsum
                 })
                 .fold(f64::INFINITY, f64::min);
-            if stays_clear(&plan, &dirs, &traj, 0, rsum) {
+            if stays_clear(&plan, &traj, 0, rsum) {
                 proven += 1;
                 assert!(min_gap > 0.0, "x {x}: proven clear, min gap {min_gap}");
             }
@@ -784,7 +773,7 @@ mod tests {
     fn prediction_clears_only_above_the_predicted_clearance() {
         let r = RobotParams::default();
         let m = ModelParams::default();
-        let (plan, dirs) = turning_step(Vec2::new(15.0, 10.0), 3.0, -0.7, 0.04);
+        let plan = turning_step(Vec2::new(15.0, 10.0), 3.0, -0.7, 0.04);
         let samples = plan.samples(m.prediction_sample_secs);
         let mut proven = 0;
         for k in 0..200 {
@@ -802,7 +791,6 @@ mod tests {
                 for thr in [0.05, 0.3, exact - 0.01] {
                     let p = prediction_clears(
                         &plan,
-                        &dirs,
                         &pred,
                         &o,
                         r.radius_m,
@@ -830,7 +818,7 @@ mod tests {
             (Vec2::new(5.0, 5.0), 8.0, 0.3, 0.01),
             (Vec2::new(10.0, 14.0), 20.0, 1.4, 0.05),
         ] {
-            let (plan, _) = turning_step(start, t0, heading, accel);
+            let plan = turning_step(start, t0, heading, accel);
             let samples = plan.samples(m.prediction_sample_secs);
             let ends: Vec<Vec2> = plan.segments.iter().map(|s| s.end().0).collect();
             for k in 0..300 {
@@ -909,7 +897,8 @@ mod tests {
     }
 
     /// The advancement of [`first_contact`] without its shortcuts (no bound, no proof, a look
-    /// at every step while inside): the times it looks at are the same, so the result must be.
+    /// at every step while inside, the same step rule): the times it looks at are the same,
+    /// so the result must be.
     fn plain_contact(
         plan: &StepPlan,
         traj: &ObstacleTrajectory,
@@ -943,14 +932,7 @@ mod tests {
                 if t >= t_end {
                     break;
                 }
-                let adv = if inside {
-                    0.01
-                } else if v_rel > 0.0 {
-                    (gap / v_rel).max(1e-3)
-                } else {
-                    t_end - t
-                };
-                t = (t + adv).min(t_end);
+                t = next_look(t, gap, inside, v_rel, t_end);
             }
         }
         hit
@@ -1054,7 +1036,7 @@ mod tests {
         let (mut proven, mut tried) = (0, 0);
         for k in 0..40 {
             let heading = -1.2 + 0.06 * k as f64;
-            let (plan, _) = turning_step(Vec2::new(16.5, 10.0), 0.0, heading, 0.05);
+            let plan = turning_step(Vec2::new(16.5, 10.0), 0.0, heading, 0.05);
             let sweep = robot_sweep(&plan);
             let samples = plan.samples(model.prediction_sample_secs);
             let pred = Predictor::new(&model, plan.t0);

@@ -69,13 +69,15 @@ impl RunSetup {
 
     /// Obstacle trajectory long enough for any run of this setup.
     pub fn trajectory(&self) -> ObstacleTrajectory {
+        let (field, substep, horizon) = self.trajectory_params();
+        ObstacleTrajectory::new(&self.scenario, field, substep, horizon)
+    }
+
+    /// What [`RunSetup::trajectory`] depends on besides the scenario: the field side, the
+    /// sub-step and the horizon (long enough for any run of this setup), s.
+    pub fn trajectory_params(&self) -> (f64, f64, f64) {
         let horizon = self.model.time_limit(&self.robot) + self.robot.dt_secs;
-        ObstacleTrajectory::new(
-            &self.scenario,
-            self.model.field_m,
-            self.model.substep_secs,
-            horizon,
-        )
+        (self.model.field_m, self.model.substep_secs, horizon)
     }
 
     /// The `/run/config` message.

@@ -199,10 +199,25 @@ pub fn predicted_within(
     }
     let mut within = false;
     for_each_linear_piece(pred, samples, o, |_, _, ra, rb, oa, ob| {
-        within = min_distance_sq_linear(ra, rb, oa, ob).sqrt() - robot_radius - o.radius < margin;
+        within = piece_within(ra, rb, oa, ob, (robot_radius, o.radius), margin);
         !within
     });
     within
+}
+
+/// Whether one linear piece (robot from `ra` to `rb`, obstacle from `oa` to `ob`) comes
+/// closer than `margin` beyond the robot's and the obstacle's radius: the comparison
+/// [`predicted_within`] makes piece by piece, the radii taken off one after the other as
+/// [`predicted_clearance`] does (shared, so that every caller answers alike, bit for bit).
+pub(crate) fn piece_within(
+    ra: Vec2,
+    rb: Vec2,
+    oa: Vec2,
+    ob: Vec2,
+    (robot_radius, obstacle_radius): (f64, f64),
+    margin: f64,
+) -> bool {
+    min_distance_sq_linear(ra, rb, oa, ob).sqrt() - robot_radius - obstacle_radius < margin
 }
 
 /// The first time at which the sampled robot motion comes closer to the obstacle, as `pred`
