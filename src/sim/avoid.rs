@@ -359,7 +359,7 @@ pub fn first_contact(
     ignored: &mut Vec<(f64, usize)>,
 ) -> Option<(f64, usize)> {
     let t_end = plan.t_end();
-    let v_rel = plan.max_speed() + traj.speed_bound();
+    let robot_speed = plan.max_speed();
     let mut hit: Option<(f64, usize)> = None;
     // An obstacle farther than the robot's path plus its own largest travel cannot touch
     // the robot during the plan: skipping it changes nothing (the advancement below would
@@ -395,14 +395,22 @@ pub fn first_contact(
             // find positive gaps.
             continue;
         }
+        // The gap to this obstacle shrinks no faster than the robot's and its own top speeds.
+        let v_rel = robot_speed + traj.path_speed(i);
+        let gap_at = |t: f64| (robot_at(t) - traj.position(i, t)).norm() - r;
         let mut t = plan.t0;
         let mut inside = false;
+        // The last look that saw the circles apart, if any.
+        let mut apart_at: Option<f64> = None;
         // While inside, the circles overlap for certain until this time: the gap grows no
         // faster than `v_rel`, so the steps before it need not look (they would change
         // nothing), which leaves every step's time, and the result, the same.
         let mut overlap_until = f64::NEG_INFINITY;
         loop {
-            if hit.is_some_and(|(th, _)| t >= th) {
+            // A contact at `th` or later is not the first: stop once the circles are known
+            // apart or touching from before it (a look after `th` that follows an apart one
+            // before it can still find an earlier contact in between).
+            if hit.is_some_and(|(th, _)| t >= th && (inside || apart_at.is_none_or(|a| a >= th))) {
                 break;
             }
             if inside && t < overlap_until {
@@ -412,9 +420,16 @@ pub fn first_contact(
                 t = next_look(t, 0.0, true, v_rel, t_end);
                 continue;
             }
-            let gap = (robot_at(t) - traj.position(i, t)).norm() - r;
+            let mut gap = gap_at(t);
             if gap <= 0.0 {
                 if !inside {
+                    if let Some(lo) = apart_at {
+                        t = contact_time(lo, t, t_end, gap_at);
+                        gap = gap_at(t);
+                    }
+                    if hit.is_some_and(|(th, _)| t >= th) {
+                        break;
+                    }
                     if counts(t, i) {
                         hit = Some((t, i));
                         break;
@@ -424,6 +439,7 @@ pub fn first_contact(
                 }
             } else {
                 inside = false;
+                apart_at = Some(t);
             }
             if inside && v_rel > 0.0 {
                 overlap_until = t + (-gap - OVERLAP_SLACK_M) / v_rel;
@@ -435,6 +451,37 @@ pub fn first_contact(
         }
     }
     hit
+}
+
+/// Resolution of a contact's time, s (2^-20 s, about 1 us: the robot and an obstacle move
+/// about 1 um in it).
+pub const CONTACT_RESOLUTION_S: f64 = 1.0 / 1_048_576.0;
+
+/// The time of a contact the advancement found between a look at `apart` that saw a gap
+/// and one at `touching` (at most `t_end`) that saw none: the first multiple of
+/// [`CONTACT_RESOLUTION_S`] at or after the circles touch, found by bisection over the
+/// multiples with the gap taken to change sign once in between (the interval is one
+/// advancement step, 1 ms when the circles are about to touch), or `touching` when the
+/// multiple after it is past `t_end` or sees the circles apart again. The answer does not
+/// depend on where in the approach the looks fell, only on the motion.
+fn contact_time(apart: f64, touching: f64, t_end: f64, gap_at: impl Fn(f64) -> f64) -> f64 {
+    let q = CONTACT_RESOLUTION_S;
+    // Multiples k q with apart < k q, the last at or after `touching`.
+    let (mut lo, mut hi) = ((apart / q).floor() as i64, (touching / q).ceil() as i64);
+    let last = hi as f64 * q;
+    if hi <= lo || last > touching && (last > t_end || gap_at(last) > 0.0) {
+        return touching;
+    }
+    // gap(lo q) > 0 (or lo q <= apart) and gap(hi q) <= 0.
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if gap_at(mid as f64 * q) <= 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi as f64 * q
 }
 
 /// The time of the advancement's look after one at `t` that saw `gap`: 10 ms on while the
@@ -891,14 +938,18 @@ mod tests {
             .expect("collision");
         assert_eq!(i, 0);
         assert!(t > 5.0 && t < 8.0, "{t}");
-        // At contact the gap is ~0 (within the 1 ms resolution).
-        let gap = (plan.at(t).0 - traj.position(0, t)).norm() - r.radius_m - 0.3;
-        assert!(gap <= 0.0 && gap > -0.001, "{gap}");
+        // The contact time is the first multiple of the resolution at which the circles
+        // touch: no gap there, a gap one multiple before.
+        let gap = |t: f64| (plan.at(t).0 - traj.position(0, t)).norm() - r.radius_m - 0.3;
+        assert_eq!((t / CONTACT_RESOLUTION_S).fract(), 0.0, "{t}");
+        assert!(gap(t) <= 0.0 && gap(t) > -1e-5, "{}", gap(t));
+        assert!(gap(t - CONTACT_RESOLUTION_S) > 0.0);
     }
 
     /// The advancement of [`first_contact`] without its shortcuts (no bound, no proof, a look
-    /// at every step while inside, the same step rule): the times it looks at are the same,
-    /// so the result must be.
+    /// at every step while inside) and with the looser bound on the relative speed that holds
+    /// for every obstacle at once: it looks at other times, but the contacts it finds, with
+    /// their times refined on the same lattice, must be the same.
     fn plain_contact(
         plan: &StepPlan,
         traj: &ObstacleTrajectory,
@@ -911,14 +962,24 @@ mod tests {
         let mut hit: Option<(f64, usize)> = None;
         for i in 0..traj.len() {
             let r = robot_radius + traj.radius(i);
-            let (mut t, mut inside) = (plan.t0, false);
+            let gap_at = |t: f64| (plan.at(t).0 - traj.position(i, t)).norm() - r;
+            let (mut t, mut inside, mut apart_at) = (plan.t0, false, None);
             loop {
-                if hit.is_some_and(|(th, _)| t >= th) {
+                if hit
+                    .is_some_and(|(th, _)| t >= th && (inside || apart_at.is_none_or(|a| a >= th)))
+                {
                     break;
                 }
-                let gap = (plan.at(t).0 - traj.position(i, t)).norm() - r;
+                let mut gap = gap_at(t);
                 if gap <= 0.0 {
                     if !inside {
+                        if let Some(lo) = apart_at {
+                            t = contact_time(lo, t, t_end, gap_at);
+                            gap = gap_at(t);
+                        }
+                        if hit.is_some_and(|(th, _)| t >= th) {
+                            break;
+                        }
                         if counts(t, i) {
                             hit = Some((t, i));
                             break;
@@ -928,6 +989,7 @@ mod tests {
                     }
                 } else {
                     inside = false;
+                    apart_at = Some(t);
                 }
                 if t >= t_end {
                     break;
