@@ -3,7 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::Variable;
+use smallvec::SmallVec;
+
+use super::{Memberships, Variable, FIRED_INLINE};
 
 /// Linear consequent y = a d + b angle + c.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -51,8 +53,8 @@ pub struct TskFired {
 /// Trace of one ANFIS evaluation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TskInference {
-    pub memberships: [Vec<f64>; 2],
-    pub fired: Vec<TskFired>,
+    pub memberships: [Memberships; 2],
+    pub fired: SmallVec<[TskFired; FIRED_INLINE]>,
     /// Clamped outputs, or None if no rule fired.
     pub outputs: Option<[f64; 2]>,
 }
@@ -64,7 +66,7 @@ impl Tsk {
             self.inputs[0].memberships(x[0]),
             self.inputs[1].memberships(x[1]),
         ];
-        let mut fired = Vec::new();
+        let mut fired = SmallVec::new();
         let mut total = 0.0;
         for (i, r) in self.rules.iter().enumerate() {
             let w = memberships[0][r.antecedents[0]] * memberships[1][r.antecedents[1]];

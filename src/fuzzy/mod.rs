@@ -5,6 +5,15 @@
 pub mod anfis;
 
 use serde::{Deserialize, Serialize};
+use smallvec::SmallVec;
+
+/// Memberships of one input in each of its terms (inline up to 8 terms: the paper's
+/// variables have 4 and 5, so an inference does not allocate).
+pub type Memberships = SmallVec<[f64; 8]>;
+
+/// Fired rules kept inline by an inference: with the terms of each input overlapping
+/// pairwise, at most 2 x 2 rules fire at once (more spill to the heap).
+pub const FIRED_INLINE: usize = 4;
 
 /// One membership function, in the paper's parametrisation (Fig. 11).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -144,7 +153,7 @@ impl Variable {
     }
 
     /// Membership of `x` in every term, in term order.
-    pub fn memberships(&self, x: f64) -> Vec<f64> {
+    pub fn memberships(&self, x: f64) -> Memberships {
         self.terms.iter().map(|t| t.membership(x)).collect()
     }
 }
@@ -183,8 +192,8 @@ pub struct FiredRule {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Inference {
     /// Memberships of both inputs in every term.
-    pub memberships: [Vec<f64>; 2],
-    pub fired: Vec<FiredRule>,
+    pub memberships: [Memberships; 2],
+    pub fired: SmallVec<[FiredRule; FIRED_INLINE]>,
     /// Crisp outputs, or `None` if no rule fired.
     pub outputs: Option<[f64; 2]>,
 }
@@ -209,7 +218,7 @@ impl Mamdani {
             self.inputs[0].memberships(x[0]),
             self.inputs[1].memberships(x[1]),
         ];
-        let mut fired = Vec::new();
+        let mut fired = SmallVec::new();
         let mut num = [0.0; 2];
         let mut den = [0.0; 2];
         for (idx, rule) in self.rules.iter().enumerate() {

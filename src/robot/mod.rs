@@ -8,7 +8,7 @@ mod step;
 
 pub use checks::{ConstraintCheck, FIELD_CHECK};
 pub use segment::{Phase, RobotState, Segment};
-pub use step::{plan_step, StepRequest};
+pub use step::{plan_step, plan_step_with, StepRequest};
 
 use smallvec::{smallvec, SmallVec};
 

@@ -133,6 +133,6 @@ impl Segment {
     /// The speed of [`Segment::end`] alone (the same number, without the position and the
     /// heading).
     pub fn end_speed(&self) -> f64 {
-        self.speed_at(self.duration.clamp(0.0, self.duration))
+        self.speed_at(self.duration)
     }
 }

@@ -24,23 +24,48 @@ pub fn plan_step(
     robot: &RobotParams,
     model: &ModelParams,
 ) -> StepPlan {
-    if let Some(goal) = req.stop_at {
+    plan_step_with(state, req, robot, model, true)
+}
+
+/// [`plan_step`], with `exact_field` false for a plan whose checks are read only for whether
+/// they hold (an unrecorded run): when a bound proves the robot inside the field over the
+/// whole step, the field check's value is that bound (a lower bound on the clearance, above
+/// 0) instead of the clearance itself. Every check holds or fails as in [`plan_step`], and
+/// every other value is the same.
+pub fn plan_step_with(
+    state: &RobotState,
+    req: &StepRequest,
+    robot: &RobotParams,
+    model: &ModelParams,
+    exact_field: bool,
+) -> StepPlan {
+    // The plan is built where it will be returned (its segments and checks are a
+    // kilobyte: they are not moved about).
+    let mut plan = StepPlan {
+        t0: req.t0,
+        segments: Segments::new(),
+        checks: Checks::new(),
+        final_approach: req.stop_at.is_some(),
+    };
+    let turn = if let Some(goal) = req.stop_at {
         // Aim so that the straight part after the turn heads exactly at the goal: solve
-        // f(h) = bearing(G - turn_end(h)) - h = 0 by the secant method.
-        let f = |h: f64| {
-            let plan = build(state, req, h, robot, model);
-            let e = wrap_pi(bearing(goal - plan.turn_end.0) - h);
-            (e, plan)
+        // f(h) = bearing(G - turn_end(h)) - h = 0 by the secant method. `plan` keeps the
+        // turn of the last try.
+        let f = |h: f64, plan: &mut StepPlan| {
+            plan.segments.clear();
+            plan.checks.clear();
+            let turn = build(state, req, h, robot, model, plan);
+            (wrap_pi(bearing(goal - turn.end.0) - h), turn)
         };
         let mut h0 = bearing(goal - state.pos);
-        let (mut e0, mut plan) = f(h0);
+        let (mut e0, mut turn) = f(h0, &mut plan);
         let mut h1 = wrap_pi(h0 + e0);
         for _ in 0..30 {
             if e0.abs() < 1e-12 {
                 break;
             }
-            let (e1, p1) = f(h1);
-            plan = p1;
+            let (e1, t1) = f(h1, &mut plan);
+            turn = t1;
             if e1.abs() < 1e-12 || (e1 - e0).abs() < 1e-15 {
                 break;
             }
@@ -49,17 +74,18 @@ pub fn plan_step(
             e0 = e1;
             h1 = h2;
         }
-        finish(plan, req, robot, model)
+        turn
     } else {
-        let plan = build(state, req, req.heading_rad, robot, model);
-        finish(plan, req, robot, model)
-    }
+        build(state, req, req.heading_rad, robot, model, &mut plan)
+    };
+    finish(&mut plan, turn, req, robot, model, exact_field);
+    plan
 }
 
-struct Partial {
-    segments: Segments,
-    checks: Checks,
-    turn_end: (Vec2, f64, f64),
+/// Where the turn part of a step leaves the robot: its end (position, heading, speed) and
+/// the time it took.
+struct Turn {
+    end: (Vec2, f64, f64),
     elapsed: f64,
 }
 
@@ -88,17 +114,18 @@ fn push(
     s.end()
 }
 
-/// The turn part of a step (deceleration + arc, or rotation from rest).
+/// The turn part of a step (deceleration + arc, or rotation from rest), with its checks,
+/// into `plan` (empty).
 fn build(
     state: &RobotState,
     req: &StepRequest,
     heading: f64,
     robot: &RobotParams,
     model: &ModelParams,
-) -> Partial {
+    plan: &mut StepPlan,
+) -> Turn {
     let dt = robot.dt_secs;
-    let mut segs = Segments::new();
-    let mut checks = Checks::new();
+    let (segs, checks) = (&mut plan.segments, &mut plan.checks);
     let mut t = req.t0;
     let mut cur = (state.pos, state.heading_rad, state.speed_mps);
     let dtheta = wrap_pi(heading - state.heading_rad);
@@ -113,7 +140,7 @@ fn build(
             let dur = (dt / 4.0).max(dtheta.abs() / max_rate);
             steer = dtheta.abs() / dur;
             cur = push(
-                &mut segs,
+                segs,
                 &mut t,
                 Phase::Rotation,
                 dur,
@@ -124,19 +151,11 @@ fn build(
         } else {
             let v_turn = state.speed_mps / 2.0;
             let decel = -(state.speed_mps - v_turn) / (dt / 8.0);
-            cur = push(
-                &mut segs,
-                &mut t,
-                Phase::Deceleration,
-                dt / 8.0,
-                cur,
-                decel,
-                0.0,
-            );
+            cur = push(segs, &mut t, Phase::Deceleration, dt / 8.0, cur, decel, 0.0);
             let rate = dtheta / (dt / 4.0);
             steer = rate.abs();
             cur = push(
-                &mut segs,
+                segs,
                 &mut t,
                 Phase::Turn,
                 dt / 4.0,
@@ -173,25 +192,29 @@ fn build(
         lateral,
         robot.sliding_limit(),
     ));
-    Partial {
+    Turn {
+        end: cur,
         elapsed: t - req.t0,
-        segments: segs,
-        checks,
-        turn_end: cur,
     }
 }
 
 /// Appends the straight part and the remaining checks.
-fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParams) -> StepPlan {
+fn finish(
+    plan: &mut StepPlan,
+    turn: Turn,
+    req: &StepRequest,
+    robot: &RobotParams,
+    model: &ModelParams,
+    exact_field: bool,
+) {
     let dt = robot.dt_secs;
     let a = req.accel_mps2;
     let v_k = robot.cruise_speed(a);
-    let Partial {
-        mut segments,
-        mut checks,
-        turn_end,
+    let Turn {
+        end: turn_end,
         elapsed,
-    } = p;
+    } = turn;
+    let (segments, checks) = (&mut plan.segments, &mut plan.checks);
     let mut t = req.t0 + elapsed;
     let mut cur = turn_end;
     let remaining = (dt - elapsed).max(0.0);
@@ -215,15 +238,7 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
             };
             brake_needed = b;
             if b > 0.0 {
-                push(
-                    &mut segments,
-                    &mut t,
-                    Phase::FinalApproach,
-                    u / b,
-                    cur,
-                    -b,
-                    0.0,
-                );
+                push(segments, &mut t, Phase::FinalApproach, u / b, cur, -b, 0.0);
             }
         } else {
             let d_brake_k = v_k * v_k / (2.0 * a_pos);
@@ -232,7 +247,7 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
                 // Triangular profile: accelerate to v_p, then brake at a.
                 let vp = ((2.0 * a_pos * length + u * u) / 2.0).sqrt();
                 cur = push(
-                    &mut segments,
+                    segments,
                     &mut t,
                     Phase::Acceleration,
                     (vp - u) / a_pos,
@@ -241,7 +256,7 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
                     0.0,
                 );
                 push(
-                    &mut segments,
+                    segments,
                     &mut t,
                     Phase::FinalApproach,
                     vp / a_pos,
@@ -258,7 +273,7 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
                 let d_cruise = length - d_change - d_brake_k;
                 if (v_k - u).abs() > 1e-12 {
                     cur = push(
-                        &mut segments,
+                        segments,
                         &mut t,
                         phase,
                         (v_k - u).abs() / a_pos,
@@ -269,7 +284,7 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
                 }
                 if d_cruise > 0.0 && v_k > 0.0 {
                     cur = push(
-                        &mut segments,
+                        segments,
                         &mut t,
                         Phase::Cruise,
                         d_cruise / v_k,
@@ -279,7 +294,7 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
                     );
                 }
                 push(
-                    &mut segments,
+                    segments,
                     &mut t,
                     Phase::FinalApproach,
                     v_k / a_pos,
@@ -293,18 +308,10 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
         let u = cur.2;
         if u < v_k {
             let d = ((v_k - u) / a_pos).min(remaining);
-            cur = push(
-                &mut segments,
-                &mut t,
-                Phase::Acceleration,
-                d,
-                cur,
-                a_pos,
-                0.0,
-            );
+            cur = push(segments, &mut t, Phase::Acceleration, d, cur, a_pos, 0.0);
             if remaining - d > 0.0 {
                 push(
-                    &mut segments,
+                    segments,
                     &mut t,
                     Phase::Cruise,
                     remaining - d,
@@ -316,18 +323,10 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
         } else if u > v_k {
             let rate = a_pos.max((u - v_k) / remaining.max(1e-9));
             let d = ((u - v_k) / rate).min(remaining);
-            cur = push(
-                &mut segments,
-                &mut t,
-                Phase::Deceleration,
-                d,
-                cur,
-                -rate,
-                0.0,
-            );
+            cur = push(segments, &mut t, Phase::Deceleration, d, cur, -rate, 0.0);
             if remaining - d > 0.0 {
                 push(
-                    &mut segments,
+                    segments,
                     &mut t,
                     Phase::Cruise,
                     remaining - d,
@@ -337,15 +336,7 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
                 );
             }
         } else if remaining > 0.0 {
-            push(
-                &mut segments,
-                &mut t,
-                Phase::Cruise,
-                remaining,
-                cur,
-                0.0,
-                0.0,
-            );
+            push(segments, &mut t, Phase::Cruise, remaining, cur, 0.0, 0.0);
         }
     }
     let plan_accel_ok_min = ConstraintCheck::lower("accel_min_mps2", a, robot.accel_min_mps2);
@@ -371,12 +362,6 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
         max_brake,
         robot.accel_max_mps2,
     ));
-    let mut plan = StepPlan {
-        t0: req.t0,
-        segments,
-        checks,
-        final_approach: req.stop_at.is_some(),
-    };
     let vmax = plan.max_speed();
     plan.checks.push(ConstraintCheck::upper(
         "speed_max_mps",
@@ -396,10 +381,21 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
     ));
     let lo = model.field_margin_m + robot.radius_m;
     let hi = model.field_m - model.field_margin_m - robot.radius_m;
-    let clearance = field_clearance(&plan, 0.5, lo, hi);
+    // Every point of the motion lies within its length of the start, and the wall term is
+    // 1-Lipschitz: the clearance is at least this.
+    let bound = wall_distance(
+        plan.segments.first().map_or(Vec2::zeros(), |s| s.p0),
+        lo,
+        hi,
+    ) - plan.length()
+        - FIELD_BOUND_SLACK_M;
+    let clearance = if !exact_field && bound > 0.0 {
+        bound
+    } else {
+        field_clearance(&plan, 0.5, lo, hi)
+    };
     plan.checks
         .push(ConstraintCheck::lower(FIELD_CHECK, clearance, 0.0));
-    plan
 }
 
 /// The smallest distance to the walls `lo`, `hi` (on both axes) over the points of
@@ -409,7 +405,7 @@ fn finish(p: Partial, req: &StepRequest, robot: &RobotParams, model: &ModelParam
 /// each coordinate is a monotone function of it in floating point too (a product and a
 /// sum with fixed operands), and so is each wall term, whose extremes are then at the ends.
 fn field_clearance(plan: &StepPlan, max_dt: f64, lo: f64, hi: f64) -> f64 {
-    let wall = |p: Vec2| (p.x - lo).min(hi - p.x).min(p.y - lo).min(hi - p.y);
+    let wall = |p: Vec2| wall_distance(p, lo, hi);
     let monotone = |s: &Segment| {
         s.turn_rate_rps == 0.0 && s.v0_mps >= 0.0 && s.v0_mps + s.accel_mps2 * s.duration >= 0.0
     };
@@ -444,8 +440,14 @@ fn field_clearance(plan: &StepPlan, max_dt: f64, lo: f64, hi: f64) -> f64 {
     best
 }
 
-/// Slack of the bound in [`field_clearance`], m: far above the round-off of a sample's
-/// position (O(1e-14) m).
+/// Distance from `p` to the nearest of the walls `lo`, `hi` (on both axes; negative
+/// outside).
+fn wall_distance(p: Vec2, lo: f64, hi: f64) -> f64 {
+    (p.x - lo).min(hi - p.x).min(p.y - lo).min(hi - p.y)
+}
+
+/// Slack of the bounds in [`field_clearance`] and [`plan_step_with`], m: far above the
+/// round-off of a sample's position (O(1e-14) m).
 const FIELD_BOUND_SLACK_M: f64 = 1e-9;
 
 /// `count` plans of every kind over the field: from rest and moving, turning or not, some
@@ -453,6 +455,15 @@ const FIELD_BOUND_SLACK_M: f64 = 1e-9;
 #[cfg(test)]
 pub(crate) fn spread_of_plans(count: usize) -> Vec<StepPlan> {
     let (r, m) = (RobotParams::default(), ModelParams::default());
+    spread_of_requests(count)
+        .iter()
+        .map(|(state, req)| plan_step(state, req, &r, &m))
+        .collect()
+}
+
+/// The states and requests of [`spread_of_plans`].
+#[cfg(test)]
+fn spread_of_requests(count: usize) -> Vec<(RobotState, StepRequest)> {
     (0..count)
         .map(|k| {
             let f = k as f64;
@@ -467,7 +478,7 @@ pub(crate) fn spread_of_plans(count: usize) -> Vec<StepPlan> {
                 accel_mps2: 0.005 + (f * 0.007) % 0.045,
                 stop_at: (k % 5 == 0).then(|| Vec2::new(19.0, 19.0)),
             };
-            plan_step(&state, &req, &r, &m)
+            (state, req)
         })
         .collect()
 }
@@ -475,6 +486,36 @@ pub(crate) fn spread_of_plans(count: usize) -> Vec<StepPlan> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_inexact_field_check_holds_exactly_when_the_exact_one_does() {
+        let (r, m) = (RobotParams::default(), ModelParams::default());
+        let (mut bounded, mut exact) = (0, 0);
+        for (state, req) in spread_of_requests(600) {
+            let a = plan_step(&state, &req, &r, &m);
+            let b = plan_step_with(&state, &req, &r, &m, false);
+            assert_eq!(a.segments, b.segments);
+            assert_eq!(a.checks.len(), b.checks.len());
+            for (x, y) in a.checks.iter().zip(&b.checks) {
+                assert_eq!((&x.name, x.limit, x.ok), (&y.name, y.limit, y.ok));
+                if x.name == FIELD_CHECK {
+                    // A lower bound on the clearance, or the clearance itself.
+                    assert!(y.value <= x.value, "{} > {}", y.value, x.value);
+                    if y.value == x.value {
+                        exact += 1;
+                    } else {
+                        bounded += 1;
+                    }
+                } else {
+                    assert_eq!(x.value.to_bits(), y.value.to_bits(), "{}", x.name);
+                }
+            }
+        }
+        assert!(
+            bounded > 100 && exact > 50,
+            "{bounded} bounded, {exact} exact"
+        );
+    }
 
     #[test]
     fn field_clearance_is_the_minimum_over_every_sample() {

@@ -1,6 +1,8 @@
 //! The collision-avoidance scheme (paper section 2.3.2, SPEC 6) and the simulator's
 //! ground-truth collision check over continuous time.
 
+use std::borrow::Cow;
+
 use smallvec::SmallVec;
 
 use crate::frame::{AvoidanceMsg, BlockedDirection};
@@ -17,13 +19,16 @@ use crate::world::{ObstacleSnapshot, ObstacleTrajectory};
 type PerSegment = SmallVec<[Vec2; 6]>;
 /// A plan's [`robot_sweep`] (inline, one piece a segment).
 type Sweep = SmallVec<[(Vec2, Vec2, f64); 6]>;
+/// Indices of conflicting obstacles (inline: no allocation for up to 16).
+pub type Conflicts = SmallVec<[usize; 16]>;
 
 /// A direction the avoidance scheme accepted.
 #[derive(Debug, Clone)]
-pub struct Choice {
+pub struct Choice<'p> {
     /// Correction of the planned direction, deg (negative = left).
     pub correction_deg: f64,
-    pub plan: StepPlan,
+    /// Its plan: the uncorrected direction's is borrowed (the planned step's own).
+    pub plan: Cow<'p, StepPlan>,
     /// Smallest predicted clearance of the checked obstacles, m (infinite if none).
     pub min_clearance: f64,
 }
@@ -41,9 +46,9 @@ pub fn conflicts_of(
     robot_radius: f64,
     model: &ModelParams,
     need_min: bool,
-) -> (Vec<usize>, f64) {
+) -> (Conflicts, f64) {
     let margin = model.avoidance_clearance_m;
-    let mut conflicts = Vec::new();
+    let mut conflicts = Conflicts::new();
     let mut min_clear = f64::INFINITY;
     let (reach, horizon) = (plan.length(), plan.duration());
     let bound = |i: usize| {
@@ -66,8 +71,12 @@ pub fn conflicts_of(
     let t_end = plan.t_end();
     let mut sweep: Option<Sweep> = None;
     let mut swept_clear = |i: usize, threshold: f64| {
+        let o = &snapshot[i];
+        if passes_clear(start, reach, &pred, o, t_end, threshold + robot_radius) {
+            return true;
+        }
         let sweep = sweep.get_or_insert_with(|| robot_sweep(plan));
-        sweeps_clear(sweep, &pred, &snapshot[i], t_end, threshold + robot_radius)
+        sweeps_clear(sweep, &pred, o, t_end, threshold + robot_radius)
     };
     if !need_min {
         let mut ends = PerSegment::new();
@@ -227,6 +236,38 @@ fn sweeps_clear(
     })
 }
 
+/// The cheap form of [`sweeps_clear`] for an obstacle predicted straight up to `t_end`: the
+/// robot stays within `reach` (its path length) of `start`, so it stays farther than
+/// `threshold` (+ the obstacle's radius and [`BOUND_SLACK_M`]) from the obstacle's predicted
+/// segment when `start` is that much farther than `reach` from it. One point-segment
+/// distance instead of one segment distance a robot segment; false (not known) otherwise.
+fn passes_clear(
+    start: Vec2,
+    reach: f64,
+    pred: &Predictor,
+    o: &ObstacleSnapshot,
+    t_end: f64,
+    threshold: f64,
+) -> bool {
+    if pred.bounces_before(o, t_end) {
+        return false;
+    }
+    let (q0, q1) = (o.pos, o.pos + o.vel * (t_end - pred.t0));
+    point_segment_distance(start, q0, q1) - reach > threshold + o.radius + BOUND_SLACK_M
+}
+
+/// Distance from `x` to the segment `a`-`b`.
+fn point_segment_distance(x: Vec2, a: Vec2, b: Vec2) -> f64 {
+    let ab = b - a;
+    let l2 = ab.norm_squared();
+    let s = if l2 > 0.0 {
+        ((x - a).dot(&ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (x - (a + ab * s)).norm()
+}
+
 /// Smallest distance between the segments `p0`-`p1` and `q0`-`q1` (0 when they cross).
 fn segment_distance(p0: Vec2, p1: Vec2, q0: Vec2, q1: Vec2) -> f64 {
     let cross = |a: Vec2, b: Vec2, c: Vec2| (b - a).perp(&(c - a));
@@ -235,31 +276,21 @@ fn segment_distance(p0: Vec2, p1: Vec2, q0: Vec2, q1: Vec2) -> f64 {
     if d1 * d2 <= 0.0 && d3 * d4 <= 0.0 {
         return 0.0;
     }
-    let to_segment = |x: Vec2, a: Vec2, b: Vec2| {
-        let ab = b - a;
-        let l2 = ab.norm_squared();
-        let s = if l2 > 0.0 {
-            ((x - a).dot(&ab) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        (x - (a + ab * s)).norm()
-    };
-    to_segment(p0, q0, q1)
-        .min(to_segment(p1, q0, q1))
-        .min(to_segment(q0, p0, p1))
-        .min(to_segment(q1, p0, p1))
+    point_segment_distance(p0, q0, q1)
+        .min(point_segment_distance(p1, q0, q1))
+        .min(point_segment_distance(q0, p0, p1))
+        .min(point_segment_distance(q1, p0, p1))
 }
 
 /// The avoidance search: the smallest correction (in `avoidance_step_deg` steps, either
 /// side, up to `avoidance_max_deg`) whose plan (`plan_for(correction_deg)`) is free of
 /// predicted conflicts with the `checked` obstacles, keeps the robot in the field and is
-/// feasible. Every rejected direction is recorded in `msg.blocked`. Returns the choice (None:
-/// no free direction) and the conflicts of the uncorrected direction. With `record` false the
+/// feasible. When recording, every rejected direction is listed in `msg.blocked`. Returns
+/// the choice (None: no free direction) and the conflicts of the uncorrected direction. With `record` false the
 /// clearances are computed only where they decide (both sides of a magnitude free).
 #[allow(clippy::too_many_arguments)]
-pub fn search(
-    plan_for: impl Fn(f64) -> StepPlan,
+pub fn search<'p>(
+    plan_for: impl Fn(f64) -> Cow<'p, StepPlan>,
     start: Vec2,
     snapshot: &[ObstacleSnapshot],
     checked: &[usize],
@@ -267,7 +298,7 @@ pub fn search(
     model: &ModelParams,
     record: bool,
     msg: &mut AvoidanceMsg,
-) -> (Option<Choice>, Vec<usize>) {
+) -> (Option<Choice<'p>>, Conflicts) {
     let conflicts = |plan: &StepPlan, need_min: bool| {
         conflicts_of(
             plan,
@@ -291,42 +322,57 @@ pub fn search(
             conflicts0,
         );
     }
-    msg.blocked.push(BlockedDirection {
-        correction_deg: 0.0,
-        obstacles: conflicts0.iter().map(|&i| snapshot[i].id).collect(),
-        field: !plan0.inside_field(),
-        infeasible: false,
-    });
+    // The blocked directions are only ever recorded.
+    if record {
+        msg.blocked.push(BlockedDirection {
+            correction_deg: 0.0,
+            obstacles: conflicts0.iter().map(|&i| snapshot[i].id).collect(),
+            field: !plan0.inside_field(),
+            infeasible: false,
+        });
+    }
     let n = (model.avoidance_max_deg / model.avoidance_step_deg).floor() as usize;
     for k in 1..=n {
         let mag = k as f64 * model.avoidance_step_deg;
         let ok = |p: &StepPlan, cf: &[usize]| {
             cf.is_empty() && p.inside_field() && p.kinematically_feasible()
         };
-        let mut pair = [-mag, mag].map(|c| {
+        let side = |c: f64| {
             let p = plan_for(c);
             // Unrecorded, the conflicts of a direction that is out anyway are never read.
             let (cf, mc) = if record || ok(&p, &[]) {
                 conflicts(&p, record)
             } else {
-                (Vec::new(), f64::INFINITY)
+                (Conflicts::new(), f64::INFINITY)
             };
             (c, p, cf, mc)
-        });
+        };
+        let mut pair = [side(-mag), side(mag)];
         if !record && pair.iter().all(|(_, p, cf, _)| ok(p, cf)) {
             // Both sides free: the larger clearance decides, so compute it.
             for e in pair.iter_mut() {
                 e.3 = conflicts(&e.1, true).1;
             }
         }
-        // At equal magnitude, prefer the side with the larger predicted clearance.
-        pair.sort_by(|a, b| {
+        // At equal magnitude, prefer the side with the larger predicted clearance (the
+        // order a stable sort of the pair would give; the plans stay where they are).
+        let before = |a: &(f64, Cow<StepPlan>, Conflicts, f64),
+                      b: &(f64, Cow<StepPlan>, Conflicts, f64)| {
             b.3.partial_cmp(&a.3)
                 .unwrap_or(std::cmp::Ordering::Equal)
                 .then(a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal))
-        });
-        for (c, p, cf, mc) in pair {
-            if ok(&p, &cf) {
+                .is_lt()
+        };
+        let order = if before(&pair[1], &pair[0]) {
+            [1, 0]
+        } else {
+            [0, 1]
+        };
+        for j in order {
+            let (c, p, cf, _) = &pair[j];
+            if ok(p, cf) {
+                let [a, b] = pair;
+                let (c, p, _, mc) = if j == 0 { a } else { b };
                 return (
                     Some(Choice {
                         correction_deg: c,
@@ -336,12 +382,14 @@ pub fn search(
                     conflicts0,
                 );
             }
-            msg.blocked.push(BlockedDirection {
-                correction_deg: c,
-                obstacles: cf.iter().map(|&i| snapshot[i].id).collect(),
-                field: !p.inside_field(),
-                infeasible: !p.kinematically_feasible(),
-            });
+            if record {
+                msg.blocked.push(BlockedDirection {
+                    correction_deg: *c,
+                    obstacles: cf.iter().map(|&i| snapshot[i].id).collect(),
+                    field: !p.inside_field(),
+                    infeasible: !p.kinematically_feasible(),
+                });
+            }
         }
     }
     (None, conflicts0)
@@ -1090,15 +1138,50 @@ mod tests {
         assert!(crossing > 10 && crossing < 290, "{crossing}");
     }
 
+    /// 40 turning steps from `pos` (heading +x at 0.2 m/s) to headings from -1.2 rad up.
+    fn fan_of_turns(pos: Vec2) -> impl Iterator<Item = (usize, StepPlan)> {
+        (0..40).map(move |k| (k, turning_step(pos, 0.0, -1.2 + 0.06 * k as f64, 0.05)))
+    }
+
+    #[test]
+    fn a_clear_pass_is_never_closer_than_the_sampled_clearance() {
+        // Turning and straight steps against obstacles passing by at many distances:
+        // whenever the start's distance to an obstacle's predicted path, less the step's
+        // length, proves a threshold, the sampled clearance is above it.
+        let model = ModelParams::default();
+        let (mut proven, mut tried) = (0, 0);
+        for (k, plan) in fan_of_turns(Vec2::new(10.0, 10.0)) {
+            let (start, reach) = (plan.segments[0].p0, plan.length());
+            let samples = plan.samples(model.prediction_sample_secs);
+            let pred = Predictor::new(&model, plan.t0);
+            for j in 0..60 {
+                let a = 0.105 * j as f64;
+                let o = ObstacleSnapshot {
+                    id: 0,
+                    pos: start + crate::math::unit(a) * (1.5 + 0.15 * (j % 30) as f64),
+                    vel: crate::math::unit(a + 1.3 + 0.05 * k as f64) * 0.15,
+                    radius: 0.3,
+                };
+                let clear = predicted_clearance(&pred, &samples, &o, 0.05);
+                for threshold in [0.05, 0.5, 1.0] {
+                    tried += 1;
+                    if passes_clear(start, reach, &pred, &o, plan.t_end(), threshold + 0.05) {
+                        proven += 1;
+                        assert!(clear > threshold, "{clear} <= {threshold} (k {k}, j {j})");
+                    }
+                }
+            }
+        }
+        assert!(proven > 300 && proven < tried, "{proven} of {tried}");
+    }
+
     #[test]
     fn a_swept_clearance_never_exceeds_the_sampled_one() {
         // Turning steps against obstacles around them, straight and wall-bouncing: whenever
         // the sweep proves a threshold, the sampled clearance is above it.
         let model = ModelParams::default();
         let (mut proven, mut tried) = (0, 0);
-        for k in 0..40 {
-            let heading = -1.2 + 0.06 * k as f64;
-            let plan = turning_step(Vec2::new(16.5, 10.0), 0.0, heading, 0.05);
+        for (k, plan) in fan_of_turns(Vec2::new(16.5, 10.0)) {
             let sweep = robot_sweep(&plan);
             let samples = plan.samples(model.prediction_sample_secs);
             let pred = Predictor::new(&model, plan.t0);

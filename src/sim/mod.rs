@@ -153,15 +153,26 @@ pub fn run<S: FrameSink>(
 #[derive(Debug, Clone)]
 pub struct Checkpoint(RunState);
 
-/// An unrecorded run from `from` (None: from the start) to its end, handing
-/// `at_consultation` a checkpoint before every step whose planner is consulted (the steps
+/// A run paused before a step whose planner is consulted, as [`run_unrecorded`] hands it
+/// out: [`Paused::checkpoint`] copies it, for those who want to resume from there.
+pub struct Paused<'a>(&'a RunState);
+
+impl Paused<'_> {
+    /// A copy of the paused run to resume from.
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint(self.0.clone())
+    }
+}
+
+/// An unrecorded run from `from` (None: from the start) to its end, showing
+/// `at_consultation` the run paused before every step whose planner is consulted (the steps
 /// with a critical obstacle, the first from `from` on included). `traj` is the scenario's
 /// trajectory. The result is that of [`run`] unrecorded from the start.
 pub fn run_unrecorded(
     setup: &RunSetup,
     traj: &ObstacleTrajectory,
     from: Option<&Checkpoint>,
-    at_consultation: impl FnMut(Checkpoint),
+    at_consultation: impl FnMut(Paused<'_>),
 ) -> RunResult {
     run_unrecorded_with(setup, &setup.controller, traj, from, at_consultation)
 }
@@ -173,9 +184,9 @@ pub fn run_unrecorded_with(
     controller: &Controller,
     traj: &ObstacleTrajectory,
     from: Option<&Checkpoint>,
-    mut at_consultation: impl FnMut(Checkpoint),
+    mut at_consultation: impl FnMut(Paused<'_>),
 ) -> RunResult {
-    let mut hook = |st: &RunState| at_consultation(Checkpoint(st.clone()));
+    let mut hook = |st: &RunState| at_consultation(Paused(st));
     let sim = Sim {
         controller,
         ..Sim::new(setup, traj, false)
@@ -256,6 +267,15 @@ struct RunState {
     ignored_contacts: u32,
 }
 
+/// A step's decision, the stages' outputs by reference ([`Sim::decide`]).
+#[derive(Clone, Copy)]
+struct Decision<'d> {
+    sensed: &'d Sensed,
+    planned: &'d Planned,
+    avoided: &'d Avoided<'d>,
+    executed: &'d Executed<'d>,
+}
+
 impl<'a> Sim<'a> {
     fn new(setup: &'a RunSetup, traj: &'a ObstacleTrajectory, record: bool) -> Self {
         let (robot, model) = (&setup.robot, &setup.model);
@@ -331,13 +351,27 @@ impl<'a> Sim<'a> {
         Ok(st)
     }
 
-    /// The decision of a step: sense -> plan -> avoid -> execute.
-    fn decide(&self, step: u32, st: &RunState) -> (Sensed, Planned, Avoided, Executed) {
-        let sensed = self.sense(step, st.t, &st.robot);
+    /// The decision of a step (sense -> plan -> avoid -> execute) from the robot's state at
+    /// `t`, handed to `then` where it was made: the stages' outputs (kilobytes of plans) are
+    /// not moved about.
+    fn decide<R>(
+        &self,
+        step: u32,
+        t: f64,
+        robot: &RobotState,
+        then: impl FnOnce(Decision<'_>) -> R,
+    ) -> R {
+        let sensed = self.sense(step, t, robot);
         let planned = self.plan(&sensed);
-        let avoided = self.avoid(&sensed, &planned);
+        let base = self.base_plan(&sensed, &planned);
+        let avoided = self.avoid(&sensed, &planned, &base);
         let executed = self.execute(&sensed, &planned, &avoided);
-        (sensed, planned, avoided, executed)
+        then(Decision {
+            sensed: &sensed,
+            planned: &planned,
+            avoided: &avoided,
+            executed: &executed,
+        })
     }
 
     /// One time step: sense -> plan -> avoid -> execute -> emit -> verify -> move.
@@ -347,30 +381,52 @@ impl<'a> Sim<'a> {
         st: &mut RunState,
         at_consultation: &mut impl FnMut(&RunState),
     ) -> Result<(), S::Error> {
-        let model = &self.setup.model;
-        let step = st.step;
+        let (step, t, robot) = (st.step, st.t, st.robot);
         // The decision's CPU time: sensing with the critical-obstacle search, the planner,
         // the avoidance and the step's plan with its checks, as the robot makes it. A
         // recorded run times the unrecorded decision (the same, bit for bit) and then makes
         // it again with its trace, so that the recorder's bookkeeping is not counted.
-        let (sensed, planned, avoided, executed, cpu_ns) = if self.setup.cpu_timing {
+        if !self.setup.cpu_timing {
+            return self.decide(step, t, &robot, |d| {
+                self.after_decision(sink, st, at_consultation, d, 0)
+            });
+        }
+        let started = Instant::now();
+        let elapsed = || started.elapsed().as_nanos() as u64;
+        if self.record {
             let quiet = Sim {
                 record: false,
                 ..*self
             };
-            let started = Instant::now();
-            let decision = quiet.decide(step, st);
-            let cpu_ns = started.elapsed().as_nanos() as u64;
-            let (s, p, a, e) = if self.record {
-                self.decide(step, st)
-            } else {
-                decision
-            };
-            (s, p, a, e, cpu_ns)
+            let cpu_ns = quiet.decide(step, t, &robot, |_| elapsed());
+            self.decide(step, t, &robot, |d| {
+                self.after_decision(sink, st, at_consultation, d, cpu_ns)
+            })
         } else {
-            let (s, p, a, e) = self.decide(step, st);
-            (s, p, a, e, 0)
-        };
+            self.decide(step, t, &robot, |d| {
+                let cpu_ns = elapsed();
+                self.after_decision(sink, st, at_consultation, d, cpu_ns)
+            })
+        }
+    }
+
+    /// The rest of a step once decided: emit -> verify -> move.
+    fn after_decision<S: FrameSink>(
+        &self,
+        sink: &mut S,
+        st: &mut RunState,
+        at_consultation: &mut impl FnMut(&RunState),
+        decision: Decision<'_>,
+        cpu_ns: u64,
+    ) -> Result<(), S::Error> {
+        let model = &self.setup.model;
+        let step = st.step;
+        let Decision {
+            sensed,
+            planned,
+            avoided,
+            executed,
+        } = decision;
         if sensed.observation.is_some() {
             // Deciding changes nothing: `st` is still the state before the step.
             at_consultation(st);
@@ -393,7 +449,7 @@ impl<'a> Sim<'a> {
             stalled: executed.stalled(),
         });
         st.stalls += u32::from(executed.stalled());
-        self.emit(sink, &sensed, &planned, &avoided, &executed, cpu_ns)?;
+        self.emit(sink, sensed, planned, avoided, executed, cpu_ns)?;
         // Move.
         st.steps_done = step + 1;
         let plan = &executed.plan;

@@ -4,6 +4,7 @@
 //! (prediction and correction) -> [`Sim::execute`] (the step that runs, its constraint
 //! checks and events) -> [`Sim::verify`] (ground-truth contacts) -> [`Sim::emit`] (frames).
 
+use std::borrow::Cow;
 use std::collections::BTreeSet;
 
 use smallvec::SmallVec;
@@ -62,11 +63,11 @@ pub struct Planned {
 
 /// What the avoidance scheme decided for the planned direction.
 #[derive(Debug, Clone)]
-pub struct Avoided {
-    /// The uncorrected plan (the planner's direction).
-    pub base: StepPlan,
+pub struct Avoided<'p> {
+    /// The uncorrected plan (the planner's direction, [`Sim::base_plan`]).
+    pub base: &'p StepPlan,
     /// The chosen direction, or None: the step is a stall (or the base plan is infeasible).
-    pub choice: Option<Choice>,
+    pub choice: Option<Choice<'p>>,
     pub msg: AvoidanceMsg,
     /// The planner's own direction conflicted with the critical obstacle.
     pub conflict_with_critical: bool,
@@ -74,18 +75,18 @@ pub struct Avoided {
 
 /// The step as it runs.
 #[derive(Debug, Clone)]
-pub struct Executed {
+pub struct Executed<'p> {
     pub kind: StepKind,
-    /// The motion that runs (stationary for a stall).
-    pub plan: StepPlan,
+    /// The motion that runs (the chosen direction's, or stationary for a stall).
+    pub plan: Cow<'p, StepPlan>,
     /// The checks recorded for the step (of the executed plan, or of the rejected one).
-    pub checks: crate::robot::Checks,
+    pub checks: &'p crate::robot::Checks,
     pub plan_rejected: bool,
     pub final_heading: f64,
     pub events: Vec<Event>,
 }
 
-impl Executed {
+impl Executed<'_> {
     /// A stationary step.
     pub fn stalled(&self) -> bool {
         matches!(
@@ -175,14 +176,24 @@ impl Sim<'_> {
         }
     }
 
-    /// Avoid: predict the planned motion against the obstacles and correct its direction.
-    pub(super) fn avoid(&self, sensed: &Sensed, planned: &Planned) -> Avoided {
-        let base = self.make_plan(
+    /// The uncorrected plan of the step: the planner's direction and acceleration.
+    pub(super) fn base_plan(&self, sensed: &Sensed, planned: &Planned) -> StepPlan {
+        self.make_plan(
             &sensed.state,
             sensed.t,
             planned.heading_rad,
             planned.accel_mps2,
-        );
+        )
+    }
+
+    /// Avoid: predict the planned motion (`base`, [`Sim::base_plan`]) against the obstacles
+    /// and correct its direction.
+    pub(super) fn avoid<'p>(
+        &self,
+        sensed: &Sensed,
+        planned: &Planned,
+        base: &'p StepPlan,
+    ) -> Avoided<'p> {
         let scheme = self.setup.model.avoidance;
         let everyone: SmallVec<[usize; 32]> = (0..sensed.snapshot.len()).collect();
         let checked: SmallVec<[usize; 32]> = match scheme {
@@ -191,7 +202,8 @@ impl Sim<'_> {
                 sensed.selection.critical.into_iter().collect()
             }
         };
-        // The ids of the checked and verified obstacles are only ever recorded.
+        // The ids of the checked, conflicting and verified obstacles (and the blocked
+        // directions) are only ever recorded.
         let ids = |of: &[usize]| -> Vec<u32> {
             if self.record {
                 of.iter().map(|&i| sensed.snapshot[i].id).collect()
@@ -225,9 +237,9 @@ impl Sim<'_> {
                 let h = apply_deviation(planned.heading_rad, corr);
                 if h.to_bits() == planned.heading_rad.to_bits() {
                     // The uncorrected direction, bit for bit: its plan is the base plan.
-                    return base.clone();
+                    return Cow::Borrowed(base);
                 }
-                self.make_plan(&sensed.state, sensed.t, h, planned.accel_mps2)
+                Cow::Owned(self.make_plan(&sensed.state, sensed.t, h, planned.accel_mps2))
             },
             sensed.state.pos,
             &sensed.snapshot,
@@ -241,7 +253,7 @@ impl Sim<'_> {
             .selection
             .critical
             .is_some_and(|c| conflicts0.contains(&c));
-        msg.conflicts = conflicts0.iter().map(|&i| sensed.snapshot[i].id).collect();
+        msg.conflicts = ids(&conflicts0);
         msg.conflict_found = !conflicts0.is_empty();
         if scheme == AvoidanceMode::Single {
             // The paper's one correction, checked against every sensed obstacle: a conflict
@@ -259,13 +271,15 @@ impl Sim<'_> {
                 );
                 c.min_clearance = min_clear;
                 if !left.is_empty() {
-                    msg.verify_conflicts = left.iter().map(|&i| sensed.snapshot[i].id).collect();
-                    msg.blocked.push(BlockedDirection {
-                        correction_deg: c.correction_deg,
-                        obstacles: msg.verify_conflicts.clone(),
-                        field: false,
-                        infeasible: false,
-                    });
+                    msg.verify_conflicts = ids(&left);
+                    if self.record {
+                        msg.blocked.push(BlockedDirection {
+                            correction_deg: c.correction_deg,
+                            obstacles: msg.verify_conflicts.clone(),
+                            field: false,
+                            infeasible: false,
+                        });
+                    }
                     choice = None;
                 }
             }
@@ -288,20 +302,20 @@ impl Sim<'_> {
 
     /// Execute: the step that runs (the chosen direction, or standing still), the checks
     /// recorded for it and the events of the decision.
-    pub(super) fn execute(
+    pub(super) fn execute<'p>(
         &self,
         sensed: &Sensed,
         planned: &Planned,
-        avoided: &Avoided,
-    ) -> Executed {
+        avoided: &'p Avoided<'_>,
+    ) -> Executed<'p> {
         let (t, state) = (sensed.t, &sensed.state);
         let dt = self.setup.robot.dt_secs;
         let feasible = avoided.base.kinematically_feasible();
         let (kind, plan, checks, plan_rejected) = match (&avoided.choice, feasible) {
             (_, false) => (
                 StepKind::StallInfeasible,
-                StepPlan::stationary(state, t, dt),
-                avoided.base.checks.clone(),
+                Cow::Owned(StepPlan::stationary(state, t, dt)),
+                &avoided.base.checks,
                 true,
             ),
             (Some(c), true) => (
@@ -310,15 +324,15 @@ impl Sim<'_> {
                 } else {
                     StepKind::Move
                 },
-                c.plan.clone(),
-                c.plan.checks.clone(),
+                Cow::Borrowed(&*c.plan),
+                &c.plan.checks,
                 false,
             ),
             // The checks are those of the planned direction, which did not run.
             (None, true) => (
                 StepKind::StallNoFreeDirection,
-                StepPlan::stationary(state, t, dt),
-                avoided.base.checks.clone(),
+                Cow::Owned(StepPlan::stationary(state, t, dt)),
+                &avoided.base.checks,
                 true,
             ),
         };
@@ -326,6 +340,32 @@ impl Sim<'_> {
             StepKind::Move | StepKind::FinalApproach => plan.end_state().heading_rad,
             _ => planned.heading_rad,
         };
+        // The events are only ever recorded.
+        let events = if self.record {
+            self.decision_events(sensed, planned, avoided, kind, final_heading)
+        } else {
+            Vec::new()
+        };
+        Executed {
+            kind,
+            plan,
+            checks,
+            plan_rejected,
+            final_heading,
+            events,
+        }
+    }
+
+    /// The events of a decision: no rule fired, an infeasible plan or a stall, a correction.
+    fn decision_events(
+        &self,
+        sensed: &Sensed,
+        planned: &Planned,
+        avoided: &Avoided,
+        kind: StepKind,
+        final_heading: f64,
+    ) -> Vec<Event> {
+        let (t, state) = (sensed.t, &sensed.state);
         let crit_id = sensed.critical_id();
         let ev = |obstacle: Option<u32>, data: EventData| Event {
             step: sensed.step,
@@ -400,14 +440,7 @@ impl Sim<'_> {
                 },
             ));
         }
-        Executed {
-            kind,
-            plan,
-            checks,
-            plan_rejected,
-            final_heading,
-            events,
-        }
+        events
     }
 
     /// Verify: the ground-truth contacts of a motion over continuous time, under the
@@ -538,7 +571,9 @@ impl Sim<'_> {
             accel_mps2: accel,
             stop_at: None,
         };
-        let plan = crate::robot::plan_step(state, &req, robot, model);
+        // An unrecorded run reads a plan's checks only for whether they hold.
+        let exact = self.record;
+        let plan = crate::robot::plan_step_with(state, &req, robot, model, exact);
         let aims = crate::math::wrap_pi(heading - bearing(goal - state.pos)).abs()
             < model.turn_threshold_deg.to_radians();
         if !aims {
@@ -547,7 +582,7 @@ impl Sim<'_> {
         let v_k = robot.cruise_speed(accel);
         let reach = plan.length() + v_k * v_k / (2.0 * accel.max(1e-9));
         if (goal - state.pos).norm() <= reach {
-            crate::robot::plan_step(
+            crate::robot::plan_step_with(
                 state,
                 &crate::robot::StepRequest {
                     stop_at: Some(goal),
@@ -555,6 +590,7 @@ impl Sim<'_> {
                 },
                 robot,
                 model,
+                exact,
             )
         } else {
             plan

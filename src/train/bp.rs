@@ -71,7 +71,7 @@ pub fn outputs_and_gradient(
             term as f64
         }
     };
-    let mu: [Vec<f64>; 2] = [e.inputs[0].memberships(x[0]), e.inputs[1].memberships(x[1])];
+    let mu = [e.inputs[0].memberships(x[0]), e.inputs[1].memberships(x[1])];
     let dmu: [Vec<f64>; 2] = [0, 1].map(|v| {
         e.inputs[v]
             .terms

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use crate::control::{Approach, Controller, Observation};
 use crate::frame::{NullSink, Outcome};
 use crate::params::{ModelParams, RobotParams};
-use crate::sim::{self, Checkpoint, RunResult, RunSetup};
+use crate::sim::{self, Checkpoint, Paused, RunResult, RunSetup};
 use crate::world::{training_seed, ObstacleTrajectory, Scenario, TRAINING_SCENARIOS};
 
 use super::{FitnessKind, TrainError};
@@ -136,14 +136,14 @@ impl TrainingSet {
     }
 
     /// Simulates `controller` on scenario `i` (no recording) from `from` (None: from the
-    /// start), handing `at_consultation` a checkpoint before every consulted step
+    /// start), showing `at_consultation` the run paused before every consulted step
     /// ([`sim::run_unrecorded`]).
     pub fn run_from(
         &self,
         i: usize,
         controller: &Controller,
         from: Option<&Checkpoint>,
-        at_consultation: impl FnMut(Checkpoint),
+        at_consultation: impl FnMut(Paused<'_>),
     ) -> RunResult {
         // The candidate decides; the setup's own controller is a placeholder (no copy of
         // the candidate for every run).
@@ -350,9 +350,17 @@ impl DecisionTree {
         }
     }
 
+    /// Whether [`DecisionTree::insert`] may keep a checkpoint of a run whose path has at most
+    /// `max_path` consultations: it has room for one, or the run may clear the tree (which
+    /// then keeps the run's own).
+    fn keeps_checkpoints(&self, max_path: usize) -> bool {
+        self.kept < MAX_TREE_CHECKPOINTS || self.nodes.len() + max_path + 1 > MAX_TREE_NODES
+    }
+
     /// Adds a simulated run's path (its consultations in order) and the checkpoints taken
-    /// before its last `checkpoints.len()` consultations.
-    fn insert(&mut self, run: &RunResult, stats: RunStats, checkpoints: Vec<Checkpoint>) {
+    /// before its last `checkpoints.len()` consultations (None where none was taken, which
+    /// [`DecisionTree::keeps_checkpoints`] says is never one it would keep).
+    fn insert(&mut self, run: &RunResult, stats: RunStats, checkpoints: Vec<Option<Checkpoint>>) {
         let path: Vec<(Observation, Key)> = run
             .steps
             .iter()
@@ -380,7 +388,7 @@ impl DecisionTree {
         let mut i = 0usize;
         for (k, (_, kk)) in path.iter().enumerate() {
             if k >= first {
-                if let Some(c) = checkpoints.next() {
+                if let Some(Some(c)) = checkpoints.next() {
                     if self.checkpoints[i].is_none() && self.kept < MAX_TREE_CHECKPOINTS {
                         self.checkpoints[i] = Some(Box::new(c));
                         self.kept += 1;
@@ -430,6 +438,8 @@ impl<'a> Evaluator<'a> {
     pub fn evaluate(&mut self, candidates: &[Controller]) -> Vec<Vec<RunStats>> {
         let set = self.set;
         let accel_max = set.robot.accel_max_mps2;
+        // A run consults its planner at most once a step.
+        let max_path = set.model.max_steps as usize;
         let per_scenario: Vec<(Vec<RunStats>, u64)> = self
             .trees
             .par_iter_mut()
@@ -444,8 +454,12 @@ impl<'a> Evaluator<'a> {
                             Lookup::Miss(from) => from,
                         };
                         sims += 1;
+                        // A checkpoint the tree would not keep is not copied.
+                        let wanted = tree.keeps_checkpoints(max_path);
                         let mut checkpoints = Vec::new();
-                        let run = set.run_from(i, c, from, |cp| checkpoints.push(cp));
+                        let run = set.run_from(i, c, from, |p| {
+                            checkpoints.push(wanted.then(|| p.checkpoint()))
+                        });
                         let s = RunStats::of(&run, &set.robot);
                         tree.insert(&run, s, checkpoints);
                         s
@@ -481,30 +495,65 @@ mod tests {
         )))
     }
 
-    #[test]
-    fn tree_answers_are_those_of_simulation() {
+    /// `scenarios` training scenarios of N = 12 and `count` FLC candidates.
+    fn set_and_candidates(scenarios: usize, count: usize) -> (TrainingSet, Vec<Controller>) {
         let set = TrainingSet::new(
             Approach::GaFlc,
             12,
-            6,
+            scenarios,
             ModelParams::default(),
             FitnessKind::Eq20,
         )
         .unwrap();
-        let cands: Vec<Controller> = (0..8)
+        let cands = (0..count)
             .map(|k| flc(1.0 + 0.1 * (k % 3) as f64, k % 2))
             .collect();
+        (set, cands)
+    }
+
+    /// Every evaluated candidate's statistics equal a plain simulation's.
+    fn assert_simulated(set: &TrainingSet, cands: &[Controller], got: &[Vec<RunStats>]) {
+        for (c, cand) in cands.iter().enumerate() {
+            for i in 0..set.scenarios.len() {
+                let direct = RunStats::of(&set.run(i, cand), &set.robot);
+                assert_eq!(got[c][i], direct, "candidate {c} scenario {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn tree_answers_are_those_of_simulation() {
+        let (set, cands) = set_and_candidates(6, 8);
         let mut ev = Evaluator::new(&set);
         let first = ev.evaluate(&cands);
         let again = ev.evaluate(&cands);
         assert_eq!(first, again);
         assert!(ev.reused >= (cands.len() * set.scenarios.len()) as u64);
-        for (c, cand) in cands.iter().enumerate() {
-            for i in 0..set.scenarios.len() {
-                let direct = RunStats::of(&set.run(i, cand), &set.robot);
-                assert_eq!(first[c][i], direct, "candidate {c} scenario {i}");
-            }
+        assert_simulated(&set, &cands, &first);
+    }
+
+    #[test]
+    fn a_tree_without_room_for_checkpoints_copies_none_and_answers_the_same() {
+        let (set, cands) = set_and_candidates(4, 6);
+        let mut ev = Evaluator::new(&set);
+        for t in ev.trees.iter_mut() {
+            t.kept = MAX_TREE_CHECKPOINTS;
         }
+        let max_path = set.model.max_steps as usize;
+        assert!(ev.trees.iter().all(|t| !t.keeps_checkpoints(max_path)));
+        let got = ev.evaluate(&cands);
+        assert!(ev.trees.iter().any(|t| t.nodes.len() > 2));
+        for t in &ev.trees {
+            assert!(t.checkpoints.iter().all(Option::is_none));
+        }
+        assert_simulated(&set, &cands, &got);
+        // A tree about to be cleared keeps the clearing run's checkpoints: it copies them.
+        let mut full = DecisionTree {
+            kept: MAX_TREE_CHECKPOINTS,
+            ..Default::default()
+        };
+        full.nodes = vec![Node::Done(RunStats::default()); MAX_TREE_NODES - max_path];
+        assert!(full.keeps_checkpoints(max_path));
     }
 
     #[test]
