@@ -464,23 +464,16 @@ fn training<DB: DrawingBackend>(
     } else {
         "generation"
     };
-    let series: [(&str, Box<dyn Fn(&TrainProgressMsg) -> f64>); 3] = [
-        (
-            "average deviation error",
-            Box::new(|m: &TrainProgressMsg| m.deviation_error),
-        ),
-        (
-            "average acceleration error",
-            Box::new(|m: &TrainProgressMsg| m.accel_error),
-        ),
-        (
-            "mean training travel time (s)",
-            Box::new(|m: &TrainProgressMsg| m.mean_travel_time_s),
-        ),
+    /// A panel's title and the value it plots.
+    type Series = (&'static str, fn(&TrainProgressMsg) -> f64);
+    let series: [Series; 3] = [
+        ("average deviation error", |m| m.deviation_error),
+        ("average acceleration error", |m| m.accel_error),
+        ("mean training travel time (s)", |m| m.mean_travel_time_s),
     ];
     let xmax = p.iter().map(|m| m.iteration).max().unwrap_or(1) as f64;
     for (k, (panel, (name, f))) in panels.iter().zip(series.iter()).enumerate() {
-        let ys: Vec<f64> = p.iter().map(|m| f(m)).collect();
+        let ys: Vec<f64> = p.iter().map(f).collect();
         let lo = ys.iter().cloned().fold(f64::INFINITY, f64::min);
         let hi = ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let pad = ((hi - lo) * 0.1).max(1e-9);

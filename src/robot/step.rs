@@ -392,7 +392,7 @@ fn finish(
     let clearance = if !exact_field && bound > 0.0 {
         bound
     } else {
-        field_clearance(&plan, 0.5, lo, hi)
+        field_clearance(plan, 0.5, lo, hi)
     };
     plan.checks
         .push(ConstraintCheck::lower(FIELD_CHECK, clearance, 0.0));

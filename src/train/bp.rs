@@ -184,8 +184,8 @@ pub fn error_gradient(flc: &ManualFlc, runs: &[Vec<(f64, f64)>], accel_max: f64)
         g.scenarios += 1;
         for k in 0..2 {
             e_k[k] += sum[k] / j as f64;
-            for p in 0..4 {
-                g.gradient[p] += 0.5 * dsum[k][p] / j as f64;
+            for (g_p, d) in g.gradient.iter_mut().zip(&dsum[k]) {
+                *g_p += 0.5 * d / j as f64;
             }
         }
     }

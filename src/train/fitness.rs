@@ -514,9 +514,10 @@ mod tests {
     /// Every evaluated candidate's statistics equal a plain simulation's.
     fn assert_simulated(set: &TrainingSet, cands: &[Controller], got: &[Vec<RunStats>]) {
         for (c, cand) in cands.iter().enumerate() {
-            for i in 0..set.scenarios.len() {
+            assert_eq!(got[c].len(), set.scenarios.len(), "candidate {c}");
+            for (i, got) in got[c].iter().enumerate() {
                 let direct = RunStats::of(&set.run(i, cand), &set.robot);
-                assert_eq!(got[c][i], direct, "candidate {c} scenario {i}");
+                assert_eq!(*got, direct, "candidate {c} scenario {i}");
             }
         }
     }
