@@ -4,7 +4,11 @@
 //! `crate::words`) and the outcome. Emits every frame into a [`FrameSink`].
 
 pub mod avoid;
+pub mod contact;
 pub mod critical;
+#[cfg(test)]
+mod fixtures;
+mod proof;
 pub mod stages;
 
 use std::time::Instant;

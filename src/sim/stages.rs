@@ -10,6 +10,7 @@ use std::collections::BTreeSet;
 use smallvec::SmallVec;
 
 use super::avoid::{self, Choice};
+use super::contact;
 use super::critical::{self, Selection};
 use super::{Event, Sim};
 use crate::control::{Observation, PlannerOutput, Scene};
@@ -455,7 +456,7 @@ impl Sim<'_> {
             }
         };
         let mut ignored = Vec::new();
-        let hit = avoid::first_contact(
+        let hit = contact::first_contact(
             plan,
             self.traj,
             self.setup.robot.radius_m,
