@@ -289,8 +289,9 @@ fn segment_distance(p0: Vec2, p1: Vec2, q0: Vec2, q1: Vec2) -> f64 {
 /// side, up to `avoidance_max_deg`) whose plan (`plan_for(correction_deg)`) is free of
 /// predicted conflicts with the `checked` obstacles, keeps the robot in the field and is
 /// feasible. When recording, every rejected direction is listed in `msg.blocked`. Returns
-/// the choice (None: no free direction) and the conflicts of the uncorrected direction. With `record` false the
-/// clearances are computed only where they decide (both sides of a magnitude free).
+/// the choice (None: no free direction) and the conflicts of the uncorrected direction.
+/// With `record` false the clearances are computed only where they decide (both sides of a
+/// magnitude free).
 #[allow(clippy::too_many_arguments)]
 pub fn search<'p>(
     plan_for: impl Fn(f64) -> Cow<'p, StepPlan>,
