@@ -8,8 +8,10 @@ use crate::params::{AvoidanceMode, ModelParams, RobotParams};
 use crate::robot::{ConstraintCheck, Phase};
 use crate::world::Scenario;
 
-/// Version of the recording format; readers refuse newer ones.
-pub const FORMAT_VERSION: u32 = 2;
+/// Version of the recording format; readers refuse newer ones. Format 2 added revision 2's
+/// model options, format 3 the world (`model.world`, the obstacle generator's parameters;
+/// older recordings read with the default world, in which they were all made).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// `/run/config`: everything needed to re-run the recording.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]

@@ -278,11 +278,15 @@ fn bad_input_exits_2_with_a_clear_message() {
     write(&newer_p, &newer);
     write(&older_p, &older);
     let missing = p(dir.path(), "missing.mcap");
+    let versions = format!(
+        "different format versions ({} and 0)",
+        navrec::frame::FORMAT_VERSION
+    );
     let cases = [
         (&truncated, "truncated"),
         (&foreign, "not an MCAP file"),
         (&newer_p, "newer than this navrec supports"),
-        (&older_p, "different format versions (2 and 0)"),
+        (&older_p, versions.as_str()),
         (&missing, "missing.mcap"),
     ];
     for (bad, msg) in cases {

@@ -32,6 +32,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             "prediction": c.model.prediction,
             "contacts": c.contacts,
             "accel_anchor": c.model.accel_anchor,
+            "world": c.model.world,
             "kb_fitness": c.kb_fitness,
             "kb_mismatch": c.kb_mismatch,
             "messages": r.frames.len(),
@@ -56,7 +57,20 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         c.format_version,
         c.navrec_version
     );
-    if c.format_version < crate::frame::FORMAT_VERSION {
+    let w = &c.model.world;
+    t += &format!(
+        "  world: obstacle radius {} m, speed {} m/s, gap {} m, endpoint clearance {} m{}\n",
+        crate::params::WorldParams::range_text(w.obstacle_radius_m),
+        crate::params::WorldParams::range_text(w.obstacle_speed_mps),
+        w.obstacle_gap_m,
+        w.endpoint_clearance_m,
+        if c.format_version < 3 {
+            " (not recorded before format v3: the default world, in which every such recording was made)"
+        } else {
+            ""
+        }
+    );
+    if c.format_version < 2 {
         t += &format!(
             "  recorded by format v{}: revision 1's model (options not recorded then are shown at their revision-1 values)\n",
             c.format_version

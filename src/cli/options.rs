@@ -1,7 +1,9 @@
 //! The model options shared by `record`, `train` and `experiment` (SPEC 6, 7, 13; revision 2
 //! defaults), as clap types, and the knowledge-base check of a learned approach's options.
 
-use crate::params::{AccelAnchor, AvoidanceMode, ContactPolicy, ModelParams, Prediction, VoParams};
+use crate::params::{
+    AccelAnchor, AvoidanceMode, ContactPolicy, ModelParams, Prediction, VoParams, WorldParams,
+};
 
 /// The collision-avoidance scheme.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -68,6 +70,111 @@ pub struct ModelArgs {
     /// Approach 7's number of candidate accelerations (1-100; 1 = a_max only).
     #[arg(long, value_name = "K", default_value_t = VoParams::default().accel_levels, value_parser = clap::value_parser!(u32).range(1..=100))]
     pub vo_accels: u32,
+    #[command(flatten)]
+    pub world: WorldArgs,
+}
+
+/// The world options: the obstacle generator's parameters (SPEC 2, our choice).
+#[derive(Debug, Clone, clap::Args)]
+pub struct WorldArgs {
+    /// Obstacle radius range MIN,MAX in m (uniform).
+    #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true, default_value = "0.25,0.75", value_parser = radius_range)]
+    pub obstacle_radius: Range,
+    /// Obstacle speed range MIN,MAX in m/s (uniform).
+    #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true, default_value = "0.05,0.2", value_parser = speed_range)]
+    pub obstacle_speed: Range,
+    /// Smallest gap between two obstacles at t = 0, m.
+    #[arg(long, value_name = "M", allow_hyphen_values = true, default_value_t = WorldParams::default().obstacle_gap_m, value_parser = non_negative_f64)]
+    pub obstacle_gap: f64,
+    /// Smallest clearance between an obstacle and the start or goal at t = 0, m.
+    #[arg(long, value_name = "M", allow_hyphen_values = true, default_value_t = WorldParams::default().endpoint_clearance_m, value_parser = non_negative_f64)]
+    pub endpoint_clearance: f64,
+}
+
+/// A `MIN,MAX` range of the command line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range(pub [f64; 2]);
+
+/// `MIN,MAX` with finite numbers, 0 <= MIN <= MAX.
+fn range(s: &str) -> Result<Range, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    let [lo, hi] = parts[..] else {
+        return Err(format!(
+            "'{s}' is not a range MIN,MAX (two numbers and a comma)"
+        ));
+    };
+    let num = |t: &str| -> Result<f64, String> {
+        let v: f64 = t
+            .trim()
+            .parse()
+            .map_err(|_| format!("'{t}' in '{s}' is not a number"))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!("'{t}' in '{s}' is not a finite number"))
+        }
+    };
+    let (lo, hi) = (num(lo)?, num(hi)?);
+    if lo < 0.0 {
+        return Err(format!("MIN {lo} must not be negative"));
+    }
+    if lo > hi {
+        return Err(format!("MIN {lo} is above MAX {hi}"));
+    }
+    Ok(Range([lo, hi]))
+}
+
+fn radius_range(s: &str) -> Result<Range, String> {
+    let r = range(s)?;
+    if r.0[0] <= 0.0 {
+        return Err(format!("MIN {} must be above 0 m", r.0[0]));
+    }
+    Ok(r)
+}
+
+fn speed_range(s: &str) -> Result<Range, String> {
+    range(s)
+}
+
+/// A finite number >= 0.
+fn non_negative_f64(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{v} must be a finite number >= 0"))
+    }
+}
+
+impl Default for WorldArgs {
+    fn default() -> Self {
+        Self::from_world(&WorldParams::default())
+    }
+}
+
+impl WorldArgs {
+    /// The world of these options.
+    pub fn world(&self) -> WorldParams {
+        WorldParams {
+            obstacle_radius_m: self.obstacle_radius.0,
+            obstacle_speed_mps: self.obstacle_speed.0,
+            obstacle_gap_m: self.obstacle_gap,
+            endpoint_clearance_m: self.endpoint_clearance,
+        }
+    }
+
+    /// The options of a world.
+    pub fn from_world(w: &WorldParams) -> Self {
+        Self {
+            obstacle_radius: Range(w.obstacle_radius_m),
+            obstacle_speed: Range(w.obstacle_speed_mps),
+            obstacle_gap: w.obstacle_gap_m,
+            endpoint_clearance: w.endpoint_clearance_m,
+        }
+    }
 }
 
 /// A finite number above zero.
@@ -115,6 +222,7 @@ impl ModelArgs {
                 deviation_step_deg: self.vo_step_deg,
                 accel_levels: self.vo_accels,
             },
+            world: self.world.world(),
             ..ModelParams::default()
         }
     }
@@ -142,6 +250,7 @@ impl ModelArgs {
             vo_range: m.velocity_obstacle.range_m,
             vo_step_deg: m.velocity_obstacle.deviation_step_deg,
             vo_accels: m.velocity_obstacle.accel_levels,
+            world: WorldArgs::from_world(&m.world),
         }
     }
 }
@@ -159,5 +268,21 @@ impl From<FitnessArg> for crate::train::FitnessKind {
             FitnessArg::Eq20 => crate::train::FitnessKind::Eq20,
             FitnessArg::TravelTime => crate::train::FitnessKind::TravelTime,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_world_options_defaults_are_the_default_world() {
+        #[derive(clap::Parser)]
+        struct T {
+            #[command(flatten)]
+            w: WorldArgs,
+        }
+        let t = <T as clap::Parser>::parse_from(["t"]);
+        assert_eq!(t.w.world(), WorldParams::default());
     }
 }

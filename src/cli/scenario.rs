@@ -14,11 +14,17 @@ pub struct Args {
     /// Scenario seed.
     #[arg(long, short = 's', default_value_t = 1)]
     pub seed: u64,
+    #[command(flatten)]
+    pub world: super::options::WorldArgs,
 }
 
 pub fn run(a: Args) -> anyhow::Result<Status> {
-    let s = Scenario::generate(a.obstacles, a.seed, &ModelParams::default())
-        .context("cannot generate the scenario")?;
+    let model = ModelParams {
+        world: a.world.world(),
+        ..ModelParams::default()
+    };
+    let s =
+        Scenario::generate(a.obstacles, a.seed, &model).context("cannot generate the scenario")?;
     out(&(serde_json::to_string_pretty(&s)? + "\n"))?;
     Ok(Status::Ok)
 }

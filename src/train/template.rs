@@ -49,28 +49,30 @@ pub struct LoadedKb {
 /// The model options of a run that differ from those a knowledge base was trained under,
 /// as `option: trained X, run Y`.
 pub fn kb_mismatch(trained: &ModelParams, run: &ModelParams) -> Vec<String> {
-    let mut v = Vec::new();
-    let mut check = |name: &str, a: String, b: String| {
-        if a != b {
-            v.push(format!("{name}: trained {a}, run {b}"));
-        }
-    };
-    check(
-        "avoidance",
-        trained.avoidance.to_string(),
-        run.avoidance.to_string(),
-    );
-    check(
-        "prediction",
-        trained.prediction.to_string(),
-        run.prediction.to_string(),
-    );
-    check(
-        "contacts",
-        trained.contacts.to_string(),
-        run.contacts.to_string(),
-    );
-    v
+    use crate::params::WorldParams;
+    type Show = fn(&ModelParams) -> String;
+    let options: [(&str, Show); 7] = [
+        ("avoidance", |m| m.avoidance.to_string()),
+        ("prediction", |m| m.prediction.to_string()),
+        ("contacts", |m| m.contacts.to_string()),
+        ("obstacle-radius", |m| {
+            WorldParams::range_text(m.world.obstacle_radius_m)
+        }),
+        ("obstacle-speed", |m| {
+            WorldParams::range_text(m.world.obstacle_speed_mps)
+        }),
+        ("obstacle-gap", |m| m.world.obstacle_gap_m.to_string()),
+        ("endpoint-clearance", |m| {
+            m.world.endpoint_clearance_m.to_string()
+        }),
+    ];
+    options
+        .iter()
+        .filter_map(|(name, show)| {
+            let (a, b) = (show(trained), show(run));
+            (a != b).then(|| format!("{name}: trained {a}, run {b}"))
+        })
+        .collect()
 }
 
 /// Loads and validates the knowledge base of a learned approach from `path`, or the one

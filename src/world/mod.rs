@@ -61,25 +61,9 @@ pub struct Scenario {
     pub obstacles: Vec<Obstacle>,
 }
 
-/// Parameters of the random obstacle generator (our choice, SPEC 2).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GeneratorParams {
-    pub radius_range: (f64, f64),
-    pub speed_range: (f64, f64),
-    pub min_gap: f64,
-    pub endpoint_clearance: f64,
-}
-
-impl Default for GeneratorParams {
-    fn default() -> Self {
-        Self {
-            radius_range: (0.25, 0.75),
-            speed_range: (0.05, 0.20),
-            min_gap: 0.1,
-            endpoint_clearance: 1.5,
-        }
-    }
-}
+/// Parameters of the random obstacle generator (our choice, SPEC 2), part of the model
+/// options ([`ModelParams::world`]).
+pub type GeneratorParams = crate::params::WorldParams;
 
 /// What is wrong with a scenario.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -111,26 +95,38 @@ pub enum ScenarioError {
     DuplicateId { id: u32 },
     #[error("scenario says case {case} but lists {n} obstacles")]
     CaseMismatch { case: usize, n: usize },
-    #[error("could not place {n} obstacles without overlap after {attempts} attempts")]
-    CannotPlace { n: usize, attempts: usize },
+    #[error("could not place {n} obstacles without overlap after {attempts} attempts (--obstacle-radius {radius}, --obstacle-gap {gap}, --endpoint-clearance {clearance}: use smaller obstacles, a smaller gap or clearance, or fewer obstacles)")]
+    CannotPlace {
+        n: usize,
+        attempts: usize,
+        radius: String,
+        gap: f64,
+        clearance: f64,
+    },
+    #[error(transparent)]
+    World(#[from] crate::params::WorldError),
+}
+
+/// A uniform draw from `[lo, hi)`, or `lo` for an empty range (a fixed value: `MIN,MAX`
+/// with MIN = MAX), which still consumes one draw so that the stream stays aligned.
+fn draw(rng: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
+    if lo < hi {
+        rng.random_range(lo..hi)
+    } else {
+        let _: f64 = rng.random();
+        lo
+    }
 }
 
 impl Scenario {
-    /// Generates the scenario (N, seed) deterministically on every platform.
+    /// Generates the scenario (N, seed) of the model's world deterministically on every
+    /// platform.
     pub fn generate(n: usize, seed: u64, model: &ModelParams) -> Result<Self, ScenarioError> {
-        Self::generate_with(n, seed, model, &GeneratorParams::default())
-    }
-
-    /// Generates a scenario with explicit generator parameters.
-    pub fn generate_with(
-        n: usize,
-        seed: u64,
-        model: &ModelParams,
-        gen: &GeneratorParams,
-    ) -> Result<Self, ScenarioError> {
         if n > MAX_OBSTACLES {
             return Err(ScenarioError::TooManyObstacles { n });
         }
+        let gen = &model.world;
+        gen.check(n, model.field_m)?;
         // Mix N into the stream so that the cases are independent for the same seed.
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ ((n as u64) << 56) ^ 0x6e61_7672_6563);
         let field = model.field_m;
@@ -145,20 +141,24 @@ impl Scenario {
                 return Err(ScenarioError::CannotPlace {
                     n,
                     attempts: max_attempts,
+                    radius: GeneratorParams::range_text(gen.obstacle_radius_m),
+                    gap: gen.obstacle_gap_m,
+                    clearance: gen.endpoint_clearance_m,
                 });
             }
-            let radius = rng.random_range(gen.radius_range.0..gen.radius_range.1);
-            let speed = rng.random_range(gen.speed_range.0..gen.speed_range.1);
+            let radius = draw(&mut rng, gen.obstacle_radius_m);
+            let speed = draw(&mut rng, gen.obstacle_speed_mps);
             let dir = rng.random_range(0.0..std::f64::consts::TAU);
             let x = rng.random_range(radius..field - radius);
             let y = rng.random_range(radius..field - radius);
-            let clear = |p: [f64; 2]| (x - p[0]).hypot(y - p[1]) >= gen.endpoint_clearance + radius;
+            let clear =
+                |p: [f64; 2]| (x - p[0]).hypot(y - p[1]) >= gen.endpoint_clearance_m + radius;
             if !clear(start) || !clear(goal) {
                 continue;
             }
             if obstacles
                 .iter()
-                .any(|o| (o.x - x).hypot(o.y - y) < o.radius + radius + gen.min_gap)
+                .any(|o| (o.x - x).hypot(o.y - y) < o.radius + radius + gen.obstacle_gap_m)
             {
                 continue;
             }

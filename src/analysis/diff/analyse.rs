@@ -187,7 +187,10 @@ pub(super) fn step_fields(
 
 /// Compares two recordings.
 pub fn diff(a: &Recording, b: &Recording, opts: &DiffOptions) -> Result<DiffReport, AnalysisError> {
-    if a.config.format_version != b.config.format_version {
+    // Format 3 only added the world (`model.world`), which format-2 recordings read back as
+    // the default world they were made in: those two compare message by message.
+    let (va, vb) = (a.config.format_version, b.config.format_version);
+    if va != vb && (va < 2 || vb < 2) {
         return Err(AnalysisError::DifferentFormat {
             a: a.config.format_version,
             b: b.config.format_version,
