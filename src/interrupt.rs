@@ -10,6 +10,8 @@ use std::sync::{Mutex, OnceLock};
 
 static STOP: AtomicBool = AtomicBool::new(false);
 static SCOPES: AtomicUsize = AtomicUsize::new(0);
+static DRAIN: AtomicBool = AtomicBool::new(false);
+static DRAINS: AtomicUsize = AtomicUsize::new(0);
 static TEMPS: Mutex<BTreeSet<PathBuf>> = Mutex::new(BTreeSet::new());
 static INSTALLED: OnceLock<Result<(), String>> = OnceLock::new();
 
@@ -24,6 +26,10 @@ pub fn install() -> Result<(), String> {
 }
 
 fn on_ctrl_c() {
+    if DRAINS.load(Ordering::SeqCst) > 0 && !DRAIN.swap(true, Ordering::SeqCst) {
+        eprintln!("\ninterrupted: no new work starts; finishing what is running (Ctrl-C again to stop it too)");
+        return;
+    }
     let in_scope = SCOPES.load(Ordering::SeqCst) > 0;
     if in_scope && !STOP.swap(true, Ordering::SeqCst) {
         eprintln!("\ninterrupted: finishing the current step (Ctrl-C again to quit at once)");
@@ -76,6 +82,36 @@ impl Drop for Scope {
     fn drop(&mut self) {
         SCOPES.fetch_sub(1, Ordering::SeqCst);
     }
+}
+
+/// A stretch of independent pieces of work (a sweep's points): the first Ctrl-C inside it
+/// only sets the drain flag ([`draining`]), so that no new piece starts while the running
+/// ones finish; the next Ctrl-C acts as in a [`Scope`] (the running pieces stop cleanly),
+/// a third quits at once.
+pub struct Drain(());
+
+impl Drain {
+    /// Opens a drain (the outermost one starts with a cleared flag).
+    pub fn begin() -> Self {
+        if DRAINS.fetch_add(1, Ordering::SeqCst) == 0 {
+            DRAIN.store(false, Ordering::SeqCst);
+        }
+        if let Err(e) = install() {
+            eprintln!("warning: Ctrl-C will not stop cleanly: {e}");
+        }
+        Drain(())
+    }
+}
+
+impl Drop for Drain {
+    fn drop(&mut self) {
+        DRAINS.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+/// Whether a drain was requested (no new piece of work should start).
+pub fn draining() -> bool {
+    DRAIN.load(Ordering::SeqCst) || STOP.load(Ordering::SeqCst)
 }
 
 /// Registers a temporary file to remove on an immediate exit.

@@ -24,6 +24,7 @@ pub mod record;
 pub mod replay;
 pub mod robot;
 pub mod sim;
+pub mod sweep;
 pub mod train;
 pub mod words;
 pub mod world;

@@ -15,7 +15,12 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let dir = std::env::temp_dir().join(format!("navrec-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     eprintln!("measuring (about half a minute) ...");
-    let result = crate::bench::run_all(&dir);
+    let result = crate::bench::run_all(&dir)
+        .map_err(anyhow::Error::from)
+        .and_then(|mut f| {
+            f.extend(super::sweep::bench(&dir.join("sweep"))?);
+            Ok(f)
+        });
     let _ = std::fs::remove_dir_all(&dir);
     let figures = result?;
     if a.json {

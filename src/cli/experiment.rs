@@ -130,6 +130,16 @@ pub fn run_experiment(
     a: &ExperimentArgs,
     replace_own: bool,
 ) -> anyhow::Result<(report::Report, bool)> {
+    run_experiment_with(a, replace_own, false)
+}
+
+/// [`run_experiment`], with no progress bar and no messages on stderr but warnings when
+/// `quiet` (a sweep's points).
+pub fn run_experiment_with(
+    a: &ExperimentArgs,
+    replace_own: bool,
+    quiet: bool,
+) -> anyhow::Result<(report::Report, bool)> {
     if a.obstacles.is_empty() || a.obstacles.iter().any(|&n| n > crate::world::MAX_OBSTACLES) {
         bail!(
             "--obstacles must list cases between 0 and {}",
@@ -170,7 +180,9 @@ pub fn run_experiment(
                 opts.fitness = a.fitness.into();
                 opts.early_end_penalty = a.early_end_penalty;
                 opts.validate()?;
-                eprintln!("training {ap} for N = {n} on {} scenarios ...", a.train);
+                if !quiet {
+                    eprintln!("training {ap} for N = {n} on {} scenarios ...", a.train);
+                }
                 let files = crate::experiment::training::train_to_files(&opts, &kb, None, |_| {})?;
                 if files.trained.summary.interrupted || crate::interrupt::requested() {
                     return Err(super::Interrupted(format!(
@@ -198,7 +210,11 @@ pub fn run_experiment(
     }
     let plan = Plan::new(a.obstacles.clone(), a.test, a.seed, approaches, model)?;
     let stop = crate::interrupt::flag();
-    let bar = indicatif::ProgressBar::new(plan.runs.len() as u64);
+    let bar = if quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(plan.runs.len() as u64)
+    };
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "{msg:>12} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, {eta} left",
@@ -209,14 +225,16 @@ pub fn run_experiment(
     let started = std::time::Instant::now();
     let done = experiment::execute(&plan, &a.out, &templates, stop, &|_| bar.inc(1))?;
     bar.finish_and_clear();
-    eprintln!(
-        "recorded {} of {} runs into {} in {:.2} s",
-        done.written.len(),
-        plan.runs.len(),
-        a.out.display(),
-        started.elapsed().as_secs_f64()
-    );
-    if done.interrupted {
+    if !quiet {
+        eprintln!(
+            "recorded {} of {} runs into {} in {:.2} s",
+            done.written.len(),
+            plan.runs.len(),
+            a.out.display(),
+            started.elapsed().as_secs_f64()
+        );
+    }
+    if done.interrupted && !quiet {
         eprintln!(
             "interrupted: the report below covers what was recorded and lists what is missing"
         );

@@ -15,6 +15,7 @@ mod recover;
 mod replay;
 mod scenario;
 mod schemas;
+pub mod sweep;
 pub mod train;
 
 pub use schemas::all as schema_files;
@@ -66,6 +67,8 @@ pub enum Command {
     Train(train::Args),
     /// Measure inference, decision, run, training and replay speed on this machine.
     Bench(bench::Args),
+    /// Parameter studies: a sweep file's points on all local cores or as Slurm job arrays.
+    Sweep(sweep::Args),
 }
 
 /// Outcome of a subcommand that succeeded.
@@ -139,6 +142,7 @@ pub fn main() -> ExitCode {
         Command::Golden(a) => golden::run(a),
         Command::Train(a) => train::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Sweep(a) => sweep::run(a),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,

@@ -18,7 +18,8 @@ use crate::train::TrainProgressMsg;
 
 static FONT: Once = Once::new();
 
-fn register_font() {
+/// Registers the embedded font (once per process).
+pub(crate) fn register_font() {
     FONT.call_once(|| {
         let _ = plotters::style::register_font(
             "sans-serif",

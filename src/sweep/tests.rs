@@ -1,0 +1,255 @@
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::Mutex;
+
+use super::*;
+
+/// A runner whose jobs have the options `a`, `b`, `c` (values) and `flag`; a point fails
+/// when `b` is "fail"; it writes `out.txt` with its options.
+struct Fake {
+    ran: Mutex<Vec<String>>,
+}
+
+impl JobRunner for Fake {
+    fn options(&self, _: Job) -> Vec<String> {
+        ["a", "b", "c", "flag", "out"].map(String::from).to_vec()
+    }
+    fn check(&self, _: Job, o: &BTreeMap<String, OptValue>) -> anyhow::Result<()> {
+        if o.get("c") == Some(&OptValue::Text("bad".into())) {
+            anyhow::bail!("c must not be bad");
+        }
+        Ok(())
+    }
+    fn run(
+        &self,
+        _: Job,
+        o: &BTreeMap<String, OptValue>,
+        dir: &Path,
+        _: bool,
+    ) -> anyhow::Result<()> {
+        self.ran.lock().unwrap().push(point_id(Job::Train, o));
+        if o.get("b") == Some(&OptValue::Text("fail".into())) {
+            anyhow::bail!("b said fail");
+        }
+        std::fs::write(dir.join("out.txt"), format!("{o:?}"))?;
+        Ok(())
+    }
+    fn command(&self, _: Job, _: &BTreeMap<String, OptValue>, _: &Path) -> String {
+        "fake".into()
+    }
+}
+
+fn fake() -> Fake {
+    Fake {
+        ran: Mutex::new(Vec::new()),
+    }
+}
+
+fn parse(text: &str) -> Result<SweepSpec, SweepError> {
+    file::parse(text, &|_| fake().options(Job::Train), &RESERVED)
+}
+
+#[test]
+fn axes_form_a_product_and_zips_go_together() {
+    let s = parse(
+        "job = \"train\"\n[base]\nc = 3\n[axes]\na = [1, 2, 3]\n[zip.pair]\nb = [\"x\", \"y\"]\nflag = [true, false]\n",
+    )
+    .unwrap();
+    let p = points(&s).unwrap();
+    assert_eq!(p.len(), 6, "3 values of a x 2 pairs");
+    let pairs: std::collections::BTreeSet<(String, String)> = p
+        .iter()
+        .map(|p| (p.options["b"].to_string(), p.options["flag"].to_string()))
+        .collect();
+    assert_eq!(
+        pairs,
+        [("x", "true"), ("y", "false")]
+            .map(|(a, b)| (a.to_string(), b.to_string()))
+            .into_iter()
+            .collect(),
+        "a zip pairs its values, never crosses them"
+    );
+    assert!(p
+        .iter()
+        .all(|p| p.options["c"] == OptValue::Text("3".into())));
+}
+
+#[test]
+fn a_point_id_is_its_options_not_its_position() {
+    let small = points(&parse("job = \"train\"\n[axes]\na = [1, 2]\n").unwrap()).unwrap();
+    let grown = points(&parse("job = \"train\"\n[axes]\na = [0, 2, 1, 5]\n").unwrap()).unwrap();
+    for p in &small {
+        assert!(
+            grown.iter().any(|g| g.id == p.id && g.options == p.options),
+            "point a={} keeps its id when the grid grows",
+            p.options["a"]
+        );
+    }
+    // A flag that is off is the same point as no flag at all.
+    let mut o = small[0].options.clone();
+    let id = point_id(Job::Train, &o);
+    o.insert("flag".into(), OptValue::Flag(false));
+    assert_eq!(point_id(Job::Train, &o), id);
+    o.insert("flag".into(), OptValue::Flag(true));
+    assert_ne!(point_id(Job::Train, &o), id);
+    assert_ne!(
+        point_id(Job::Experiment, &small[0].options),
+        id,
+        "the job is part of the id"
+    );
+}
+
+#[test]
+fn bad_files_are_errors_with_the_key_and_its_line() {
+    let cases = [
+        ("job = \"train\"\n[base]\na = 1\nzzz = 2\n", 4, "zzz"),
+        ("job = \"train\"\n[axes]\na = []\n", 3, "empty"),
+        ("job = \"train\"\n[axes]\na = [1, 1]\n", 0, "same options"),
+        (
+            "job = \"train\"\n[base]\na = 1\n[axes]\na = [1, 2]\n",
+            5,
+            "both",
+        ),
+        (
+            "job = \"train\"\n[zip.z]\na = [1, 2]\nb = [1]\n",
+            4,
+            "equal lengths",
+        ),
+        (
+            "job = \"train\"\n[base]\nout = \"x\"\n",
+            3,
+            "set by the sweep",
+        ),
+        ("job = \"nope\"\n", 1, "experiment"),
+        (
+            "job = \"train\"\ncommand = \"rm -rf /\"\n",
+            2,
+            "unknown key",
+        ),
+        ("job = \"train\"\n[axes\n", 2, ""),
+    ];
+    for (text, line, word) in cases {
+        let e = parse(text).and_then(|s| points(&s).map(|_| ()));
+        let e = match e {
+            Err(e) => e.to_string(),
+            Ok(()) => panic!("{text:?} was accepted"),
+        };
+        assert!(e.contains(word), "{text:?}: {e}");
+        if line > 0 {
+            assert!(e.starts_with(&format!("line {line}:")), "{text:?}: {e}");
+        }
+    }
+}
+
+#[test]
+fn an_invalid_value_stops_the_plan_before_anything_runs() {
+    let e = plan("job = \"train\"\n[axes]\nc = [\"ok\", \"bad\"]\n", &fake()).unwrap_err();
+    assert!(format!("{e:#}").contains("c must not be bad"), "{e:#}");
+}
+
+#[test]
+fn points_resume_and_a_failure_does_not_stop_the_rest() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = fake();
+    let m = plan(
+        "job = \"train\"\n[axes]\nb = [\"1\", \"fail\", \"3\"]\n",
+        &f,
+    )
+    .unwrap();
+    write_manifest(dir.path(), &m, false).unwrap();
+    let all: Vec<usize> = (0..m.points.len()).collect();
+    let ran = run_points(dir.path(), &m, &all, &f, false, &|_, _| {}).unwrap();
+    assert_eq!((ran.done, ran.failed.len(), ran.skipped), (2, 1, 0));
+    let st = status(dir.path(), &m);
+    assert_eq!(
+        (st.done.len(), st.failed.len(), st.missing.len()),
+        (2, 1, 0)
+    );
+    assert!(st.failed[0].1.contains("b said fail"));
+    assert_eq!(
+        st.tasks_to_rerun,
+        vec![1],
+        "one task per point; the failed one reruns"
+    );
+    // A second run reruns only the failed point.
+    f.ran.lock().unwrap().clear();
+    let ran = run_points(dir.path(), &m, &all, &f, false, &|_, _| {}).unwrap();
+    assert_eq!((ran.done, ran.failed.len(), ran.skipped), (0, 1, 2));
+    assert_eq!(f.ran.lock().unwrap().len(), 1);
+    // A marker removed by hand makes the point missing, and it runs again.
+    std::fs::remove_file(point_dir(dir.path(), &m.points[0].id).join(DONE)).unwrap();
+    assert_eq!(status(dir.path(), &m).missing, vec![m.points[0].id.clone()]);
+}
+
+#[test]
+fn a_folder_of_another_sweep_is_refused_unless_forced() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = fake();
+    let a = plan("job = \"train\"\n[axes]\na = [1, 2]\n", &f).unwrap();
+    let b = plan("job = \"train\"\n[axes]\na = [1, 2, 3]\n", &f).unwrap();
+    write_manifest(dir.path(), &a, false).unwrap();
+    write_manifest(dir.path(), &a, false).unwrap();
+    let e = write_manifest(dir.path(), &b, false).unwrap_err();
+    assert!(e.to_string().contains("another sweep"), "{e}");
+    write_manifest(dir.path(), &b, true).unwrap();
+    assert_eq!(read_manifest(dir.path()).unwrap(), b);
+    let other = tempfile::tempdir().unwrap();
+    std::fs::write(other.path().join("x"), "").unwrap();
+    assert!(
+        write_manifest(other.path(), &a, false).is_err(),
+        "a foreign non-empty folder"
+    );
+}
+
+#[test]
+fn arrays_split_at_the_max_size_and_lists_compress() {
+    let b = slurm::blocks(10, 4);
+    assert_eq!(
+        b.iter().map(|b| (b.offset, b.tasks)).collect::<Vec<_>>(),
+        vec![(0, 4), (4, 4), (8, 2)]
+    );
+    assert_eq!(slurm::blocks(0, 4), vec![]);
+    assert_eq!(slurm::array_list(&[0, 1, 2, 3], Some(2)), "0-3%2");
+    assert_eq!(slurm::array_list(&[1, 3, 4, 5, 9], None), "1,3-5,9");
+    assert_eq!(
+        slurm::parse_max_array_size(
+            "AuthType = auth/munge\nMaxArraySize            = 4\nMaxJobCount = 10000\n"
+        ),
+        Some(4)
+    );
+    assert_eq!(slurm::parse_max_array_size("nothing"), None);
+    assert_eq!(slurm::shell_quote("/tmp/a b/it's"), "'/tmp/a b/it'\\''s'");
+    assert_eq!(slurm::shell_quote("/plain/path-1.x"), "/plain/path-1.x");
+}
+
+#[test]
+fn packing_by_minutes_keeps_cheap_points_together() {
+    let f = fake();
+    let m = plan("job = \"train\"\n[axes]\na = [1, 2, 3, 4, 5]\n", &f).unwrap();
+    assert_eq!(
+        slurm::pack(&m, slurm::Packing::PointsPerTask(2)),
+        vec![vec![0, 1], vec![2, 3], vec![4]]
+    );
+    // A point of the fake job costs a ga-flc training at the paper's budget (540,000 runs,
+    // 108 s at the planning rate): 5 minutes hold two of them.
+    let t = slurm::pack(
+        &m,
+        slurm::Packing::TaskMinutes {
+            minutes: 5.0,
+            cpus: 1,
+        },
+    );
+    assert_eq!(t, vec![vec![0, 1], vec![2, 3], vec![4]]);
+    let t = slurm::pack(
+        &m,
+        slurm::Packing::TaskMinutes {
+            minutes: 0.1,
+            cpus: 1,
+        },
+    );
+    assert_eq!(
+        t.len(),
+        5,
+        "a point larger than the budget is a task of its own"
+    );
+}
