@@ -96,14 +96,20 @@ pub enum AvoidanceMode {
     Critical,
     /// The smallest correction that clears every obstacle (revision 1's default).
     All,
+    /// The paper's one correction computed, not searched (revision 3, SPEC 16): the smallest
+    /// rotation that makes the robot's path tangent to the critical obstacle's predicted
+    /// circle (enlarged by the robot's radius and the margin) on the side behind the
+    /// obstacle's motion, checked against every sensed obstacle; a conflict stops the robot.
+    Tangent,
 }
 
 impl AvoidanceMode {
     /// Every value, in the order of the CLI's choices.
-    pub const ALL: [AvoidanceMode; 3] = [
+    pub const ALL: [AvoidanceMode; 4] = [
         AvoidanceMode::Single,
         AvoidanceMode::Critical,
         AvoidanceMode::All,
+        AvoidanceMode::Tangent,
     ];
 
     /// The recorded name.
@@ -112,6 +118,7 @@ impl AvoidanceMode {
             AvoidanceMode::Single => "single",
             AvoidanceMode::Critical => "critical",
             AvoidanceMode::All => "all",
+            AvoidanceMode::Tangent => "tangent",
         }
     }
 }

@@ -15,6 +15,10 @@ pub enum AvoidanceArg {
     Critical,
     /// The smallest correction clearing every obstacle (revision 1's default).
     All,
+    /// The paper's one correction computed: the rotation making the path tangent to the
+    /// critical obstacle's enlarged circle, behind its motion, checked against every sensed
+    /// obstacle; no other direction is tried (revision 3).
+    Tangent,
 }
 
 /// How the avoidance predicts obstacles.
@@ -204,6 +208,7 @@ impl ModelArgs {
                 AvoidanceArg::Single => AvoidanceMode::Single,
                 AvoidanceArg::Critical => AvoidanceMode::Critical,
                 AvoidanceArg::All => AvoidanceMode::All,
+                AvoidanceArg::Tangent => AvoidanceMode::Tangent,
             },
             prediction: match self.prediction {
                 PredictionArg::Walls => Prediction::Walls,
@@ -234,6 +239,7 @@ impl ModelArgs {
                 AvoidanceMode::Single => AvoidanceArg::Single,
                 AvoidanceMode::Critical => AvoidanceArg::Critical,
                 AvoidanceMode::All => AvoidanceArg::All,
+                AvoidanceMode::Tangent => AvoidanceArg::Tangent,
             },
             prediction: match m.prediction {
                 Prediction::Walls => PredictionArg::Walls,

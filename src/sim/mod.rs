@@ -10,6 +10,7 @@ pub mod critical;
 mod fixtures;
 mod proof;
 pub mod stages;
+pub mod tangent;
 
 use std::time::Instant;
 

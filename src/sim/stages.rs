@@ -199,7 +199,7 @@ impl Sim<'_> {
         let everyone: SmallVec<[usize; 32]> = (0..sensed.snapshot.len()).collect();
         let checked: SmallVec<[usize; 32]> = match scheme {
             AvoidanceMode::All => everyone.clone(),
-            AvoidanceMode::Critical | AvoidanceMode::Single => {
+            AvoidanceMode::Critical | AvoidanceMode::Single | AvoidanceMode::Tangent => {
                 sensed.selection.critical.into_iter().collect()
             }
         };
@@ -233,30 +233,42 @@ impl Sim<'_> {
                 conflict_with_critical: false,
             };
         }
-        let (mut choice, conflicts0) = avoid::search(
-            |corr| {
-                let h = apply_deviation(planned.heading_rad, corr);
-                if h.to_bits() == planned.heading_rad.to_bits() {
-                    // The uncorrected direction, bit for bit: its plan is the base plan.
-                    return Cow::Borrowed(base);
-                }
-                Cow::Owned(self.make_plan(&sensed.state, sensed.t, h, planned.accel_mps2))
-            },
-            sensed.state.pos,
-            &sensed.snapshot,
-            &checked,
-            self.setup.robot.radius_m,
-            &self.setup.model,
-            self.record,
-            &mut msg,
-        );
+        let plan_for = |corr: f64| {
+            let h = apply_deviation(planned.heading_rad, corr);
+            if h.to_bits() == planned.heading_rad.to_bits() {
+                // The uncorrected direction, bit for bit: its plan is the base plan.
+                return Cow::Borrowed(base);
+            }
+            Cow::Owned(self.make_plan(&sensed.state, sensed.t, h, planned.accel_mps2))
+        };
+        let (mut choice, conflicts0) = if scheme == AvoidanceMode::Tangent {
+            self.tangent(
+                sensed,
+                planned.heading_rad,
+                base,
+                &checked,
+                plan_for,
+                &mut msg,
+            )
+        } else {
+            avoid::search(
+                plan_for,
+                sensed.state.pos,
+                &sensed.snapshot,
+                &checked,
+                self.setup.robot.radius_m,
+                &self.setup.model,
+                self.record,
+                &mut msg,
+            )
+        };
         let conflict_with_critical = sensed
             .selection
             .critical
             .is_some_and(|c| conflicts0.contains(&c));
         msg.conflicts = ids(&conflicts0);
         msg.conflict_found = !conflicts0.is_empty();
-        if scheme == AvoidanceMode::Single {
+        if matches!(scheme, AvoidanceMode::Single | AvoidanceMode::Tangent) {
             // The paper's one correction, checked against every sensed obstacle: a conflict
             // that remains stops the robot for the step (SPEC 6).
             msg.verified = ids(&everyone);
@@ -557,6 +569,104 @@ impl Sim<'_> {
 
     /// The step for a direction: the final approach when the direction aims at G and G is
     /// within reach this step, else a normal step.
+    /// Avoidance `tangent` (SPEC 16, `sim::tangent`): the uncorrected direction if it clears
+    /// the critical obstacle, else the one computed correction; no other direction is
+    /// planned. Returns the choice (None: the correction does not exist, leaves the field or
+    /// is infeasible) and the uncorrected direction's conflicts with the critical obstacle.
+    fn tangent<'p>(
+        &self,
+        sensed: &Sensed,
+        heading: f64,
+        base: &'p StepPlan,
+        checked: &[usize],
+        plan_for: impl Fn(f64) -> Cow<'p, StepPlan>,
+        msg: &mut AvoidanceMsg,
+    ) -> (Option<avoid::Choice<'p>>, avoid::Conflicts) {
+        let (robot, model) = (&self.setup.robot, &self.setup.model);
+        let pos = sensed.state.pos;
+        let conflicts = |plan: &StepPlan| {
+            avoid::conflicts_of(
+                plan,
+                pos,
+                &sensed.snapshot,
+                checked,
+                robot.radius_m,
+                model,
+                self.record,
+            )
+        };
+        let (conflicts0, clear0) = conflicts(base);
+        let ok = |p: &StepPlan| p.inside_field() && p.kinematically_feasible();
+        if conflicts0.is_empty() {
+            let choice = ok(base).then(|| avoid::Choice {
+                correction_deg: 0.0,
+                plan: Cow::Borrowed(base),
+                min_clearance: clear0,
+            });
+            return (choice, conflicts0);
+        }
+        if self.record {
+            msg.blocked.push(BlockedDirection {
+                correction_deg: 0.0,
+                obstacles: conflicts0.iter().map(|&i| sensed.snapshot[i].id).collect(),
+                field: !base.inside_field(),
+                infeasible: false,
+            });
+        }
+        let Some(&critical) = checked.first() else {
+            return (None, conflicts0);
+        };
+        let o = &sensed.snapshot[critical];
+        let r = o.radius
+            + robot.radius_m
+            + model.avoidance_clearance_m
+            + super::tangent::TANGENT_SLACK_M;
+        let max = model.avoidance_max_deg.to_radians();
+        // Corrections in deg, negative = left (as the search's): a counter-clockwise rotation
+        // of the heading by c rad is a correction of -c in degrees.
+        let mut corr_deg = 0.0;
+        let mut plan = Cow::Borrowed(base);
+        for _ in 0..super::tangent::ITERATIONS {
+            let Some((ts, ps, v)) = super::tangent::straight_part(&plan) else {
+                return (None, conflicts0);
+            };
+            let h_now = apply_deviation(heading, corr_deg);
+            let o_at = o.pos + o.vel * (ts - sensed.t);
+            let Some(c) = super::tangent::correction(ps, v, h_now, o_at, o.vel, r, max) else {
+                return (None, conflicts0);
+            };
+            let next = corr_deg - c.to_degrees();
+            if next.abs() > model.avoidance_max_deg {
+                return (None, conflicts0);
+            }
+            if (next - corr_deg).abs() < 1e-9 {
+                break;
+            }
+            corr_deg = next;
+            plan = plan_for(corr_deg);
+        }
+        let (left, clear) = conflicts(&plan);
+        if !left.is_empty() || !ok(&plan) {
+            if self.record {
+                msg.blocked.push(BlockedDirection {
+                    correction_deg: corr_deg,
+                    obstacles: left.iter().map(|&i| sensed.snapshot[i].id).collect(),
+                    field: !plan.inside_field(),
+                    infeasible: !plan.kinematically_feasible(),
+                });
+            }
+            return (None, conflicts0);
+        }
+        (
+            Some(avoid::Choice {
+                correction_deg: corr_deg,
+                plan,
+                min_clearance: clear,
+            }),
+            conflicts0,
+        )
+    }
+
     pub(super) fn make_plan(
         &self,
         state: &RobotState,

@@ -325,3 +325,97 @@ fn a_no_free_direction_stall_records_its_plan_as_rejected() {
     }
     assert!(stalls > 0, "no stall in 30 scenarios");
 }
+
+#[test]
+fn tangent_corrects_a_constructed_crossing_once_and_passes_behind() {
+    // One obstacle crossing the robot's first step (S = (1, 1) toward G = (19, 19) along the
+    // diagonal) from its right to its left, perpendicular to it. Under `tangent` the first
+    // step is corrected by one computed rotation (not a multiple of the search's 5 deg), the
+    // robot passes behind the obstacle (on the side its motion leaves), clears it by the
+    // margin, and never collides; under `single` the same crossing is searched.
+    use crate::frame::Frame;
+    use crate::params::AvoidanceMode;
+    let dir = Vec2::new(-1.0, 1.0) / 2f64.sqrt();
+    let v_o = dir * 0.12;
+    let mut corrected = 0;
+    let diag = Vec2::new(1.0, 1.0) / 2f64.sqrt();
+    for k in 0..6 {
+        let (along, off) = ([1.2, 1.6, 2.0][k % 3], [0.9, 1.2][k / 3]);
+        let c = Vec2::new(1.0, 1.0) + diag * along - dir * off;
+        let sc = fixtures::one_obstacle(c.x, c.y, v_o.x, v_o.y, 0.4);
+        let mut s = setup(Approach::Default, sc.clone());
+        s.model.avoidance = AvoidanceMode::Tangent;
+        let mut frames = Vec::new();
+        let summary = run(&s, None, &mut frames, true).unwrap().summary;
+        assert_eq!(summary.collisions, 0, "k {k}: {summary:?}");
+        let Some(d) = frames.iter().find_map(|f| match f {
+            Frame::Decision(d) if d.avoidance.correction_applied => Some(d.clone()),
+            _ => None,
+        }) else {
+            continue;
+        };
+        corrected += 1;
+        let corr = d.avoidance.correction_deg;
+        assert!(
+            (corr / 5.0 - (corr / 5.0).round()).abs() > 1e-6,
+            "k {k}: {corr} deg looks searched, not computed"
+        );
+        // The recorded blocked list: only the uncorrected direction (no other was tried).
+        assert!(
+            d.avoidance.blocked.iter().all(|b| b.correction_deg == 0.0),
+            "k {k}: {:?}",
+            d.avoidance.blocked
+        );
+        let clear = d.avoidance.min_clearance_m.expect("a clearance");
+        assert!(
+            clear >= s.model.avoidance_clearance_m - 1e-9,
+            "k {k}: clearance {clear}"
+        );
+        // Behind: at the robot's closest approach over the step, it is on the side of the
+        // obstacle that the obstacle's motion leaves.
+        let traj = s.trajectory();
+        let states: Vec<_> = frames
+            .iter()
+            .filter_map(|f| match f {
+                Frame::RobotState(r) if r.t >= d.t => Some(r.clone()),
+                _ => None,
+            })
+            .take(6)
+            .collect();
+        let (mut best, mut rel) = (f64::INFINITY, Vec2::zeros());
+        for w in states.windows(2) {
+            for i in 0..=400 {
+                let t = w[0].t + (w[1].t - w[0].t) * i as f64 / 400.0;
+                let f = i as f64 / 400.0;
+                let p = Vec2::new(w[0].x, w[0].y) * (1.0 - f) + Vec2::new(w[1].x, w[1].y) * f;
+                let o = traj.position(0, t);
+                if (p - o).norm() < best {
+                    best = (p - o).norm();
+                    rel = p - o;
+                }
+            }
+        }
+        assert!(
+            rel.dot(&v_o) < 0.0,
+            "k {k}: the robot passed in front ({rel:?}, correction {corr})"
+        );
+        // The same crossing under `single` is corrected too (a searched multiple of 5 deg).
+        let mut s1 = setup(Approach::Default, sc);
+        s1.model.avoidance = AvoidanceMode::Single;
+        let mut f1 = Vec::new();
+        run(&s1, None, &mut f1, true).unwrap();
+        let searched = f1.iter().find_map(|f| match f {
+            Frame::Decision(d) if d.avoidance.correction_applied => {
+                Some(d.avoidance.correction_deg)
+            }
+            _ => None,
+        });
+        if let Some(c1) = searched {
+            assert!((c1 / 5.0 - (c1 / 5.0).round()).abs() < 1e-9, "{c1}");
+        }
+    }
+    assert!(
+        corrected >= 3,
+        "only {corrected} of 6 crossings needed a correction"
+    );
+}
