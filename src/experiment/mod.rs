@@ -3,6 +3,7 @@
 
 pub mod plots;
 pub mod report;
+pub mod stats;
 pub mod training;
 
 use std::path::{Path, PathBuf};

@@ -160,6 +160,9 @@ pub struct Report {
     /// Warnings of the recordings read (`file: problem`).
     pub warnings: Vec<String>,
     pub interesting: Vec<Interesting>,
+    /// Paired differences between approaches over the same test scenarios, with 95 %
+    /// bootstrap intervals (SPEC 16, `experiment::stats`).
+    pub comparisons: Vec<super::stats::Comparison>,
     /// "Did training help?" on the training scenarios themselves.
     pub training: Vec<TrainingRow>,
     /// The training recordings found for these runs (read once; the plots' training curves
@@ -495,6 +498,19 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
     let interesting = interesting_runs(dir, &runs);
     let trainings = super::training::training_recordings_for(dir);
     let training = training_rows(&trainings, &recs);
+    let paired: Vec<super::stats::Paired> = runs
+        .iter()
+        .map(|r| {
+            (
+                r.obstacles,
+                r.approach_number,
+                r.approach.as_str(),
+                r.seed,
+                r.time_with_failures_s,
+            )
+        })
+        .collect();
+    let comparisons = super::stats::comparisons(&paired);
     Ok((
         Report {
             dir: dir.to_path_buf(),
@@ -506,6 +522,7 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
             skipped,
             warnings,
             interesting,
+            comparisons,
             training,
             trainings,
         },
@@ -625,6 +642,33 @@ fn opt(v: Option<f64>) -> String {
 }
 
 /// The Markdown report.
+/// The paired differences at N as a Markdown table (empty if none).
+fn comparisons_markdown(r: &Report, n: usize) -> String {
+    use super::stats::Verdict;
+    let rows: Vec<_> = r.comparisons.iter().filter(|c| c.obstacles == n).collect();
+    if rows.is_empty() {
+        return String::new();
+    }
+    let mut s = format!(
+        "\nPaired differences over the same test scenarios (first minus second, failures at {:.0} s), with 95 % bootstrap intervals ({} resamples, seeded); a claim holds only where the interval excludes 0:\n\n| comparison | scenarios | mean difference s | 95 % interval s | verdict |\n|---|---|---|---|---|\n",
+        r.time_limit_s,
+        super::stats::RESAMPLES
+    );
+    for c in rows {
+        let i = &c.interval;
+        let verdict = match i.verdict {
+            Verdict::FirstFaster => format!("A{} faster", c.first_number),
+            Verdict::SecondFaster => format!("A{} faster", c.second_number),
+            Verdict::CannotTell => "cannot tell".to_string(),
+        };
+        s += &format!(
+            "| A{} {} - A{} {} | {} | {:+.1} | [{:+.1}, {:+.1}] | {verdict} |\n",
+            c.first_number, c.first, c.second_number, c.second, i.n, i.mean_s, i.lo_s, i.hi_s
+        );
+    }
+    s
+}
+
 pub fn markdown(r: &Report, plots: &[String]) -> String {
     let mut s = String::from("# navrec experiment report\n\n");
     s += &format!(
@@ -694,6 +738,7 @@ pub fn markdown(r: &Report, plots: &[String]) -> String {
                 c.cpu_p99_us
             );
         }
+        s += &comparisons_markdown(r, n);
         if let Some((_, f)) = PAPER_A1_FAILURES.iter().find(|(pn, _)| *pn == n) {
             s += &format!(
                 "\nThe paper's Approach 1 failed (timeout) in {f} of 20 scenarios at N = {n}.\n"

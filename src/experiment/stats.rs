@@ -1,0 +1,240 @@
+//! Paired comparisons between approaches (SPEC 16): the mean of the paired differences of
+//! travel time over the same test scenarios (a failure counted at the time limit, the paper's
+//! view) with a 95 % percentile bootstrap interval over scenarios (seeded, 10,000
+//! resamples). "X is faster than Y" holds only where the interval excludes 0.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+/// Resamples of the bootstrap.
+pub const RESAMPLES: usize = 10_000;
+/// Seed of the bootstrap's stream (mixed with N and the pair, so every interval has its own).
+pub const BOOTSTRAP_SEED: u64 = 0x6e61_7672_6563_0016;
+
+/// The pairs a report compares, by the paper's approach numbers (first minus second): the
+/// default behaviour against the manual FLC and the potential field, the manual FLC against
+/// each tuned one and the potential field, the two GA approaches, and the potential field
+/// against the learned ones (the paper's claims: A1 the slowest, A2 slower than A3-A5, A4
+/// and A5 the best, A5 slightly better than A4, A6 in between).
+pub const PAIRS: [(u8, u8); 10] = [
+    (1, 2),
+    (1, 6),
+    (2, 3),
+    (2, 4),
+    (2, 5),
+    (2, 6),
+    (4, 5),
+    (6, 3),
+    (6, 4),
+    (6, 5),
+];
+
+/// What a paired interval says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// The first approach is faster (the interval lies below 0).
+    FirstFaster,
+    /// The second approach is faster (the interval lies above 0).
+    SecondFaster,
+    /// The interval contains 0: the data cannot tell.
+    CannotTell,
+}
+
+impl Verdict {
+    /// Of an interval `[lo, hi]` of first minus second.
+    pub fn of(lo: f64, hi: f64) -> Self {
+        if hi < 0.0 {
+            Verdict::FirstFaster
+        } else if lo > 0.0 {
+            Verdict::SecondFaster
+        } else {
+            Verdict::CannotTell
+        }
+    }
+}
+
+/// A paired difference and its interval.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Interval {
+    /// Scenarios paired.
+    pub n: usize,
+    /// Mean of first minus second, s.
+    pub mean_s: f64,
+    /// The 2.5 % and 97.5 % percentiles of the bootstrap means, s.
+    pub lo_s: f64,
+    pub hi_s: f64,
+    pub verdict: Verdict,
+}
+
+/// The mean of `diffs` and its 95 % percentile bootstrap interval with `resamples`
+/// resamples of the scenarios drawn from `seed`'s stream (None for no differences).
+pub fn paired_bootstrap(diffs: &[f64], resamples: usize, seed: u64) -> Option<Interval> {
+    let n = diffs.len();
+    if n == 0 {
+        return None;
+    }
+    let mean = diffs.iter().sum::<f64>() / n as f64;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut means: Vec<f64> = (0..resamples.max(1))
+        .map(|_| (0..n).map(|_| diffs[rng.random_range(0..n)]).sum::<f64>() / n as f64)
+        .collect();
+    means.sort_by(f64::total_cmp);
+    let at = |q: f64| {
+        // The percentile by the nearest-rank rule on the sorted means.
+        let k = ((q * means.len() as f64).ceil() as usize).clamp(1, means.len()) - 1;
+        means[k]
+    };
+    let (lo, hi) = (at(0.025), at(0.975));
+    Some(Interval {
+        n,
+        mean_s: mean,
+        lo_s: lo,
+        hi_s: hi,
+        verdict: Verdict::of(lo, hi),
+    })
+}
+
+/// One comparison of a report.
+#[derive(Debug, Clone, Serialize)]
+pub struct Comparison {
+    pub obstacles: usize,
+    pub first: String,
+    pub first_number: u8,
+    pub second: String,
+    pub second_number: u8,
+    pub interval: Interval,
+}
+
+/// One run's contribution: (N, approach number, approach name, scenario seed, travel time
+/// with failures).
+pub type Paired<'a> = (usize, u8, &'a str, Option<u64>, f64);
+
+/// The comparisons of [`PAIRS`] at every N where both approaches ran, paired by scenario
+/// seed (runs without a seed, or whose seed only one approach ran, are left out).
+pub fn comparisons(runs: &[Paired]) -> Vec<Comparison> {
+    let mut ns: Vec<usize> = runs.iter().map(|r| r.0).collect();
+    ns.sort_unstable();
+    ns.dedup();
+    let mut out = Vec::new();
+    for n in ns {
+        for (k, &(a, b)) in PAIRS.iter().enumerate() {
+            let of = |num: u8| -> std::collections::BTreeMap<u64, (f64, &str)> {
+                runs.iter()
+                    .filter(|r| r.0 == n && r.1 == num)
+                    .filter_map(|r| r.3.map(|s| (s, (r.4, r.2))))
+                    .collect()
+            };
+            let (ra, rb) = (of(a), of(b));
+            let diffs: Vec<f64> = ra
+                .iter()
+                .filter_map(|(s, (ta, _))| rb.get(s).map(|(tb, _)| ta - tb))
+                .collect();
+            let seed = BOOTSTRAP_SEED ^ ((n as u64) << 40) ^ ((k as u64) << 32);
+            let Some(interval) = paired_bootstrap(&diffs, RESAMPLES, seed) else {
+                continue;
+            };
+            let name = |m: &std::collections::BTreeMap<u64, (f64, &str)>| {
+                m.values()
+                    .next()
+                    .map(|v| v.1.to_string())
+                    .unwrap_or_default()
+            };
+            out.push(Comparison {
+                obstacles: n,
+                first: name(&ra),
+                first_number: a,
+                second: name(&rb),
+                second_number: b,
+                interval,
+            });
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identical_runs_give_an_interval_of_zero_width() {
+        let i = paired_bootstrap(&[0.0; 20], RESAMPLES, 1).unwrap();
+        assert_eq!((i.mean_s, i.lo_s, i.hi_s), (0.0, 0.0, 0.0));
+        assert_eq!(i.verdict, Verdict::CannotTell);
+        // A constant difference: the interval is that constant.
+        let i = paired_bootstrap(&[-3.5; 12], RESAMPLES, 2).unwrap();
+        assert_eq!((i.lo_s, i.hi_s), (-3.5, -3.5));
+        assert_eq!(i.verdict, Verdict::FirstFaster);
+    }
+
+    #[test]
+    fn the_interval_covers_a_known_difference() {
+        // Differences of a known mean 5 s with noise (sd 10 s), 40 scenarios: over many
+        // independent data sets, the 95 % interval covers 5 in about 95 % of them.
+        let mut rng = ChaCha8Rng::seed_from_u64(99);
+        let (mut covered, sets) = (0, 200);
+        for s in 0..sets {
+            let diffs: Vec<f64> = (0..40)
+                .map(|_| {
+                    // Sum of 12 uniforms - 6: approximately standard normal.
+                    let z: f64 = (0..12).map(|_| rng.random::<f64>()).sum::<f64>() - 6.0;
+                    5.0 + 10.0 * z
+                })
+                .collect();
+            let i = paired_bootstrap(&diffs, 2_000, s).unwrap();
+            assert!(i.lo_s <= i.mean_s && i.mean_s <= i.hi_s);
+            covered += usize::from(i.lo_s <= 5.0 && 5.0 <= i.hi_s);
+        }
+        assert!(
+            (178..=198).contains(&covered),
+            "covered {covered} of {sets}"
+        );
+        // A large difference with little noise is decided.
+        let i = paired_bootstrap(&[10.0, 11.0, 9.0, 10.5, 9.5, 10.2], RESAMPLES, 3).unwrap();
+        assert_eq!(i.verdict, Verdict::SecondFaster);
+        assert!(i.lo_s > 9.0 && i.hi_s < 11.0, "{i:?}");
+    }
+
+    #[test]
+    fn the_bootstrap_is_seeded_and_the_same_every_time() {
+        let d: Vec<f64> = (0..30)
+            .map(|i| ((i * 37 % 23) as f64 - 11.0) * 1.7 + i as f64 * 0.013)
+            .collect();
+        let a = paired_bootstrap(&d, RESAMPLES, 7).unwrap();
+        let b = paired_bootstrap(&d, RESAMPLES, 7).unwrap();
+        assert_eq!(
+            (a.lo_s.to_bits(), a.hi_s.to_bits()),
+            (b.lo_s.to_bits(), b.hi_s.to_bits())
+        );
+        let c = paired_bootstrap(&d, RESAMPLES, 8).unwrap();
+        assert_ne!(
+            (a.lo_s, a.hi_s),
+            (c.lo_s, c.hi_s),
+            "another seed, another resampling"
+        );
+    }
+
+    #[test]
+    fn comparisons_pair_by_scenario() {
+        // A1 is 10 s faster than A2 on every shared scenario; a scenario only A1 ran is left
+        // out (it would move the mean by its own, unpaired time).
+        let runs: Vec<Paired> = vec![
+            (4, 1, "default", Some(1), 100.0),
+            (4, 2, "flc", Some(1), 110.0),
+            (4, 1, "default", Some(2), 200.0),
+            (4, 2, "flc", Some(2), 210.0),
+            (4, 1, "default", Some(3), 0.0),
+        ];
+        let c = comparisons(&runs);
+        assert_eq!(c.len(), 1);
+        assert_eq!(
+            (c[0].first.as_str(), c[0].second.as_str()),
+            ("default", "flc")
+        );
+        assert_eq!(c[0].interval.n, 2);
+        assert_eq!(c[0].interval.mean_s, -10.0);
+        assert_eq!(c[0].interval.verdict, Verdict::FirstFaster);
+    }
+}
