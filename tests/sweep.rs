@@ -96,7 +96,12 @@ fn a_sweep_runs_resumes_grows_and_reports() {
     // One paired comparison (A1 - A2 at N = 4) per point, with its interval.
     let comp = std::fs::read_to_string(dir.join("report/comparisons.csv")).unwrap();
     assert_eq!(comp.lines().count(), 1 + 4, "{comp}");
-    assert!(comp.lines().skip(1).all(|l| l.contains("A1 default,A2 flc,2,")), "{comp}");
+    assert!(
+        comp.lines()
+            .skip(1)
+            .all(|l| l.contains("A1 default,A2 flc,2,")),
+        "{comp}"
+    );
     // The world option reached the recordings: the faster world's obstacles are faster.
     let md = std::fs::read_to_string(dir.join("report/sweep.md")).unwrap();
     assert!(md.contains("obstacle-speed"), "{md}");
