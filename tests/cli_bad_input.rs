@@ -298,3 +298,31 @@ fn impossible_velocity_obstacle_parameters() {
     }
     assert!(!out.exists());
 }
+
+#[test]
+fn an_error_says_each_cause_once() {
+    // An error that formats its source into its own message must not print it again as a
+    // cause (issue 20: "Is a directory (os error 21): Is a directory (os error 21)").
+    let d = tempfile::tempdir().unwrap();
+    let missing = d.path().join("missing.mcap");
+    let no_dir = d.path().join("nodir").join("x.mcap");
+    for (args, cause) in [
+        (
+            vec!["record", "-a", "flc", "-o", d.path().to_str().unwrap()],
+            "the output path is a directory",
+        ),
+        (
+            vec!["record", "-a", "flc", "-o", no_dir.to_str().unwrap()],
+            "does not exist",
+        ),
+        (
+            vec!["inspect", missing.to_str().unwrap()],
+            "No such file or directory",
+        ),
+    ] {
+        let o = navrec(&args);
+        assert_fails(&o, cause);
+        let e = String::from_utf8_lossy(&o.stderr).to_string();
+        assert_eq!(e.matches(cause).count(), 1, "{args:?}: {e}");
+    }
+}

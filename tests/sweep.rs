@@ -379,3 +379,95 @@ fn world_options_are_recorded_checked_and_flagged() {
         assert!(stderr(&o).contains(word), "{args:?}: {}", stderr(&o));
     }
 }
+
+/// Every file under `dir`, recursively.
+fn files_under(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(files_under(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}
+
+#[test]
+fn ctrl_c_lets_the_running_point_finish_and_starts_no_other() {
+    // Six trainings on one thread, one point at a time. The first Ctrl-C, sent once the
+    // first point is done, lets the running point finish and starts no other: exit 130,
+    // every done point complete, the rest missing (a rerun runs them), no temporary file.
+    let t = tempfile::tempdir().unwrap();
+    let f = write(
+        t.path(),
+        "t.toml",
+        "job = \"train\"\n[base]\napproach = \"ga-flc\"\nobstacles = 4\ngenerations = 6\n[axes]\nseed = [1, 2, 3, 4, 5, 6]\n",
+    );
+    let d = t.path().join("out");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_navrec"))
+        .args([
+            "sweep",
+            "run",
+            &f,
+            "-o",
+            d.to_str().unwrap(),
+            "-q",
+            "--threads",
+            "1",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    let done = |d: &Path| -> usize {
+        if !d.join("points").is_dir() {
+            return 0;
+        }
+        files_under(&d.join("points"))
+            .iter()
+            .filter(|p| p.file_name().is_some_and(|n| n == "done"))
+            .count()
+    };
+    while !d.exists() || done(&d) == 0 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the sweep ended before a point was done"
+        );
+        assert!(
+            started.elapsed().as_secs() < 600,
+            "no point done after 10 minutes"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let ok = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("finishing what is running"), "{err}");
+    let n = done(&d);
+    assert!(
+        (1..6).contains(&n),
+        "{n} points done: the drain must stop before the end"
+    );
+    let partials: Vec<_> = files_under(&d)
+        .into_iter()
+        .filter(|p| p.to_string_lossy().contains(".partial"))
+        .collect();
+    assert!(partials.is_empty(), "{partials:?}");
+    // A rerun runs only the missing points.
+    let o = navrec(&["sweep", "run", &f, "-o", d.to_str().unwrap(), "-q"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains(&format!("{} points run, {n} already done", 6 - n)),
+        "{}",
+        stdout(&o)
+    );
+}

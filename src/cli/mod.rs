@@ -112,6 +112,26 @@ pub fn out(text: &str) -> anyhow::Result<()> {
     }
 }
 
+/// An error and its causes, each said once: a cause whose text the message before it
+/// already contains (an error that formats its source and also returns it as `source`) is
+/// left out.
+pub fn error_text(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    let mut last = String::new();
+    for cause in e.chain() {
+        let s = cause.to_string();
+        if !last.is_empty() && last.contains(&s) {
+            continue;
+        }
+        if !out.is_empty() {
+            out += ": ";
+        }
+        out += &s;
+        last = s;
+    }
+    out
+}
+
 /// Runs the CLI and returns the process exit code.
 pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
@@ -158,7 +178,7 @@ pub fn main() -> ExitCode {
                     return ExitCode::SUCCESS;
                 }
             }
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_text(&e));
             ExitCode::from(2)
         }
     }
