@@ -708,24 +708,39 @@ pub fn markdown(r: &Report, plots: &[String]) -> String {
         v
     };
     for n in ns {
-        s += &format!("## {n} obstacles\n\n| approach | runs | reached | mean | std | mean with failures | std with failures | paper mean | paper std | diff | timeouts | collisions | behind | after unforeseen bounce | `all` view: reached | `all` view: mean with failures | stalls | deadlocks | CPU median us | CPU p99 us |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-        for c in r.table.iter().filter(|c| c.obstacles == n) {
-            s += &format!(
-                "| {}{} | {} | {} | {} | {} | {:.3} | {:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3} | {} | {} | {:.1} | {:.1} |\n",
+        // Table 2 as the paper shows it first (a screen wide), the rest in a second table.
+        s += &format!("## {n} obstacles\n\n| approach | runs | reached | mean with failures | std with failures | paper mean | paper std | ours - paper | failures |\n|---|---|---|---|---|---|---|---|---|\n");
+        let label = |c: &Cell| {
+            format!(
+                "{}{}",
                 super::plots::approach_label(c.approach_number, &c.approach),
                 c.kb_fitness
                     .as_ref()
                     .map(|f| format!(" (fitness {f})"))
-                    .unwrap_or_default(),
+                    .unwrap_or_default()
+            )
+        };
+        for c in r.table.iter().filter(|c| c.obstacles == n) {
+            s += &format!(
+                "| {} | {} | {} | {:.3} | {:.3} | {} | {} | {} | {} |\n",
+                label(c),
                 c.runs,
                 c.reached,
-                opt(c.mean_s),
-                opt(c.std_s),
                 c.mean_with_failures_s,
                 c.std_with_failures_s,
                 opt(c.paper_mean_s),
                 opt(c.paper_std_s),
                 c.diff_mean_s.map(|x| format!("{x:+.1}")).unwrap_or_else(|| "-".into()),
+                c.runs - c.reached,
+            );
+        }
+        s += "\n| approach | mean of reached | std of reached | timeouts | collisions | behind | after unforeseen bounce | `all` view: reached | `all` view: mean with failures | stalls | deadlocks | CPU median us | CPU p99 us |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        for c in r.table.iter().filter(|c| c.obstacles == n) {
+            s += &format!(
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {:.3} | {} | {} | {:.1} | {:.1} |\n",
+                label(c),
+                opt(c.mean_s),
+                opt(c.std_s),
                 c.timeouts,
                 c.collisions,
                 c.collisions_from_behind,
