@@ -13,6 +13,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PLANNERS = ROOT / "out/world-planners"
 LEARNED = ROOT / "out/world-learned"
+LEARNED_TANGENT = ROOT / "out/world-learned-tangent"
 FIG = ROOT / "docs/world"
 
 SPEEDS = ["0.025,0.1", "0.05,0.2", "0.075,0.3", "0.1,0.4"]
@@ -87,6 +88,7 @@ def copy(src_dir, name):
 
 def main():
     p, l = load(PLANNERS), load(LEARNED)
+    lt = load(LEARNED_TANGENT) if (LEARNED_TANGENT / "report/sweep.json").exists() else None
     wall_p = sum(c["wall_s"] for c in p["commands"])
     wall_l = sum(c["wall_s"] for c in l["commands"])
     out = []
@@ -112,11 +114,13 @@ def main():
       "and largest), avoidance `single`, the paper's Eq. 20 fitness, every learned approach retrained at "
       "the paper's budgets on training scenarios of its world, all seven approaches on the same 40 test "
       f"scenarios per N: {l['done']} of {l['points']} points done, {wall_l:.0f} point-seconds.")
+    if lt is not None:
+        w(f"- `sweeps/world-learned-tangent.toml`: the same four corner worlds under avoidance `tangent`: "
+          f"{lt['done']} of {lt['points']} points done, {sum(c['wall_s'] for c in lt['commands']):.0f} point-seconds.")
     w("- **Not run here** (the full grid is `sweeps/world.toml`, 48 points with every learned approach "
-      "retrained under both fitnesses): the learned approaches in the 20 other worlds, under `tangent`, "
-      "and under the travel-time fitness. At the measured cost per retrained point, the full grid is "
-      "about an hour of a 2-core machine per 3-4 points; `navrec sweep slurm sweeps/world.toml` runs it "
-      "on a cluster.\n")
+      "retrained under both fitnesses): the learned approaches in the 20 other worlds"
+      + ("" if lt is not None else ", under `tangent`") + " and under the travel-time fitness. " + f"A retrained point's own wall time was {wall_l / max(l['done'], 1):.0f} s on average here, "
+      "with several points sharing the 2 cores; `navrec sweep slurm sweeps/world.toml` runs the 48 side by side on a cluster.\n")
     widths = sorted(c["hi_s"] - c["lo_s"] for c in p["comparisons"])
     w(f"40 test scenarios per N, twice the paper's 20: the {len(widths)} intervals of the planners' study "
       f"are {widths[len(widths) // 2]:.1f} s wide at the median (from {widths[0]:.1f} to {widths[-1]:.1f} s); "
@@ -148,37 +152,39 @@ def main():
             w(f"| {rad} | {sp.split(',')[1]} | {100 * a1['coverage']:.0f} % | {v['reached']} | {v['timeouts']} | "
               f"{v['collisions']} | {v['stalls']} | {v['deadlocks']} | {u['timeouts']} | {u['collisions']} | {u['stalls']} |")
     w("")
-    w("## Claims 2-5: the learned approaches (the four corner worlds, `single`, Eq. 20)\n")
     claims = [
         (2, 3, "A2 slower than A3"), (2, 4, "A2 slower than A4"), (2, 5, "A2 slower than A5"),
         (4, 5, "A5 slightly better than A4"), (6, 3, "A6 slower than A3"), (6, 4, "A6 slower than A4"),
         (6, 5, "A6 slower than A5"), (2, 6, "A6 faster than A2 (in between)"),
     ]
     corners = [(r, s) for r in (RADII[0], RADII[-1]) for s in (SPEEDS[0], SPEEDS[-1])]
-    w("| claim | pair | N | " + " | ".join(f"r {r}, v {s.split(',')[1]}" for r, s in corners) + " |")
-    w("|---|---|---" + "|---" * len(corners) + "|")
-    # A2 - A6 involves no training: it comes from the planners' study (avoidance single).
-    src = lambda a, b: (p, {"avoidance": "single"}) if (a, b) == (2, 6) else (l, {})
-    for a, b, name in claims:
-        for n in NS:
+    for scheme, lr in [("single", l), ("tangent", lt)]:
+        if lr is None:
+            w(f"## Claims 2-5 under `{scheme}`: not run (`sweeps/world-learned-{scheme}.toml`)\n")
+            continue
+        w(f"## Claims 2-5: the learned approaches (the four corner worlds, `{scheme}`, Eq. 20)\n")
+        w(f"{lr['done']} of {lr['points']} points done, {sum(c['wall_s'] for c in lr['commands']):.0f} point-seconds.\n")
+        w("| claim | pair | N | " + " | ".join(f"r {r}, v {s.split(',')[1]}" for r, s in corners) + " |")
+        w("|---|---|---" + "|---" * len(corners) + "|")
+        # A2 - A6 involves no training: it comes from the planners' study (same scheme).
+        src = lambda a, b: (p, {"avoidance": scheme}) if (a, b) == (2, 6) else (lr, {})
+        for a, b, name in claims:
+            for n in NS:
+                r_, extra = src(a, b)
+                cells = [cell(comp(r_, n, a, b, **{"obstacle-radius": r, "obstacle-speed": s}, **extra)) for r, s in corners]
+                w(f"| {name} | A{a} - A{b} | {n} | " + " | ".join(cells) + " |")
+        w("")
+        w("Over the 16 (corner world, N) cells of each pair:\n")
+        for a, b, name in claims:
             r_, extra = src(a, b)
-            cells = [cell(comp(r_, n, a, b, **{"obstacle-radius": r, "obstacle-speed": s}, **extra)) for r, s in corners]
-            w(f"| {name} | A{a} - A{b} | {n} | " + " | ".join(cells) + " |")
-    w("")
-    held = {}
-    for a, b, name in claims:
-        r_, extra = src(a, b)
-        t = {"first-faster": 0, "second-faster": 0, "cannot-tell": 0}
-        for n in NS:
-            for r, s in corners:
-                c = comp(r_, n, a, b, **{"obstacle-radius": r, "obstacle-speed": s}, **extra)
-                if c is not None:
-                    t[c["verdict"]] += 1
-        held[name] = t
-    w("Over the 16 (corner world, N) cells of each pair:\n")
-    for name, t in held.items():
-        w(f"- {name}: first faster {t['first-faster']}, second faster {t['second-faster']}, cannot tell {t['cannot-tell']}")
-    w("")
+            t = {"first-faster": 0, "second-faster": 0, "cannot-tell": 0}
+            for n in NS:
+                for r, s in corners:
+                    c = comp(r_, n, a, b, **{"obstacle-radius": r, "obstacle-speed": s}, **extra)
+                    if c is not None:
+                        t[c["verdict"]] += 1
+            w(f"- {name}: first faster {t['first-faster']}, second faster {t['second-faster']}, cannot tell {t['cannot-tell']}")
+        w("")
 
     # Which world reproduces the paper's ordering (A1 slowest against A2 and A6 at every N)?
     repro = []

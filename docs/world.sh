@@ -6,4 +6,5 @@ cd "$(dirname "$0")/.."
 cargo build --release
 target/release/navrec sweep run sweeps/world-planners.toml -o out/world-planners
 target/release/navrec sweep run sweeps/world-learned.toml -o out/world-learned
+target/release/navrec sweep run sweeps/world-learned-tangent.toml -o out/world-learned-tangent
 python3 docs/world.py
