@@ -730,7 +730,9 @@ pub fn markdown(r: &Report, plots: &[String]) -> String {
                 c.std_with_failures_s,
                 opt(c.paper_mean_s),
                 opt(c.paper_std_s),
-                c.diff_mean_s.map(|x| format!("{x:+.1}")).unwrap_or_else(|| "-".into()),
+                c.diff_mean_s
+                    .map(|x| format!("{x:+.1}"))
+                    .unwrap_or_else(|| "-".into()),
                 c.runs - c.reached,
             );
         }
