@@ -328,6 +328,12 @@ fn ran_summary(ran: &sweep::Ran) -> String {
         ran.not_run,
         ran.wall_s
     );
+    if ran.busy > 0 {
+        s += &format!(
+            "; {} left to another process running them (rerun when it ends)",
+            ran.busy
+        );
+    }
     if let Some(cpu) = ran.cpu_s {
         s += &format!(
             ", {cpu:.1} s CPU (CPU/wall {:.2})",
@@ -533,6 +539,9 @@ fn task(a: TaskArgs) -> anyhow::Result<Status> {
                 PointRun::Failed { error } => eprintln!("point {} failed: {error}", p.id),
                 PointRun::Skipped => eprintln!("point {} already done", p.id),
                 PointRun::NotRun => eprintln!("point {} not run (interrupted)", p.id),
+                PointRun::Busy => {
+                    eprintln!("point {} is being run by another process: left to it", p.id)
+                }
             },
         )
     })?;

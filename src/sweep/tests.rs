@@ -253,3 +253,28 @@ fn packing_by_minutes_keeps_cheap_points_together() {
         "a point larger than the budget is a task of its own"
     );
 }
+
+#[test]
+fn a_point_locked_by_a_live_process_is_left_to_it_and_a_stale_lock_is_taken_over() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = fake();
+    let m = plan("job = \"train\"\n[axes]\nb = [\"1\", \"2\"]\n", &f).unwrap();
+    write_manifest(dir.path(), &m, false).unwrap();
+    // This test's own process holds point 0 (as another runner would); point 1 has the lock
+    // of a process that is gone.
+    let lock = |i: usize| {
+        dir.path()
+            .join("points")
+            .join(format!("{}.lock", m.points[i].id))
+    };
+    std::fs::write(lock(0), format!("{} {}", host(), std::process::id())).unwrap();
+    std::fs::write(lock(1), format!("{} 4294967294", host())).unwrap();
+    let ran = run_points(dir.path(), &m, &[0, 1], &f, false, &|_, _| {}).unwrap();
+    assert_eq!((ran.busy, ran.done), (1, 1), "{ran:?}");
+    assert_eq!(status(dir.path(), &m).missing, vec![m.points[0].id.clone()]);
+    assert!(lock(0).exists(), "another runner's lock is never removed");
+    assert!(!lock(1).exists(), "a lock is removed when its point ends");
+    std::fs::remove_file(lock(0)).unwrap();
+    let ran = run_points(dir.path(), &m, &[0, 1], &f, false, &|_, _| {}).unwrap();
+    assert_eq!((ran.done, ran.skipped, ran.busy), (1, 1, 0));
+}
