@@ -289,6 +289,55 @@ pub struct DecisionMsg {
     pub cpu_time_ns: u64,
 }
 
+impl DecisionMsg {
+    /// The direction the planner asked for, before the avoidance, rad: the goal bearing
+    /// turned by the planner's deviation.
+    pub fn planned_heading(&self) -> f64 {
+        crate::math::apply_deviation(self.goal_bearing, self.outputs.deviation_deg)
+    }
+
+    /// The direction the avoidance rejected, rad: the planner's, when a correction was
+    /// applied.
+    pub fn rejected_heading(&self) -> Option<f64> {
+        self.avoidance
+            .correction_applied
+            .then(|| self.planned_heading())
+    }
+
+    /// The role obstacle `id` played in this decision.
+    pub fn obstacle_role(&self, id: u32) -> ObstacleRole {
+        let a = &self.avoidance;
+        if self.critical == Some(id) {
+            ObstacleRole::Critical
+        } else if a.conflicts.contains(&id) || a.verify_conflicts.contains(&id) {
+            ObstacleRole::Conflicting
+        } else {
+            ObstacleRole::Other
+        }
+    }
+}
+
+/// An obstacle's role in a decision.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObstacleRole {
+    /// The critical obstacle, the planner's input.
+    Critical,
+    /// In conflict with the planned direction (`avoidance.conflicts`), or with the corrected
+    /// one after the correction (`avoidance.verify_conflicts`).
+    Conflicting,
+    Other,
+}
+
+impl ObstacleRole {
+    pub fn name(self) -> &'static str {
+        match self {
+            ObstacleRole::Critical => "critical",
+            ObstacleRole::Conflicting => "conflicting",
+            ObstacleRole::Other => "other",
+        }
+    }
+}
+
 /// `/robot/constraints`: every check of the executed step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -316,6 +365,23 @@ pub enum EventKind {
     IgnoredContact,
     GoalReached,
     Timeout,
+}
+
+impl EventKind {
+    /// The recorded name (`avoidance_correction`).
+    pub fn name(self) -> &'static str {
+        match self {
+            EventKind::Stall => "stall",
+            EventKind::Deadlock => "deadlock",
+            EventKind::InfeasiblePlan => "infeasible_plan",
+            EventKind::NoRuleFired => "no_rule_fired",
+            EventKind::AvoidanceCorrection => "avoidance_correction",
+            EventKind::Collision => "collision",
+            EventKind::IgnoredContact => "ignored_contact",
+            EventKind::GoalReached => "goal_reached",
+            EventKind::Timeout => "timeout",
+        }
+    }
 }
 
 /// `/events`.
@@ -626,4 +692,26 @@ pub fn schemas() -> Vec<(&'static str, &'static str, serde_json::Value)> {
             ]
         })
         .clone()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn event_kind_names_are_the_recorded_ones() {
+        for k in [
+            EventKind::Stall,
+            EventKind::Deadlock,
+            EventKind::InfeasiblePlan,
+            EventKind::NoRuleFired,
+            EventKind::AvoidanceCorrection,
+            EventKind::Collision,
+            EventKind::IgnoredContact,
+            EventKind::GoalReached,
+            EventKind::Timeout,
+        ] {
+            assert_eq!(serde_json::to_value(k).unwrap(), k.name());
+        }
+    }
 }

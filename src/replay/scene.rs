@@ -298,13 +298,7 @@ fn pose_arrows(
         }
     }
     out.push(arrow(d.goal_bearing), at, GREY, 0.75, String::new());
-    out.push(
-        arrow(apply_deviation(d.goal_bearing, d.outputs.deviation_deg)),
-        at,
-        PLANNED,
-        1.5,
-        String::new(),
-    );
+    out.push(arrow(d.planned_heading()), at, PLANNED, 1.5, String::new());
     out.push(
         arrow(d.final_heading),
         at,

@@ -94,7 +94,7 @@ impl<'a> Ctx<'a> {
             .events
             .iter()
             .filter(|e| e.step == d.step && e.kind != EventKind::Collision)
-            .map(|e| format!("{}: {}", kind_name(e.kind), e.detail))
+            .map(|e| format!("{}: {}", e.kind.name(), e.detail))
             .chain(
                 self.r
                     .events

@@ -212,7 +212,7 @@ pub(crate) fn constraints_words(
 
 /// The events of one step in A and B: `events ["stall"] vs []`.
 pub(crate) fn events_words(ea: &[&EventMsg], eb: &[&EventMsg]) -> String {
-    let kinds = |e: &[&EventMsg]| -> Vec<&str> { e.iter().map(|e| kind_name(e.kind)).collect() };
+    let kinds = |e: &[&EventMsg]| -> Vec<&str> { e.iter().map(|e| e.kind.name()).collect() };
     format!("events {:?} vs {:?}", kinds(ea), kinds(eb))
 }
 

@@ -5,9 +5,7 @@
 pub(crate) mod diff;
 pub(crate) mod explain;
 
-use crate::frame::{
-    DecisionMsg, EventKind, FiredRuleMsg, MembershipsMsg, StepKind, TermValue, VoTraceMsg,
-};
+use crate::frame::{DecisionMsg, FiredRuleMsg, MembershipsMsg, StepKind, TermValue, VoTraceMsg};
 
 /// A distance in the words of the manual FLC's terms (boundaries halfway between the term
 /// peaks 0.1, 0.8, 1.5, 2.2 m).
@@ -241,21 +239,6 @@ pub fn correction_ranges(mut degs: Vec<f64>, step_deg: f64) -> String {
         })
         .collect();
     format!("{} deg", parts.join(", "))
-}
-
-/// The name of an event kind as recorded (`avoidance_correction`).
-pub(crate) fn kind_name(k: EventKind) -> &'static str {
-    match k {
-        EventKind::Stall => "stall",
-        EventKind::Deadlock => "deadlock",
-        EventKind::InfeasiblePlan => "infeasible_plan",
-        EventKind::NoRuleFired => "no_rule_fired",
-        EventKind::AvoidanceCorrection => "avoidance_correction",
-        EventKind::Collision => "collision",
-        EventKind::IgnoredContact => "ignored_contact",
-        EventKind::GoalReached => "goal_reached",
-        EventKind::Timeout => "timeout",
-    }
 }
 
 #[cfg(test)]
