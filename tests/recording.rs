@@ -117,7 +117,12 @@ fn every_recorded_message_validates_against_its_schema() {
             );
         }
         let mut seen = 0;
-        for m in &raw.messages {
+        // The Foxglove topics have Foxglove's schemas (tests/foxglove.rs).
+        let own = raw
+            .messages
+            .iter()
+            .filter(|m| !navrec::record::foxglove::is_foxglove_topic(&m.topic));
+        for m in own {
             let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
             let val = validators
                 .get(&m.topic)
@@ -281,6 +286,19 @@ fn the_official_python_reader_accepts_recordings() {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("/planner/decision"), "{out}");
+    let out: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert!(
+        out["topics"]["/planner/decision"].as_u64() > Some(0),
+        "{out}"
+    );
+    // Foxglove's topics under Foxglove's schema names, which is how Foxglove knows them.
+    for (topic, name) in [
+        ("/foxglove/scene", "foxglove.SceneUpdate"),
+        ("/foxglove/tf", "foxglove.FrameTransforms"),
+        ("/foxglove/path", "foxglove.PosesInFrame"),
+        ("/foxglove/log", "foxglove.Log"),
+    ] {
+        assert_eq!(out["schemas"][topic], name, "{out}");
+        assert!(out["topics"][topic].as_u64() > Some(0), "{out}");
+    }
 }

@@ -10,7 +10,7 @@ use anyhow::{bail, Context};
 
 use super::{out, Status};
 use crate::record::scan::scan;
-use crate::record::{McapWriter, TopicSpec, PROFILE};
+use crate::record::{McapWriter, PROFILE};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -46,27 +46,16 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             s.library.escape_debug()
         );
     }
-    let specs: Vec<TopicSpec> = s
-        .channel_order
-        .iter()
-        .filter_map(|id| s.channels.get(id))
-        .map(|c| {
-            let (name, schema) = match s.schemas.get(&c.schema_id) {
-                Some(x) => (
-                    x.name.clone(),
-                    serde_json::from_slice(&x.data).unwrap_or(serde_json::Value::Null),
-                ),
-                None => (String::new(), serde_json::Value::Null),
-            };
-            TopicSpec {
-                topic: c.topic.clone(),
-                schema_name: name,
-                schema,
-            }
-        })
-        .collect();
-    let mut w = McapWriter::create(&a.output, &specs)
+    let mut w = McapWriter::create(&a.output, &[])
         .with_context(|| format!("cannot create {}", a.output.display()))?;
+    // Every topic with its schema as the file has it, byte for byte (Foxglove's schemas are
+    // written as their vendored files).
+    for c in s.channel_order.iter().filter_map(|id| s.channels.get(id)) {
+        match s.schemas.get(&c.schema_id) {
+            Some(x) => w.declare(&c.topic, &x.name, &x.data)?,
+            None => w.declare(&c.topic, "", b"null")?,
+        }
+    }
     let mut kept: BTreeMap<&str, usize> = BTreeMap::new();
     for m in &s.messages {
         w.write_at_ns(&m.topic, m.log_time, &m.data)?;

@@ -1,8 +1,9 @@
 //! MCAP recordings: the pinned writer (chunked, indexed, zstd, JSON messages with JSON
-//! Schemas), written to a temporary file and renamed into place, and the reader that turns
-//! a recording back into typed, checked messages with clear errors for foreign or broken
-//! files.
+//! Schemas), written to a temporary file and renamed into place, with the Foxglove view of
+//! every run next to navrec's topics, and the reader that turns a recording back into typed,
+//! checked messages with clear errors for foreign or broken files.
 
+pub mod foxglove;
 pub mod path;
 mod reader;
 pub mod scan;
@@ -17,6 +18,11 @@ use std::path::PathBuf;
 
 /// MCAP profile string of every navrec file.
 pub const PROFILE: &str = "navrec";
+
+/// The MCAP log time of simulated time `t_secs`: ns from the start of the run.
+pub fn log_time_ns(t_secs: f64) -> u64 {
+    (t_secs.max(0.0) * 1e9).round() as u64
+}
 
 /// Errors of reading or writing recordings.
 #[derive(Debug, thiserror::Error)]

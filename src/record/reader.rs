@@ -29,6 +29,15 @@ pub struct RawMcap {
 /// Reads and validates any navrec MCAP file (`kind` names what the caller expects).
 /// Every size the reader reserves is bounded by what the file can hold.
 pub fn read_mcap_messages(path: &Path, kind: &'static str) -> Result<RawMcap, RecordingError> {
+    read_messages_keeping(path, kind, &|_| true)
+}
+
+/// [`read_mcap_messages`], keeping the messages of the topics `keep` accepts.
+fn read_messages_keeping(
+    path: &Path,
+    kind: &'static str,
+    keep: &dyn Fn(&str) -> bool,
+) -> Result<RawMcap, RecordingError> {
     let p = || path.to_path_buf();
     let bytes = std::fs::read(path).map_err(|source| RecordingError::Io { path: p(), source })?;
     if bytes.len() < mcap::MAGIC.len() || !bytes.starts_with(mcap::MAGIC) {
@@ -45,7 +54,7 @@ pub fn read_mcap_messages(path: &Path, kind: &'static str) -> Result<RawMcap, Re
     }
     // One linear pass reads the data and the summary section (every record checked before
     // the mcap crate parses it), through footer and closing magic.
-    let scan = super::scan::scan(&bytes, false);
+    let scan = super::scan::scan_keeping(&bytes, false, keep);
     if scan.profile != PROFILE {
         // A reader error before the header is a broken file, not a foreign one.
         if let (Some((e, _)), true) = (&scan.error, scan.profile.is_empty()) {
@@ -110,10 +119,11 @@ pub struct Recording {
 
 impl Recording {
     /// Reads a run recording: the container (see [`read_mcap_messages`]), then every message
-    /// checked by [`super::validate`]. Warnings (inconsistencies the analyses survive) are
-    /// kept in `warnings`.
+    /// of navrec's topics checked by [`super::validate`]; the Foxglove topics, a view of the
+    /// others for Foxglove, are passed over (their records checked, their messages not
+    /// kept). Warnings (inconsistencies the analyses survive) are kept in `warnings`.
     pub fn read(path: &Path) -> Result<Self, RecordingError> {
-        let raw = read_mcap_messages(path, "run")?;
+        let raw = read_messages_keeping(path, "run", &|t| !super::foxglove::is_foxglove_topic(t))?;
         let p = || path.to_path_buf();
         let count = |topic: &str| raw.messages.iter().filter(|m| m.topic == topic).count();
         if count(topics::CONFIG) == 0 {
@@ -185,7 +195,8 @@ impl Recording {
             let frame = match Frame::from_json(&m.topic, &m.data) {
                 Some(Ok(f)) => f,
                 Some(Err(e)) => return Err(bad(e.to_string())),
-                None => continue, // unknown topics are skipped (forward compatible)
+                // Unknown topics are skipped (forward compatible), as the Foxglove ones are.
+                None => continue,
             };
             let oversized = if super::validate::may_hold_oversized(&m.data) {
                 let value: serde_json::Value =

@@ -72,6 +72,12 @@ pub struct Scan {
 
 /// Reads `bytes` linearly. `skip_end_magic` reads a file that was cut off (no footer).
 pub fn scan(bytes: &[u8], skip_end_magic: bool) -> Scan {
+    scan_keeping(bytes, skip_end_magic, &|_| true)
+}
+
+/// [`scan`], keeping only the messages of the topics `keep` accepts (the others are read
+/// and checked like every record, but not copied).
+pub fn scan_keeping(bytes: &[u8], skip_end_magic: bool, keep: &dyn Fn(&str) -> bool) -> Scan {
     let limit = record_limit(bytes.len());
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
@@ -107,7 +113,7 @@ pub fn scan(bytes: &[u8], skip_end_magic: bool) -> Scan {
                 break;
             }
         };
-        if let Err(e) = add(&mut out, record) {
+        if let Err(e) = add(&mut out, record, keep) {
             out.error = Some((e.to_string(), pos));
             break;
         }
@@ -173,7 +179,7 @@ fn strings_fit(opcode: u8, body: &[u8]) -> bool {
     ok.is_some()
 }
 
-fn add(out: &mut Scan, record: Record) -> Result<(), mcap::McapError> {
+fn add(out: &mut Scan, record: Record, keep: &dyn Fn(&str) -> bool) -> Result<(), mcap::McapError> {
     match record {
         Record::Header(h) => {
             out.profile = h.profile;
@@ -210,11 +216,15 @@ fn add(out: &mut Scan, record: Record) -> Result<(), mcap::McapError> {
             let topic = out
                 .channels
                 .get(&header.channel_id)
-                .map(|c| c.topic.clone())
+                .map(|c| &c.topic)
                 .ok_or(mcap::McapError::UnknownChannel(
                     header.sequence,
                     header.channel_id,
                 ))?;
+            if !keep(topic) {
+                return Ok(());
+            }
+            let topic = topic.clone();
             out.messages.push(ScannedMessage {
                 channel_id: header.channel_id,
                 topic,

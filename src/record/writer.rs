@@ -7,6 +7,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+use super::foxglove::{self, Foxglove};
 use super::{RecordingError, PROFILE};
 use crate::atomic::TempFile;
 use crate::frame::{schemas, Frame, FrameSink};
@@ -55,20 +56,31 @@ impl McapWriter {
             tmp: Some(tmp),
             path: path.to_path_buf(),
         };
-        let mut writer = write_options().create(BufWriter::new(file))?;
+        w.writer = Some(write_options().create(BufWriter::new(file))?);
         for t in topics {
-            let schema = serde_json::to_vec(&t.schema)?;
-            let sid = writer.add_schema(&t.schema_name, "jsonschema", &schema)?;
-            let cid = writer.add_channel(sid, &t.topic, "json", &BTreeMap::new())?;
-            w.channels.insert(t.topic.clone(), cid);
+            w.declare(&t.topic, &t.schema_name, &serde_json::to_vec(&t.schema)?)?;
         }
-        w.writer = Some(writer);
         Ok(w)
+    }
+
+    /// Declares a topic whose JSON Schema is `schema` as it is to be written.
+    pub fn declare(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+        schema: &[u8],
+    ) -> Result<(), RecordingError> {
+        if let Some(writer) = self.writer.as_mut() {
+            let sid = writer.add_schema(schema_name, "jsonschema", schema)?;
+            let cid = writer.add_channel(sid, topic, "json", &BTreeMap::new())?;
+            self.channels.insert(topic.to_string(), cid);
+        }
+        Ok(())
     }
 
     /// Writes one message at simulated time `t` seconds.
     pub fn write(&mut self, topic: &str, t_secs: f64, data: &[u8]) -> Result<(), RecordingError> {
-        self.write_at_ns(topic, (t_secs.max(0.0) * 1e9).round() as u64, data)
+        self.write_at_ns(topic, super::log_time_ns(t_secs), data)
     }
 
     /// Writes one message with its log time in nanoseconds (as another file recorded it).
@@ -160,9 +172,13 @@ impl McapWriter {
     }
 }
 
-/// The run-recording sink: one channel per run topic.
+/// The run-recording sink: one channel per run topic, then the Foxglove topics built from
+/// the frames ([`super::foxglove`]).
 pub struct McapSink {
     writer: McapWriter,
+    foxglove: Foxglove,
+    /// Foxglove messages a frame completed, to write after it.
+    completed: Vec<foxglove::Message>,
 }
 
 impl McapSink {
@@ -176,9 +192,22 @@ impl McapSink {
                 schema,
             })
             .collect();
+        let mut writer = McapWriter::create(path, &topics)?;
+        for (s, data) in foxglove::SCHEMAS.iter().zip(foxglove::schema_data()) {
+            writer.declare(s.topic, s.name, data)?;
+        }
         Ok(Self {
-            writer: McapWriter::create(path, &topics)?,
+            writer,
+            foxglove: Foxglove::new(),
+            completed: Vec::new(),
         })
+    }
+
+    fn write_completed(&mut self) -> Result<(), RecordingError> {
+        for m in self.completed.drain(..) {
+            self.writer.write_at_ns(m.topic, m.log_time, &m.data)?;
+        }
+        Ok(())
     }
 
     /// Access to the underlying writer (attachments, metadata).
@@ -187,7 +216,9 @@ impl McapSink {
     }
 
     /// Finishes and renames into place.
-    pub fn finish(self) -> Result<PathBuf, RecordingError> {
+    pub fn finish(mut self) -> Result<PathBuf, RecordingError> {
+        self.foxglove.finish(&mut self.completed)?;
+        self.write_completed()?;
         self.writer.finish()
     }
 }
@@ -196,6 +227,8 @@ impl FrameSink for McapSink {
     type Error = RecordingError;
     fn emit(&mut self, frame: Frame) -> Result<(), RecordingError> {
         let data = frame.to_json()?;
-        self.writer.write(frame.topic(), frame.time(), &data)
+        self.writer.write(frame.topic(), frame.time(), &data)?;
+        self.foxglove.on_frame(&frame, &mut self.completed)?;
+        self.write_completed()
     }
 }
