@@ -14,7 +14,7 @@ use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use common::{code, navrec, stderr, stdout};
+use common::{code, json_file, navrec, stderr, stdout, sweep_report_without_times};
 
 fn slurm_up() -> Result<(), String> {
     let o = Command::new("sinfo")
@@ -64,26 +64,6 @@ fn merge_job(out: &str) -> String {
         .unwrap_or_else(|| panic!("no merge job in {out}"))
         .trim()
         .to_string()
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(
-        &std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())),
-    )
-    .unwrap()
-}
-
-/// The merged report without its wall and CPU times.
-fn comparable(dir: &Path) -> serde_json::Value {
-    let mut v = json(&dir.join("report/sweep.json"));
-    for c in v["commands"].as_array_mut().unwrap() {
-        c["wall_s"] = serde_json::Value::Null;
-    }
-    for r in v["rows"].as_array_mut().unwrap() {
-        r["values"]["cpu_median_us"] = serde_json::Value::Null;
-        r["values"]["cpu_p99_us"] = serde_json::Value::Null;
-    }
-    v
 }
 
 #[test]
@@ -141,7 +121,7 @@ kb-dir = ["recordings/kb", "recordings/kb", "recordings/kb", "recordings/kb", "{
     );
     wait_for(&merge_job(&s));
 
-    let m = json(&dir.join("sweep.json"));
+    let m = json_file(&dir.join("sweep.json"));
     assert_eq!(
         m["arrays"].as_array().unwrap().len(),
         2,
@@ -214,5 +194,8 @@ kb-dir = ["recordings/kb", "recordings/kb", "recordings/kb", "recordings/kb", "{
         "-q",
     ]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
-    assert_eq!(comparable(&dir), comparable(&local));
+    assert_eq!(
+        sweep_report_without_times(&dir),
+        sweep_report_without_times(&local)
+    );
 }

@@ -6,7 +6,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{code, navrec, stderr, stdout};
+use common::{code, json_file, navrec, stderr, stdout, sweep_report_without_times};
 
 /// A small experiment sweep: 2 speeds x 2 seeds, N = 4, two approaches, 2 test scenarios.
 const SMALL: &str = r#"
@@ -29,10 +29,6 @@ fn write(dir: &Path, name: &str, text: &str) -> String {
     p.to_string_lossy().into_owned()
 }
 
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
 #[test]
 fn a_sweep_runs_resumes_grows_and_reports() {
     let t = tempfile::tempdir().unwrap();
@@ -46,7 +42,7 @@ fn a_sweep_runs_resumes_grows_and_reports() {
         "{}",
         stdout(&o)
     );
-    let m = json(&dir.join("sweep.json"));
+    let m = json_file(&dir.join("sweep.json"));
     let points = m["points"].as_array().unwrap();
     assert_eq!(points.len(), 4);
     for p in points {
@@ -73,11 +69,11 @@ fn a_sweep_runs_resumes_grows_and_reports() {
         .next()
         .unwrap()
         .starts_with("point,obstacle-speed,seed,obstacles,approach,coverage,"));
-    let r = json(&dir.join("report/sweep.json"));
+    let r = json_file(&dir.join("report/sweep.json"));
     assert_eq!(r["done"], 4);
     // Each row is its point's own Table 2 cell.
     for row in r["rows"].as_array().unwrap() {
-        let pr = json(
+        let pr = json_file(
             &dir.join("points")
                 .join(row["point"].as_str().unwrap())
                 .join("report.json"),
@@ -179,20 +175,9 @@ fn a_task_is_the_same_work_as_the_local_runner() {
     assert!(stderr(&o).contains("2 tasks"), "{}", stderr(&o));
     let o = navrec(&["sweep", "report", b.to_str().unwrap()]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
-    let strip = |p: &Path| {
-        let mut v = json(p);
-        for c in v["commands"].as_array_mut().unwrap() {
-            c["wall_s"] = serde_json::Value::Null;
-        }
-        for r in v["rows"].as_array_mut().unwrap() {
-            r["values"]["cpu_median_us"] = serde_json::Value::Null;
-            r["values"]["cpu_p99_us"] = serde_json::Value::Null;
-        }
-        v
-    };
     assert_eq!(
-        strip(&a.join("report/sweep.json")),
-        strip(&b.join("report/sweep.json"))
+        sweep_report_without_times(&a),
+        sweep_report_without_times(&b)
     );
 }
 

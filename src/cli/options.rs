@@ -85,7 +85,7 @@ pub struct WorldArgs {
     #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true, default_value = "0.25,0.75", value_parser = radius_range)]
     pub obstacle_radius: Range,
     /// Obstacle speed range MIN,MAX in m/s (uniform).
-    #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true, default_value = "0.05,0.2", value_parser = speed_range)]
+    #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true, default_value = "0.05,0.2", value_parser = range)]
     pub obstacle_speed: Range,
     /// Smallest gap between two obstacles at t = 0, m.
     #[arg(long, value_name = "M", allow_hyphen_values = true, default_value_t = WorldParams::default().obstacle_gap_m, value_parser = non_negative_f64)]
@@ -134,10 +134,6 @@ fn radius_range(s: &str) -> Result<Range, String> {
         return Err(format!("MIN {} must be above 0 m", r.0[0]));
     }
     Ok(r)
-}
-
-fn speed_range(s: &str) -> Result<Range, String> {
-    range(s)
 }
 
 /// A finite number >= 0.

@@ -160,15 +160,19 @@ fn job_command(job: Job) -> clap::Command {
 /// The CLI's knowledge of the jobs.
 pub struct CliRunner;
 
-/// A job's long options and whether each is a flag.
-fn option_kinds(job: Job) -> BTreeMap<String, bool> {
-    job_command(job)
-        .get_arguments()
-        .filter_map(|a| {
-            let flag = matches!(a.get_action(), clap::ArgAction::SetTrue);
-            a.get_long().map(|l| (l.to_string(), flag))
-        })
-        .collect()
+/// A job's long options and whether each is a flag (read from its clap command once).
+fn option_kinds(job: Job) -> &'static BTreeMap<String, bool> {
+    static KINDS: [std::sync::OnceLock<BTreeMap<String, bool>>; 2] =
+        [std::sync::OnceLock::new(), std::sync::OnceLock::new()];
+    KINDS[job as usize].get_or_init(|| {
+        job_command(job)
+            .get_arguments()
+            .filter_map(|a| {
+                let flag = matches!(a.get_action(), clap::ArgAction::SetTrue);
+                a.get_long().map(|l| (l.to_string(), flag))
+            })
+            .collect()
+    })
 }
 
 /// The command-line words of a point's options (`--key=value`, a flag as `--key`).
@@ -224,7 +228,7 @@ use clap::Parser as _;
 
 impl JobRunner for CliRunner {
     fn options(&self, job: Job) -> Vec<String> {
-        option_kinds(job).into_keys().collect()
+        option_kinds(job).keys().cloned().collect()
     }
 
     fn check(&self, job: Job, options: &BTreeMap<String, OptValue>) -> anyhow::Result<()> {

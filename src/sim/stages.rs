@@ -567,8 +567,6 @@ impl Sim<'_> {
         }
     }
 
-    /// The step for a direction: the final approach when the direction aims at G and G is
-    /// within reach this step, else a normal step.
     /// Avoidance `tangent` (SPEC 16, `sim::tangent`): the uncorrected direction if it clears
     /// the critical obstacle, else the one computed correction; no other direction is
     /// planned. Returns the choice (None: the correction does not exist, leaves the field or
@@ -667,6 +665,8 @@ impl Sim<'_> {
         )
     }
 
+    /// The step for a direction: the final approach when the direction aims at G and G is
+    /// within reach this step, else a normal step.
     pub(super) fn make_plan(
         &self,
         state: &RobotState,

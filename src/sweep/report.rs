@@ -149,21 +149,12 @@ fn read_json(path: &Path) -> anyhow::Result<serde_json::Value> {
         .map_err(|e| anyhow::anyhow!("{} is not valid JSON: {e}", path.display()))
 }
 
-/// The comparisons of one done experiment point.
-fn point_comparisons(dir: &Path, m: &Manifest, i: usize) -> anyhow::Result<Vec<CompRow>> {
-    if m.spec.job != Job::Experiment {
-        return Ok(Vec::new());
-    }
-    let p = &m.points[i];
-    let r = read_json(&point_dir(dir, &p.id).join("report.json"))?;
-    let world = world_of(&p.options);
+/// The comparisons of a done experiment point's parsed `report.json`.
+fn point_comparisons(p: &super::Point, r: &serde_json::Value, world: &WorldParams) -> Vec<CompRow> {
     let field = ModelParams::default().field_m;
-    let list = r
-        .get("comparisons")
-        .and_then(|c| c.as_array())
-        .cloned()
-        .unwrap_or_default();
-    list.iter()
+    let list = r.get("comparisons").and_then(|c| c.as_array());
+    list.into_iter()
+        .flatten()
         .map(|c| {
             let num = |k: &str| c.get(k).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
             let text = |k: &str| c.get(k).and_then(|x| x.as_str()).unwrap_or("").to_string();
@@ -171,7 +162,7 @@ fn point_comparisons(dir: &Path, m: &Manifest, i: usize) -> anyhow::Result<Vec<C
             let inum = |k: &str| iv.get(k).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
             let n = num("obstacles") as usize;
             let (lo, hi) = (inum("lo_s"), inum("hi_s"));
-            Ok(CompRow {
+            CompRow {
                 point: p.id.clone(),
                 axes: p.axes.clone(),
                 obstacles: n,
@@ -185,13 +176,13 @@ fn point_comparisons(dir: &Path, m: &Manifest, i: usize) -> anyhow::Result<Vec<C
                 lo_s: lo,
                 hi_s: hi,
                 verdict: Verdict::of(lo, hi),
-            })
+            }
         })
         .collect()
 }
 
-/// The rows of one done point.
-fn point_rows(dir: &Path, m: &Manifest, i: usize) -> anyhow::Result<Vec<Row>> {
+/// The rows and comparisons of one done point (its report read once).
+fn point_rows(dir: &Path, m: &Manifest, i: usize) -> anyhow::Result<(Vec<Row>, Vec<CompRow>)> {
     let p = &m.points[i];
     let d = point_dir(dir, &p.id);
     let field = ModelParams::default().field_m;
@@ -213,7 +204,7 @@ fn point_rows(dir: &Path, m: &Manifest, i: usize) -> anyhow::Result<Vec<Row>> {
                 .get("table")
                 .and_then(|t| t.as_array())
                 .ok_or_else(|| anyhow::anyhow!("{}: no table", d.join("report.json").display()))?;
-            Ok(table
+            let rows = table
                 .iter()
                 .map(|c| {
                     let n = c.get("obstacles").and_then(|x| x.as_u64()).unwrap_or(0) as usize;
@@ -230,13 +221,14 @@ fn point_rows(dir: &Path, m: &Manifest, i: usize) -> anyhow::Result<Vec<Row>> {
                         values: pick(c, &CELL_COLUMNS),
                     }
                 })
-                .collect())
+                .collect();
+            Ok((rows, point_comparisons(p, &r, &world)))
         }
         Job::Train => {
             let kb = read_json(&d.join("kb.json"))?;
             let n = kb.get("case").and_then(|x| x.as_u64()).unwrap_or(0) as usize;
             let result = kb.get("result").cloned().unwrap_or(serde_json::Value::Null);
-            Ok(vec![Row {
+            let row = Row {
                 point: p.id.clone(),
                 axes: p.axes.clone(),
                 obstacles: n,
@@ -247,7 +239,8 @@ fn point_rows(dir: &Path, m: &Manifest, i: usize) -> anyhow::Result<Vec<Row>> {
                     .to_string(),
                 coverage: world.coverage(n, field),
                 values: pick(&result, &TRAIN_COLUMNS),
-            }])
+            };
+            Ok((vec![row], Vec::new()))
         }
     }
 }
@@ -260,9 +253,7 @@ pub fn build(dir: &Path, m: &Manifest, runner: &dyn JobRunner) -> anyhow::Result
         .map(|i| {
             let st = super::state(dir, &m.points[i].id);
             let rows = match st {
-                PointState::Done(_) => {
-                    point_rows(dir, m, i).and_then(|r| Ok((r, point_comparisons(dir, m, i)?)))
-                }
+                PointState::Done(_) => point_rows(dir, m, i),
                 _ => Ok((Vec::new(), Vec::new())),
             };
             (st, rows)

@@ -107,3 +107,23 @@ pub fn record_cli(dir: &Path, approach: &str, n: u32, seed: u64) -> PathBuf {
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
+
+/// A JSON file, parsed.
+pub fn json_file(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// A sweep folder's merged report (`report/sweep.json`) without its wall and CPU times, the
+/// only fields that may differ between two runs of the same sweep.
+pub fn sweep_report_without_times(dir: &Path) -> serde_json::Value {
+    let mut v = json_file(&dir.join("report/sweep.json"));
+    for c in v["commands"].as_array_mut().unwrap() {
+        c["wall_s"] = serde_json::Value::Null;
+    }
+    for r in v["rows"].as_array_mut().unwrap() {
+        r["values"]["cpu_median_us"] = serde_json::Value::Null;
+        r["values"]["cpu_p99_us"] = serde_json::Value::Null;
+    }
+    v
+}
