@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 
 use super::options::FitnessArg;
-use super::options::ModelArgs;
+use super::options::{ModelArgs, SearchArgs};
 use super::{out, Status};
 use crate::control::Approach;
 use crate::experiment::{self, report, Plan};
@@ -45,6 +45,12 @@ pub struct ExperimentArgs {
     /// Eq. 20's early-end penalty when retraining (0 = revision 1's literal Eq. 20).
     #[arg(long, default_value_t = 200.0)]
     pub early_end_penalty: f64,
+    /// Seed of the trainings when retraining (default: --seed + 1).
+    #[arg(long)]
+    pub train_seed: Option<u64>,
+    /// How the GA-tuned approaches search when retraining.
+    #[command(flatten)]
+    pub search: SearchArgs,
     /// Output directory.
     #[arg(long, short = 'o', default_value = "out/experiment")]
     pub out: PathBuf,
@@ -152,6 +158,11 @@ pub fn run_experiment_with(
     if a.retrain && a.train == 0 {
         bail!("--train must be at least 1");
     }
+    if !a.retrain
+        && (a.train_seed.is_some() || a.search.changes_the_search() || a.search.budget != 1)
+    {
+        bail!("--train-seed, --init, --optimizer and --budget change how the learned approaches are trained: they need --retrain");
+    }
     prepare_dir(&a.out, a.force, replace_own)?;
     let model = a.model.model();
     let robot = RobotParams::default();
@@ -168,17 +179,21 @@ pub fn run_experiment_with(
             let t = if a.retrain && ap.is_learned() {
                 // Train with the paper's budgets into the output directory, then load it.
                 let kb = a.out.join(format!("{}-n{n}.json", ap.name()));
-                let seed = a.seed.checked_add(1).with_context(|| {
-                    format!(
-                        "--seed {} is too large (the training seed is seed + 1)",
-                        a.seed
-                    )
-                })?;
+                let seed = match a.train_seed {
+                    Some(s) => s,
+                    None => a.seed.checked_add(1).with_context(|| {
+                        format!(
+                            "--seed {} is too large (the training seed is seed + 1)",
+                            a.seed
+                        )
+                    })?,
+                };
                 let mut opts = crate::train::TrainOptions::paper(ap, n, seed);
                 opts.scenarios = a.train as usize;
                 opts.model = model.clone();
                 opts.fitness = a.fitness.into();
                 opts.early_end_penalty = a.early_end_penalty;
+                a.search.apply(&mut opts);
                 opts.validate()?;
                 if !quiet {
                     eprintln!("training {ap} for N = {n} on {} scenarios ...", a.train);
@@ -311,6 +326,8 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
         fitness: FitnessArg::Eq20,
         kb_dir: None,
         early_end_penalty: 200.0,
+        train_seed: None,
+        search: SearchArgs::default(),
         out: a.out.clone(),
         force: false,
     };

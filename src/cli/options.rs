@@ -1,6 +1,7 @@
 //! The model options shared by `record`, `train` and `experiment` (SPEC 6, 7, 13; revision 2
 //! defaults), as clap types, and the knowledge-base check of a learned approach's options.
 
+use crate::control::Approach;
 use crate::params::{
     AccelAnchor, AvoidanceMode, ContactPolicy, ModelParams, Prediction, VoParams, WorldParams,
 };
@@ -269,6 +270,87 @@ impl From<FitnessArg> for crate::train::FitnessKind {
         match f {
             FitnessArg::Eq20 => crate::train::FitnessKind::Eq20,
             FitnessArg::TravelTime => crate::train::FitnessKind::TravelTime,
+        }
+    }
+}
+
+/// How the GA-tuned approaches search (issue 24): the start, the optimiser, the budget.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SearchArgs {
+    /// Where the search of ga-flc and ga-anfis starts: random (the paper's) or manual (the
+    /// manual FLC, as a string and its mutants for the GA, as the mean for CMA-ES); nn-flc's
+    /// back-propagation always starts at the manual FLC.
+    #[arg(long, value_enum, default_value_t = InitArg::Random)]
+    pub init: InitArg,
+    /// Optimiser of ga-flc and ga-anfis: ga (the paper's binary GA) or cmaes (CMA-ES over
+    /// the decoded real-valued parameters, the learning study's reference; ga-flc: its four
+    /// widths with every rule present).
+    #[arg(long, value_enum, default_value_t = OptimizerArg::Ga)]
+    pub optimizer: OptimizerArg,
+    /// Multiplies the training budget: GA generations, back-propagation epochs, CMA-ES
+    /// evaluations (whose base is the GA's population x generations).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub budget: u32,
+}
+
+impl Default for SearchArgs {
+    fn default() -> Self {
+        Self {
+            init: InitArg::Random,
+            optimizer: OptimizerArg::Ga,
+            budget: 1,
+        }
+    }
+}
+
+impl SearchArgs {
+    /// Applies the arguments to a learned approach's options (the start and optimiser only
+    /// to the GA-tuned approaches).
+    pub fn apply(&self, o: &mut crate::train::TrainOptions) {
+        let k = self.budget as usize;
+        o.ga.generations *= k;
+        o.bp.epochs *= k;
+        o.cmaes.evaluations *= k;
+        if o.approach != Approach::NnFlc {
+            o.init = self.init.into();
+            o.optimizer = self.optimizer.into();
+        }
+    }
+
+    /// Whether the start or optimiser differ from the paper's.
+    pub fn changes_the_search(&self) -> bool {
+        self.init != InitArg::Random || self.optimizer != OptimizerArg::Ga
+    }
+}
+
+/// Where a search starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum InitArg {
+    Random,
+    Manual,
+}
+
+impl From<InitArg> for crate::train::Init {
+    fn from(i: InitArg) -> Self {
+        match i {
+            InitArg::Random => crate::train::Init::Random,
+            InitArg::Manual => crate::train::Init::Manual,
+        }
+    }
+}
+
+/// The optimiser of the GA-tuned approaches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OptimizerArg {
+    Ga,
+    Cmaes,
+}
+
+impl From<OptimizerArg> for crate::train::Optimizer {
+    fn from(o: OptimizerArg) -> Self {
+        match o {
+            OptimizerArg::Ga => crate::train::Optimizer::Ga,
+            OptimizerArg::Cmaes => crate::train::Optimizer::Cmaes,
         }
     }
 }

@@ -1,7 +1,7 @@
 //! `navrec train`: train a learned approach on the training scenarios of a case and write
 //! its knowledge base (JSON) and training recording (`<KB>.train.mcap`).
 
-use super::options::{FitnessArg, ModelArgs};
+use super::options::{FitnessArg, ModelArgs, SearchArgs};
 use std::path::PathBuf;
 
 use anyhow::{bail, Context};
@@ -44,7 +44,7 @@ pub struct Args {
     /// Back-propagation learning rate on relative widths (default: 1.0).
     #[arg(long)]
     pub learning_rate: Option<f64>,
-    /// Number of training scenarios, the first of the case's 100 (default: 100).
+    /// Number of training scenarios, seeds 0.. (default: 100, the paper's; at most 10,000).
     #[arg(long, default_value_t = 100)]
     pub scenarios: usize,
     /// Worker threads for fitness evaluation (default: all cores); results do not depend
@@ -65,6 +65,8 @@ pub struct Args {
     /// literal Eq. 20, for ablations).
     #[arg(long, default_value_t = 200.0)]
     pub early_end_penalty: f64,
+    #[command(flatten)]
+    pub search: SearchArgs,
 }
 
 pub use crate::experiment::training::recording_path;
@@ -131,6 +133,11 @@ pub fn options(a: &Args) -> anyhow::Result<TrainOptions> {
     if let Some(v) = a.learning_rate {
         o.bp.learning_rate = v;
     }
+    o.cmaes.evaluations = o.ga.population * o.ga.generations;
+    if a.approach == Approach::NnFlc && a.search.changes_the_search() {
+        bail!("--init and --optimizer are only for the GA approaches (ga-flc, ga-anfis): nn-flc's back-propagation starts at the manual FLC");
+    }
+    a.search.apply(&mut o);
     o.validate()?;
     Ok(o)
 }
@@ -184,6 +191,14 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     } else {
         "generation"
     };
+    if opts.optimizer == crate::train::Optimizer::Cmaes && !a.quiet {
+        eprintln!(
+            "CMA-ES over {} parameters, {} evaluations in generations of {}",
+            opts.cmaes_dimensions(),
+            opts.cmaes.evaluations,
+            opts.cmaes.lambda(opts.cmaes_dimensions())
+        );
+    }
     let bar = progress_bar(opts.iterations(), a.quiet);
     bar.set_prefix(format!("{} N={}", opts.approach, opts.case));
     let files = crate::experiment::training::train_to_files(&opts, &kb_path, a.threads, |m| {

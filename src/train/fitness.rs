@@ -19,7 +19,7 @@ use crate::control::{Approach, Controller, Observation};
 use crate::frame::{NullSink, Outcome};
 use crate::params::{ModelParams, RobotParams};
 use crate::sim::{self, Checkpoint, Paused, RunResult, RunSetup};
-use crate::world::{training_seed, ObstacleTrajectory, Scenario, TRAINING_SCENARIOS};
+use crate::world::{training_seed, ObstacleTrajectory, Scenario, MAX_TRAINING_SCENARIOS};
 
 use super::{FitnessKind, TrainError};
 
@@ -75,10 +75,10 @@ impl TrainingSet {
         model: ModelParams,
         fitness: FitnessKind,
     ) -> Result<Self, TrainError> {
-        if count == 0 || count as u64 > TRAINING_SCENARIOS {
+        if count == 0 || count as u64 > MAX_TRAINING_SCENARIOS {
             return Err(TrainError::BadScenarioCount {
                 count,
-                max: TRAINING_SCENARIOS as usize,
+                max: MAX_TRAINING_SCENARIOS as usize,
             });
         }
         let robot = RobotParams::default();

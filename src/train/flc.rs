@@ -65,6 +65,36 @@ pub fn decode(g: &Genome, anchor: AccelAnchor) -> (FlcParams, [bool; 20]) {
     (params_from(w, anchor), present)
 }
 
+/// The string of the manual FLC: every rule present, each width at the code nearest its
+/// nominal value (512 of 1023, 1.0005 x nominal: 0.5 x nominal is not a 10-bit code).
+pub fn manual_genome() -> Genome {
+    let mut bits = vec![true; RULE_BITS];
+    let code = (0.5 * ((1u32 << WIDTH_BITS) - 1) as f64).round() as u32;
+    for _ in 0..4 {
+        bits.extend((0..WIDTH_BITS).map(|i| (code >> (WIDTH_BITS - 1 - i)) & 1 == 1));
+    }
+    Genome { bits }
+}
+
+/// Real-valued parameters of the reference optimiser: the four widths (every rule present).
+pub const REAL_PARAMS: usize = 4;
+
+/// Widths from a point of the unit cube (0 = 0.5 x nominal, 1 = 1.5 x nominal).
+pub fn decode_unit(x: &[f64], anchor: AccelAnchor) -> FlcParams {
+    let nominal = nominal_widths();
+    let mut w = [0.0; 4];
+    for (k, wk) in w.iter_mut().enumerate() {
+        let u = x[k].clamp(0.0, 1.0);
+        *wk = nominal[k] * (WIDTH_RANGE.0 + (WIDTH_RANGE.1 - WIDTH_RANGE.0) * u);
+    }
+    params_from(w, anchor)
+}
+
+/// The manual FLC on the unit cube: nominal widths.
+pub fn manual_unit() -> Vec<f64> {
+    vec![0.5; REAL_PARAMS]
+}
+
 /// The FLC a string stands for.
 pub fn controller(g: &Genome, anchor: AccelAnchor) -> Controller {
     let (p, present) = decode(g, anchor);
@@ -97,5 +127,23 @@ mod tests {
         assert!(present[7] && present.iter().filter(|b| **b).count() == 1);
         assert!((p.v2_angle_deg - 35.0 * (0.5 + 512.0 / 1023.0)).abs() < 1e-12);
         assert_eq!(p.v1_distance_m, 0.35);
+    }
+
+    #[test]
+    fn the_manual_string_is_every_rule_at_nominal_widths() {
+        let (p, present) = decode(&manual_genome(), AccelAnchor::Top);
+        assert_eq!(present, [true; 20]);
+        for (w, n) in widths_of(&p).iter().zip(nominal_widths()) {
+            let rel = w / n;
+            assert!((rel - (0.5 + 512.0 / 1023.0)).abs() < 1e-12, "{rel}");
+        }
+        let p = decode_unit(&manual_unit(), AccelAnchor::Top);
+        assert_eq!(widths_of(&p), nominal_widths());
+        let p = decode_unit(&[0.0, 1.0, 0.25, 2.0], AccelAnchor::Top);
+        let n = nominal_widths();
+        assert_eq!(
+            widths_of(&p),
+            [0.5 * n[0], 1.5 * n[1], 0.75 * n[2], 1.5 * n[3]]
+        );
     }
 }

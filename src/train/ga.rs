@@ -168,16 +168,35 @@ pub struct GaResult<T> {
 pub fn run<T: Clone>(
     params: &GaParams,
     bits: usize,
+    evaluate: impl FnMut(&[Genome]) -> Vec<(f64, T)>,
+    observe: impl FnMut(&Generation<'_, T>) -> bool,
+) -> Option<GaResult<T>> {
+    run_from(params, bits, Vec::new(), evaluate, observe)
+}
+
+/// [`run`] from a given initial population (`initial`, which must hold `population` strings
+/// of `bits` bits; empty: the random one of [`run`]).
+pub fn run_from<T: Clone>(
+    params: &GaParams,
+    bits: usize,
+    initial: Vec<Genome>,
     mut evaluate: impl FnMut(&[Genome]) -> Vec<(f64, T)>,
     mut observe: impl FnMut(&Generation<'_, T>) -> bool,
 ) -> Option<GaResult<T>> {
     if params.population == 0 || params.generations == 0 || bits == 0 {
         return None;
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(params.seed, 0x6761_0000));
-    let mut population: Vec<Genome> = (0..params.population)
-        .map(|_| Genome::random(bits, &mut rng))
-        .collect();
+    let mut population: Vec<Genome> = if initial.is_empty() {
+        let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(params.seed, 0x6761_0000));
+        (0..params.population)
+            .map(|_| Genome::random(bits, &mut rng))
+            .collect()
+    } else {
+        debug_assert!(
+            initial.len() == params.population && initial.iter().all(|g| g.len() == bits)
+        );
+        initial
+    };
     let mut best: Option<GaResult<T>> = None;
     let mut last_fitness: Vec<f64> = Vec::new();
     for number in 1..=params.generations {
@@ -226,6 +245,21 @@ pub fn run<T: Clone>(
     best
 }
 
+/// A population of `size` started from `seed_string`: the string itself, then mutants of it,
+/// each bit flipped with probability `p` (streams derived from `seed`).
+pub fn population_around(seed_string: &Genome, size: usize, p: f64, seed: u64) -> Vec<Genome> {
+    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 0x6d75_7400));
+    (0..size)
+        .map(|k| {
+            let mut g = seed_string.clone();
+            if k > 0 {
+                mutate(&mut g, p, &mut rng);
+            }
+            g
+        })
+        .collect()
+}
+
 /// Selection, crossover and mutation of a whole population.
 pub fn next_generation(
     population: &[Genome],
@@ -259,6 +293,23 @@ mod tests {
 
     fn g(s: &str) -> Genome {
         Genome::parse(s).unwrap()
+    }
+
+    #[test]
+    fn a_population_around_a_string_starts_with_it_and_mutates_the_rest() {
+        let base = Genome {
+            bits: vec![false; 600],
+        };
+        let pop = population_around(&base, 20, 0.05, 3);
+        assert_eq!(pop.len(), 20);
+        assert_eq!(pop[0], base);
+        for g in &pop[1..] {
+            let flipped = g.bits.iter().filter(|b| **b).count();
+            // 600 bits at 5 %: 30 expected, outside 8..60 with negligible probability.
+            assert!((8..60).contains(&flipped), "{flipped}");
+        }
+        assert_eq!(pop, population_around(&base, 20, 0.05, 3));
+        assert_ne!(pop, population_around(&base, 20, 0.05, 4));
     }
 
     #[test]

@@ -231,7 +231,21 @@ impl KnowledgeBase {
         training: TrainingParams,
         result: TrainingSummary,
     ) -> Self {
-        let (v1, v2, cons) = anfis_genome::decode(genome);
+        let net = anfis_genome::decode(genome);
+        Self::takagi_sugeno_of(case, id, net, Some(genome), seed, training, result)
+    }
+
+    /// The Takagi-Sugeno knowledge base of decoded parameters (V1 m, V2 deg, consequents),
+    /// with the string they came from if any (none: the reference optimiser's real values).
+    pub fn takagi_sugeno_of(
+        case: usize,
+        id: String,
+        (v1, v2, cons): (f64, f64, [[Linear; 2]; anfis_genome::RULES]),
+        genome: Option<&Genome>,
+        seed: u64,
+        training: TrainingParams,
+        result: TrainingSummary,
+    ) -> Self {
         let lin = |l: Linear| LinearKb {
             a: l.a,
             b: l.b,
@@ -261,7 +275,7 @@ impl KnowledgeBase {
                     })
                     .collect(),
             },
-            genome: Some(genome.to_string()),
+            genome: genome.map(|g| g.to_string()),
             seed,
             training,
             result,

@@ -23,7 +23,48 @@ pub enum Method {
         crossover_prob: f64,
         mutation_prob: f64,
         genome_bits: usize,
+        /// The initial population (missing before issue 24, and left out when random).
+        #[serde(default, skip_serializing_if = "Init::is_random")]
+        init: Init,
     },
+    /// CMA-ES on the decoded real-valued parameters, on their unit cube (the learning
+    /// study's reference optimiser; ga-flc: the four widths, every rule present; ga-anfis:
+    /// the two widths and 120 coefficients, unquantised).
+    Cmaes {
+        evaluations: usize,
+        population: usize,
+        sigma0: f64,
+        dimensions: usize,
+        init: Init,
+    },
+}
+
+/// Where a search starts (issue 24).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum Init {
+    /// The paper's: a uniformly random population (GA) or mean (CMA-ES).
+    #[default]
+    Random,
+    /// The manual FLC: ga-flc every rule at nominal widths, ga-anfis the TSK rules of the
+    /// manual FLC's tables (a = b = 0, c at the centre of the rule's consequent term); the
+    /// GA's population is that string and mutants of it, CMA-ES's mean that point.
+    Manual,
+}
+
+impl Init {
+    /// Whether this is the default (so that older knowledge bases keep their bytes).
+    pub fn is_random(&self) -> bool {
+        *self == Init::Random
+    }
+
+    /// The recorded name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Init::Random => "random",
+            Init::Manual => "manual",
+        }
+    }
 }
 
 /// The training parameters, as stored in the knowledge base and `/train/config`.

@@ -9,6 +9,7 @@
 
 pub mod anfis;
 pub mod bp;
+pub mod cmaes;
 pub mod fitness;
 pub mod flc;
 pub mod ga;
@@ -18,7 +19,7 @@ pub mod options;
 pub mod template;
 
 pub use messages::*;
-pub use options::TrainOptions;
+pub use options::{Optimizer, TrainOptions};
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -46,6 +47,10 @@ pub enum TrainError {
     BadScenarioCount { count: usize, max: usize },
     #[error("{what} = {value} must be a probability in [0, 1]")]
     BadProbability { what: &'static str, value: f64 },
+    #[error("{what} is only for ga-flc and ga-anfis: nn-flc's back-propagation starts at the manual FLC")]
+    NotForBackPropagation { what: &'static str },
+    #[error("CMA-ES's initial step size {value} must be in (0, 1] (a fraction of each range)")]
+    BadSigma { value: f64 },
     #[error("learning rate {value} must be a positive finite number")]
     BadLearningRate { value: f64 },
     #[error("cannot build the training scenarios: {0}")]
@@ -95,31 +100,60 @@ pub fn train(
         interrupted |= !go;
         go
     };
-    let (kb, summary) = match opts.approach {
-        Approach::NnFlc => train_bp(opts, &set, stop, &mut keep_going)?,
-        Approach::GaFlc => train_ga(opts, &set, flc::FLC_BITS, &mut keep_going, |g| {
-            let (p, _) = flc::decode(g, anchor);
-            (flc::controller(g, anchor), mamdani_memberships(&p))
-        })?,
-        _ => train_ga(opts, &set, anfis::ANFIS_BITS, &mut keep_going, |g| {
-            let (v1, v2, _) = anfis::decode(g);
-            (
-                anfis::controller(g),
-                Memberships {
-                    distance_width_m: v1,
-                    angle_width_deg: v2,
-                    deviation_width_deg: None,
-                    accel_width_mps2: None,
-                    accel_anchor: None,
+    let (kb, summary) = match (opts.approach, opts.optimizer) {
+        (Approach::NnFlc, _) => train_bp(opts, &set, stop, &mut keep_going)?,
+        (_, Optimizer::Cmaes) => train_cmaes(opts, &set, &mut keep_going)?,
+        (Approach::GaFlc, _) => {
+            let initial = initial_population(opts, flc::manual_genome);
+            train_ga(opts, &set, flc::FLC_BITS, initial, &mut keep_going, |g| {
+                let (p, _) = flc::decode(g, anchor);
+                (flc::controller(g, anchor), mamdani_memberships(&p))
+            })?
+        }
+        _ => {
+            let initial = initial_population(opts, || anfis::encode_unit(&anfis::manual_unit()));
+            train_ga(
+                opts,
+                &set,
+                anfis::ANFIS_BITS,
+                initial,
+                &mut keep_going,
+                |g| {
+                    let (v1, v2, _) = anfis::decode(g);
+                    (anfis::controller(g), tsk_memberships(v1, v2))
                 },
-            )
-        })?,
+            )?
+        }
     };
     let mut summary = summary;
     summary.interrupted = interrupted || summary.iterations_run < opts.iterations();
     let mut kb = kb;
     kb.result = summary.clone();
     Ok(Trained { kb, summary })
+}
+
+/// Per-bit flip probability of the mutants in a manually initialised GA population (a few
+/// bits of ga-flc's 60, about 30 of ga-anfis's 610).
+pub const INIT_MUTATION: f64 = 0.05;
+
+/// The GA's initial population: empty (random) or the manual string and its mutants.
+fn initial_population(opts: &TrainOptions, manual: impl Fn() -> Genome) -> Vec<Genome> {
+    match opts.init {
+        Init::Random => Vec::new(),
+        Init::Manual => {
+            ga::population_around(&manual(), opts.ga.population, INIT_MUTATION, opts.ga.seed)
+        }
+    }
+}
+
+fn tsk_memberships(v1: f64, v2: f64) -> Memberships {
+    Memberships {
+        distance_width_m: v1,
+        angle_width_deg: v2,
+        deviation_width_deg: None,
+        accel_width_mps2: None,
+        accel_anchor: None,
+    }
 }
 
 fn mamdani_memberships(p: &crate::control::FlcParams) -> Memberships {
@@ -129,6 +163,34 @@ fn mamdani_memberships(p: &crate::control::FlcParams) -> Memberships {
         deviation_width_deg: Some(p.w1_deviation_deg),
         accel_width_mps2: Some(p.w2_accel_mps2),
         accel_anchor: Some(p.accel_anchor),
+    }
+}
+
+/// The progress message of a population's iteration (GA generation, CMA-ES generation).
+fn population_progress(
+    iteration: usize,
+    fitness: &[f64],
+    best_index: usize,
+    best_ever_fitness: f64,
+    best: &Aggregate,
+    memberships: Memberships,
+    (simulated_runs, reused_runs): (u64, u64),
+) -> TrainProgressMsg {
+    TrainProgressMsg {
+        iteration,
+        best_fitness: fitness[best_index],
+        mean_fitness: fitness.iter().sum::<f64>() / fitness.len() as f64,
+        worst_fitness: fitness.iter().copied().fold(f64::MIN, f64::max),
+        best_ever_fitness,
+        deviation_error: best.deviation_error,
+        accel_error: best.accel_error,
+        mean_travel_time_s: best.mean_travel_time_s,
+        failures: best.failures,
+        conflicts: best.conflicts,
+        infeasible: best.infeasible,
+        memberships,
+        simulated_runs,
+        reused_runs,
     }
 }
 
@@ -215,6 +277,7 @@ fn train_ga(
     opts: &TrainOptions,
     set: &TrainingSet,
     bits: usize,
+    initial: Vec<Genome>,
     keep_going: &mut dyn FnMut(&TrainProgressMsg) -> bool,
     decode: impl Fn(&Genome) -> (Controller, Memberships),
 ) -> Result<(KnowledgeBase, TrainingSummary), TrainError> {
@@ -223,9 +286,10 @@ fn train_ga(
     let mut known: HashMap<Genome, Aggregate> = HashMap::new();
     let mut reused_total = 0u64;
     let counts = std::cell::Cell::new((0u64, 0u64));
-    let result = ga::run(
+    let result = ga::run_from(
         &opts.ga,
         bits,
+        initial,
         |population| {
             let fresh: Vec<&Genome> = {
                 let mut seen = std::collections::BTreeSet::new();
@@ -251,25 +315,15 @@ fn train_ga(
                 .collect()
         },
         |gen| {
-            let best = &gen.evaluations[gen.best];
-            let n = gen.fitness.len() as f64;
-            let msg = TrainProgressMsg {
-                iteration: gen.number,
-                best_fitness: gen.fitness[gen.best],
-                mean_fitness: gen.fitness.iter().sum::<f64>() / n,
-                worst_fitness: gen.fitness.iter().copied().fold(f64::MIN, f64::max),
-                best_ever_fitness: gen.best_ever.1,
-                deviation_error: best.deviation_error,
-                accel_error: best.accel_error,
-                mean_travel_time_s: best.mean_travel_time_s,
-                failures: best.failures,
-                conflicts: best.conflicts,
-                infeasible: best.infeasible,
-                memberships: decode(&gen.population[gen.best]).1,
-                simulated_runs: counts.get().0,
-                reused_runs: counts.get().1,
-            };
-            keep_going(&msg)
+            keep_going(&population_progress(
+                gen.number,
+                gen.fitness,
+                gen.best,
+                gen.best_ever.1,
+                &gen.evaluations[gen.best],
+                decode(&gen.population[gen.best]).1,
+                counts.get(),
+            ))
         },
     )
     .ok_or(TrainError::ZeroBudget {
@@ -300,6 +354,104 @@ fn train_ga(
             opts.kb_id(),
             &ManualFlc::new(p, present),
             Some(&result.best),
+            opts.seed,
+            opts.params(),
+            summary.clone(),
+        )
+    };
+    Ok((kb, summary))
+}
+
+/// CMA-ES on the unit cube of the decoded parameters (the learning study's reference
+/// optimiser): ga-flc's four widths with every rule present, ga-anfis's two widths and 120
+/// coefficients, unquantised.
+fn train_cmaes(
+    opts: &TrainOptions,
+    set: &TrainingSet,
+    keep_going: &mut dyn FnMut(&TrainProgressMsg) -> bool,
+) -> Result<(KnowledgeBase, TrainingSummary), TrainError> {
+    let anchor = opts.model.accel_anchor;
+    let anfis_net = opts.approach == Approach::GaAnfis;
+    let decode = |x: &[f64]| -> (Controller, Memberships) {
+        if anfis_net {
+            let (v1, v2, _) = anfis::decode_unit(x);
+            (anfis::controller_unit(x), tsk_memberships(v1, v2))
+        } else {
+            let p = flc::decode_unit(x, anchor);
+            (
+                Controller::Flc(Box::new(ManualFlc::new(p, [true; 20]))),
+                mamdani_memberships(&p),
+            )
+        }
+    };
+    let dims = opts.cmaes_dimensions();
+    let start = match opts.init {
+        Init::Manual if anfis_net => anfis::manual_unit(),
+        Init::Manual => flc::manual_unit(),
+        Init::Random => {
+            use rand::{Rng, SeedableRng};
+            let mut rng =
+                rand_chacha::ChaCha8Rng::seed_from_u64(derive_seed(opts.cmaes.seed, 0x636d_6169));
+            (0..dims).map(|_| rng.random::<f64>()).collect()
+        }
+    };
+    let mut evaluator = Evaluator::new(set);
+    let counts = std::cell::Cell::new((0u64, 0u64));
+    let result = cmaes::run(
+        &opts.cmaes,
+        &start,
+        |points| {
+            let controllers: Vec<Controller> = points.iter().map(|x| decode(x).0).collect();
+            let stats = evaluator.evaluate(&controllers);
+            counts.set((evaluator.simulated, evaluator.reused));
+            stats
+                .iter()
+                .map(|s| {
+                    let a = Aggregate::of(set, s);
+                    (a.fitness, a)
+                })
+                .collect()
+        },
+        |gen| {
+            keep_going(&population_progress(
+                gen.number,
+                gen.fitness,
+                gen.best,
+                gen.best_ever.1,
+                &gen.evaluations[gen.best],
+                decode(&gen.points[gen.best]).1,
+                counts.get(),
+            ))
+        },
+    )
+    .ok_or(TrainError::ZeroBudget {
+        what: "CMA-ES evaluations",
+    })?;
+    let best = result.best_evaluation;
+    let summary = summary_of(
+        &best,
+        best.fitness,
+        result.generations_run,
+        result.best_generation,
+        counts.get(),
+    );
+    let kb = if anfis_net {
+        KnowledgeBase::takagi_sugeno_of(
+            opts.case,
+            opts.kb_id(),
+            anfis::decode_unit(&result.best),
+            None,
+            opts.seed,
+            opts.params(),
+            summary.clone(),
+        )
+    } else {
+        KnowledgeBase::mamdani(
+            Approach::GaFlc,
+            opts.case,
+            opts.kb_id(),
+            &ManualFlc::new(flc::decode_unit(&result.best, anchor), [true; 20]),
+            None,
             opts.seed,
             opts.params(),
             summary.clone(),
@@ -432,6 +584,115 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("not a finite number"), "{e}");
+    }
+
+    /// The kept knowledge base's controller, re-run on the training scenarios, gives the
+    /// recorded summary.
+    fn assert_summary_reproduces(t: &Trained, approach: Approach, scenarios: usize) {
+        let c =
+            t.kb.controller(approach, std::path::Path::new("kb.json"))
+                .unwrap();
+        let set = TrainingSet::new(
+            approach,
+            12,
+            scenarios,
+            ModelParams::default(),
+            FitnessKind::Eq20,
+        )
+        .unwrap();
+        let stats: Vec<_> = (0..scenarios)
+            .map(|i| fitness::RunStats::of(&set.run(i, &c), &set.robot))
+            .collect();
+        let agg = Aggregate::of(&set, &stats);
+        assert!((agg.fitness - t.summary.fitness).abs() < 1e-9);
+        assert!((agg.mean_travel_time_s - t.summary.mean_travel_time_s).abs() < 1e-9);
+    }
+
+    #[test]
+    fn manual_initialisation_starts_at_the_manual_string() {
+        for approach in [Approach::GaFlc, Approach::GaAnfis] {
+            let mut o = tiny(approach);
+            o.init = Init::Manual;
+            let (t, progress) = train_in_pool(&o, 2);
+            assert!(t.kb.id.contains("-im"), "{}", t.kb.id);
+            assert!(matches!(
+                t.kb.training.method,
+                Method::GeneticAlgorithm {
+                    init: Init::Manual,
+                    ..
+                }
+            ));
+            // The manual string is in the first population, so the first generation's best
+            // is at least as fit as it.
+            let manual = if approach == Approach::GaFlc {
+                flc::controller(&flc::manual_genome(), o.model.accel_anchor)
+            } else {
+                anfis::controller(&anfis::encode_unit(&anfis::manual_unit()))
+            };
+            let set = TrainingSet::new(approach, 12, 4, ModelParams::default(), FitnessKind::Eq20)
+                .unwrap();
+            let stats: Vec<_> = (0..4)
+                .map(|i| fitness::RunStats::of(&set.run(i, &manual), &set.robot))
+                .collect();
+            let manual_fitness = Aggregate::of(&set, &stats).fitness;
+            assert!(progress[0].best_fitness <= manual_fitness + 1e-12);
+            // ... and the population is not all random: a random start differs.
+            let (r, _) = train_in_pool(&tiny(approach), 2);
+            assert_ne!(r.kb.genome, t.kb.genome, "{approach}");
+            assert_summary_reproduces(&t, approach, 4);
+        }
+        let mut o = tiny(Approach::NnFlc);
+        o.init = Init::Manual;
+        assert!(matches!(
+            o.validate(),
+            Err(TrainError::NotForBackPropagation { .. })
+        ));
+    }
+
+    #[test]
+    fn cmaes_training_is_reproducible_and_keeps_real_values() {
+        for approach in [Approach::GaFlc, Approach::GaAnfis] {
+            let mut o = tiny(approach);
+            o.optimizer = Optimizer::Cmaes;
+            o.cmaes.evaluations = 30;
+            let (a, pa) = train_in_pool(&o, 1);
+            let (b, pb) = train_in_pool(&o, 2);
+            assert_eq!(a.kb.to_json().unwrap(), b.kb.to_json().unwrap());
+            assert_eq!(pa, pb);
+            let lambda = o.cmaes.lambda(o.cmaes_dimensions());
+            assert_eq!(pa.len(), 30usize.div_ceil(lambda));
+            assert_eq!(pa.len(), o.iterations());
+            assert!(!a.summary.interrupted);
+            assert!(
+                a.kb.genome.is_none() && a.kb.id.contains("cmaes30"),
+                "{}",
+                a.kb.id
+            );
+            assert!(
+                matches!(a.kb.training.method, Method::Cmaes { dimensions, .. }
+                if dimensions == o.cmaes_dimensions())
+            );
+            // Best-ever never gets worse and ends at the kept fitness.
+            for w in pa.windows(2) {
+                assert!(w[1].best_ever_fitness <= w[0].best_ever_fitness);
+            }
+            assert_eq!(pa.last().unwrap().best_ever_fitness, a.summary.fitness);
+            let text = a.kb.to_json().unwrap();
+            let back: KnowledgeBase = serde_json::from_str(&text).unwrap();
+            assert_eq!(back, a.kb);
+            assert_summary_reproduces(&back_trained(back, &a), approach, 4);
+        }
+        let mut o = tiny(Approach::GaAnfis);
+        o.optimizer = Optimizer::Cmaes;
+        o.cmaes.sigma0 = 0.0;
+        assert!(matches!(o.validate(), Err(TrainError::BadSigma { .. })));
+    }
+
+    fn back_trained(kb: KnowledgeBase, t: &Trained) -> Trained {
+        Trained {
+            kb,
+            summary: t.summary.clone(),
+        }
     }
 
     #[test]

@@ -2,11 +2,12 @@
 //! model the training runs run under, the objective; validation, the knowledge base's id and
 //! the recorded parameters.
 
+use super::cmaes::{CmaesParams, SIGMA0};
 use super::fitness::{
     CONFLICT_PENALTY, DEVIATION_SCALE_DEG, EARLY_END_PENALTY, FAILURE_PENALTY_S, INFEASIBLE_PENALTY,
 };
 use super::ga::GaParams;
-use super::messages::{FitnessKind, Method, TrainConfigMsg, TrainingParams};
+use super::messages::{FitnessKind, Init, Method, TrainConfigMsg, TrainingParams};
 use super::{anfis, bp, flc, TrainError};
 use crate::control::Approach;
 use crate::frame::FORMAT_VERSION;
@@ -33,6 +34,24 @@ pub struct TrainOptions {
     /// Eq. 20's penalty per step not completed by a run that ends before G (default: 200,
     /// revision 2; 0 gives revision 1's literal Eq. 20).
     pub early_end_penalty: f64,
+    /// Where the search starts (default: random, the paper's; nn-flc always starts at the
+    /// manual FLC).
+    pub init: Init,
+    /// The optimiser of ga-flc and ga-anfis (default: the paper's GA).
+    pub optimizer: Optimizer,
+    /// CMA-ES's budget and parameters (with `Optimizer::Cmaes`; default: as many
+    /// evaluations as the approach's paper GA budget, population x generations).
+    pub cmaes: CmaesParams,
+}
+
+/// The optimiser of the GA-tuned approaches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Optimizer {
+    /// The paper's binary GA over the string.
+    #[default]
+    Ga,
+    /// CMA-ES over the decoded real-valued parameters (the learning study's reference).
+    Cmaes,
 }
 
 impl TrainOptions {
@@ -61,6 +80,23 @@ impl TrainOptions {
             model: ModelParams::default(),
             fitness: FitnessKind::Eq20,
             early_end_penalty: EARLY_END_PENALTY,
+            init: Init::Random,
+            optimizer: Optimizer::Ga,
+            cmaes: CmaesParams {
+                evaluations: ga.population * ga.generations,
+                population: 0,
+                sigma0: SIGMA0,
+                seed,
+            },
+        }
+    }
+
+    /// The number of real-valued parameters CMA-ES searches (0 for nn-flc).
+    pub fn cmaes_dimensions(&self) -> usize {
+        match self.approach {
+            Approach::GaAnfis => anfis::REAL_PARAMS,
+            Approach::GaFlc => flc::REAL_PARAMS,
+            _ => 0,
         }
     }
 
@@ -96,15 +132,36 @@ impl TrainOptions {
             }
             a => return Err(TrainError::NotLearned { approach: a }),
         }
+        if self.approach == Approach::NnFlc {
+            if self.init != Init::Random {
+                return Err(TrainError::NotForBackPropagation { what: "--init" });
+            }
+            if self.optimizer != Optimizer::Ga {
+                return Err(TrainError::NotForBackPropagation {
+                    what: "--optimizer",
+                });
+            }
+        }
+        if self.optimizer == Optimizer::Cmaes {
+            if self.cmaes.evaluations == 0 {
+                return Err(TrainError::ZeroBudget {
+                    what: "CMA-ES evaluations",
+                });
+            }
+            let s = self.cmaes.sigma0;
+            if !(s.is_finite() && s > 0.0 && s <= 1.0) {
+                return Err(TrainError::BadSigma { value: s });
+            }
+        }
         if self.scenarios == 0 {
             return Err(TrainError::ZeroBudget {
                 what: "training scenarios",
             });
         }
-        if self.scenarios > crate::world::TRAINING_SCENARIOS as usize {
+        if self.scenarios > crate::world::MAX_TRAINING_SCENARIOS as usize {
             return Err(TrainError::BadScenarioCount {
                 count: self.scenarios,
-                max: crate::world::TRAINING_SCENARIOS as usize,
+                max: crate::world::MAX_TRAINING_SCENARIOS as usize,
             });
         }
         Ok(())
@@ -112,9 +169,14 @@ impl TrainOptions {
 
     /// The knowledge base's id, e.g. `ga-anfis-n16-s1-p180g190`.
     pub fn kb_id(&self) -> String {
-        let budget = match self.approach {
-            Approach::NnFlc => format!("e{}", self.bp.epochs),
-            _ => format!("p{}g{}", self.ga.population, self.ga.generations),
+        let budget = match (self.approach, self.optimizer) {
+            (Approach::NnFlc, _) => format!("e{}", self.bp.epochs),
+            (_, Optimizer::Ga) => format!("p{}g{}", self.ga.population, self.ga.generations),
+            (_, Optimizer::Cmaes) => format!("cmaes{}", self.cmaes.evaluations),
+        };
+        let init = match self.init {
+            Init::Random => "",
+            Init::Manual => "-im",
         };
         let scen = if self.scenarios == crate::world::TRAINING_SCENARIOS as usize {
             String::new()
@@ -126,7 +188,7 @@ impl TrainOptions {
             FitnessKind::TravelTime => "-tt",
         };
         format!(
-            "{}-n{}-s{}-{budget}{scen}{fit}",
+            "{}-n{}-s{}-{budget}{init}{scen}{fit}",
             self.approach, self.case, self.seed
         )
     }
@@ -134,6 +196,15 @@ impl TrainOptions {
     /// The training parameters as recorded.
     pub fn params(&self) -> TrainingParams {
         let method = match self.approach {
+            Approach::GaFlc | Approach::GaAnfis if self.optimizer == Optimizer::Cmaes => {
+                Method::Cmaes {
+                    evaluations: self.cmaes.evaluations,
+                    population: self.cmaes.lambda(self.cmaes_dimensions()),
+                    sigma0: self.cmaes.sigma0,
+                    dimensions: self.cmaes_dimensions(),
+                    init: self.init,
+                }
+            }
             Approach::NnFlc => Method::BackPropagation {
                 epochs: self.bp.epochs,
                 learning_rate: self.bp.learning_rate,
@@ -148,6 +219,7 @@ impl TrainOptions {
                 } else {
                     flc::FLC_BITS
                 },
+                init: self.init,
             },
         };
         TrainingParams {
@@ -181,9 +253,13 @@ impl TrainOptions {
 
     /// Iterations the run will take (for progress bars).
     pub fn iterations(&self) -> usize {
-        match self.approach {
-            Approach::NnFlc => self.bp.epochs,
-            _ => self.ga.generations,
+        match (self.approach, self.optimizer) {
+            (Approach::NnFlc, _) => self.bp.epochs,
+            (_, Optimizer::Ga) => self.ga.generations,
+            (_, Optimizer::Cmaes) => {
+                let lambda = self.cmaes.lambda(self.cmaes_dimensions()).max(2);
+                self.cmaes.evaluations.div_ceil(lambda)
+            }
         }
     }
 }

@@ -19,6 +19,8 @@ pub const MAX_OBSTACLES: usize = 64;
 pub const TEST_SEED_BASE: u64 = 1_000_000;
 /// Number of training scenarios per case (paper: 100).
 pub const TRAINING_SCENARIOS: u64 = 100;
+/// Most training scenarios a training may use (seeds 0..MAX, far below the test seeds).
+pub const MAX_TRAINING_SCENARIOS: u64 = 10_000;
 /// Number of test scenarios per case (paper: 20).
 pub const TEST_SCENARIOS: u64 = 20;
 
