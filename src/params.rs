@@ -246,13 +246,41 @@ pub struct ModelParams {
     pub contacts: ContactPolicy,
     /// Approach 7, the velocity-obstacle planner (not in the paper; missing in recordings
     /// made before it existed, which read with its defaults).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "learned_context")]
     pub velocity_obstacle: VoParams,
     /// The world the scenarios are drawn from: the obstacle generator's parameters (SPEC 2;
     /// missing in recordings of formats 1 and 2 and in older knowledge bases, which were all
     /// made in the default world).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "default_world_in_learned_context")]
     pub world: WorldParams,
+}
+
+thread_local! {
+    /// Set while a knowledge base's training model is written ([`serialize_learned`]).
+    static LEARNED_CONTEXT: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn learned_context<T>(_: &T) -> bool {
+    LEARNED_CONTEXT.with(|c| c.get())
+}
+
+fn default_world_in_learned_context(w: &WorldParams) -> bool {
+    learned_context(w) && *w == WorldParams::default()
+}
+
+/// Writes the model options a learned approach depends on: without Approach 7's options,
+/// which no learned approach uses, and without the world when it is the default one (which
+/// is what a reader fills in), so that a knowledge base written today has the bytes of one
+/// written before those options existed. The field order is the struct's, as everywhere.
+pub fn serialize_learned<S: serde::Serializer>(m: &ModelParams, s: S) -> Result<S::Ok, S::Error> {
+    struct Reset(bool);
+    impl Drop for Reset {
+        fn drop(&mut self) {
+            LEARNED_CONTEXT.with(|c| c.set(self.0));
+        }
+    }
+    let _reset = Reset(LEARNED_CONTEXT.with(|c| c.replace(true)));
+    m.serialize(s)
 }
 
 /// The random obstacle generator's parameters (our choice, SPEC 2: the paper gives no

@@ -90,8 +90,13 @@ pub struct TrainingParams {
     #[serde(default)]
     pub early_end_penalty: f64,
     /// The model the training runs ran under (missing in version-1 knowledge bases, which
-    /// ran revision 1's model).
-    #[serde(default = "ModelParams::revision1")]
+    /// ran revision 1's model). Written without Approach 7's options, which no learned
+    /// approach uses, and without the world when it is the default one, so that a retrain
+    /// reproduces a knowledge base written before those options existed byte for byte.
+    #[serde(
+        default = "ModelParams::revision1",
+        serialize_with = "crate::params::serialize_learned"
+    )]
     pub model: ModelParams,
 }
 

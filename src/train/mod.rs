@@ -696,6 +696,33 @@ mod tests {
     }
 
     #[test]
+    fn a_retrain_reproduces_the_shipped_knowledge_base_byte_for_byte() {
+        // nn-flc N = 4 at the paper's budget (the cheapest shipped training): any drift in
+        // what a knowledge base records (new model options, field order, number format)
+        // shows here.
+        let opts = TrainOptions::paper(Approach::NnFlc, 4, 1);
+        let (t, _) = train_in_pool(&opts, 2);
+        let shipped = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/kb/nn-flc-n4.json"),
+        )
+        .unwrap();
+        assert_eq!(t.kb.to_json().unwrap(), shipped);
+    }
+
+    #[test]
+    fn a_knowledge_base_records_the_world_only_when_it_is_not_the_default() {
+        let mut opts = tiny(Approach::NnFlc);
+        let text = serde_json::to_string(&opts.params()).unwrap();
+        assert!(!text.contains("velocity_obstacle") && !text.contains("\"world\""));
+        opts.model.world.obstacle_gap_m = 0.2;
+        let params = opts.params();
+        let text = serde_json::to_string(&params).unwrap();
+        assert!(text.contains("\"world\"") && !text.contains("velocity_obstacle"));
+        let back: TrainingParams = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, params);
+    }
+
+    #[test]
     fn zero_budgets_are_rejected() {
         let mut o = tiny(Approach::GaFlc);
         o.ga.generations = 0;
