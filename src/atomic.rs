@@ -1,6 +1,13 @@
 //! Atomic file output, the one way navrec writes a file: a temporary file in the destination's
 //! folder, fsynced, renamed over the destination, then the folder fsynced. A reader (or a
 //! crash, or Ctrl-C) sees either the old file or the complete new one, never half of one.
+//!
+//! What is not a regular file is never replaced: a symbolic link is written through (the
+//! temporary file goes next to the link's final target, which is replaced), and a FIFO, a
+//! character device or `-` (standard output) is written directly as a stream, a failed write
+//! reported (`/dev/full`: "No space left on device"). A writer that needs to seek asks
+//! [`TempFile::is_stream`]. Stale temporary files of processes that are gone (a `kill -9`)
+//! are removed from a folder the first time this process writes into it.
 
 use std::fs::File;
 use std::io::Write;
@@ -32,6 +39,82 @@ pub struct TempFile {
     tmp: PathBuf,
     dest: PathBuf,
     done: bool,
+    target: Target,
+}
+
+/// Where the bytes go.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Target {
+    /// A temporary file renamed over the destination (a regular file or a new path).
+    Replace,
+    /// The destination itself, written as a stream (a FIFO, a character device, a socket).
+    Stream,
+    /// Standard output (`-`).
+    Stdout,
+}
+
+/// The path that names standard output.
+pub const STDOUT: &str = "-";
+
+/// Follows symbolic links to the final target (which need not exist yet).
+fn resolve_links(path: &Path) -> std::io::Result<PathBuf> {
+    let mut p = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let to = std::fs::read_link(&p)?;
+                p = if to.is_absolute() {
+                    to
+                } else {
+                    dir_of(&p).join(to)
+                };
+            }
+            _ => return Ok(p),
+        }
+    }
+    Err(std::io::Error::other("too many levels of symbolic links"))
+}
+
+/// Removes `.<name>.<pid>.<n>.partial*` files in `dir` whose process is gone, once per
+/// folder and process (Linux: a process is alive while /proc/<pid> exists; elsewhere
+/// nothing is removed).
+fn remove_stale_partials(dir: &Path) {
+    use std::collections::HashSet;
+    use std::sync::Mutex;
+    static CLEANED: Mutex<Option<HashSet<PathBuf>>> = Mutex::new(None);
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let key = dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf());
+    {
+        let mut g = CLEANED.lock().unwrap_or_else(|e| e.into_inner());
+        if !g.get_or_insert_with(HashSet::new).insert(key) {
+            return;
+        }
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let me = std::process::id();
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        if let Some(pid) = partial_pid(&name) {
+            if pid != me && !Path::new(&format!("/proc/{pid}")).exists() {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
+
+/// The process id in a temporary file's name `.<name>.<pid>.<n>.partial[.<ext>]`.
+fn partial_pid(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix('.')?;
+    let at = rest.rfind(".partial")?;
+    let mut parts = rest[..at].rsplitn(3, '.');
+    let _n: u64 = parts.next()?.parse().ok()?;
+    let pid = parts.next()?.parse().ok()?;
+    parts.next().filter(|n| !n.is_empty())?;
+    Some(pid)
 }
 
 fn dir_of(path: &Path) -> PathBuf {
@@ -57,6 +140,32 @@ impl TempFile {
     fn reserve(dest: &Path, keep_extension: bool) -> Result<Self, WriteError> {
         static COUNTER: AtomicU64 = AtomicU64::new(0);
         let err = |kind, msg: String| WriteError::new(dest, std::io::Error::new(kind, msg));
+        if dest.as_os_str() == STDOUT {
+            return Ok(Self {
+                tmp: PathBuf::from("/dev/stdout"),
+                dest: dest.to_path_buf(),
+                done: false,
+                target: Target::Stdout,
+            });
+        }
+        let dest = &resolve_links(dest).map_err(|e| WriteError::new(dest, e))?;
+        match std::fs::metadata(dest) {
+            Ok(m) if m.is_dir() => {
+                return Err(err(
+                    std::io::ErrorKind::IsADirectory,
+                    "the output path is a directory".into(),
+                ))
+            }
+            Ok(m) if !m.is_file() => {
+                return Ok(Self {
+                    tmp: dest.clone(),
+                    dest: dest.clone(),
+                    done: false,
+                    target: Target::Stream,
+                })
+            }
+            _ => {}
+        }
         let dir = dir_of(dest);
         if !dir.is_dir() {
             return Err(err(
@@ -64,12 +173,7 @@ impl TempFile {
                 format!("directory {} does not exist", dir.display()),
             ));
         }
-        if dest.is_dir() {
-            return Err(err(
-                std::io::ErrorKind::IsADirectory,
-                "the output path is a directory".into(),
-            ));
-        }
+        remove_stale_partials(&dir);
         let name = dest
             .file_name()
             .map(|n| n.to_string_lossy().to_string())
@@ -85,7 +189,14 @@ impl TempFile {
             tmp,
             dest: dest.to_path_buf(),
             done: false,
+            target: Target::Replace,
         })
+    }
+
+    /// Whether the output is a stream (a FIFO, a device, standard output), which cannot seek
+    /// and is written in place.
+    pub fn is_stream(&self) -> bool {
+        self.target != Target::Replace
     }
 
     /// The temporary path to write to.
@@ -98,13 +209,26 @@ impl TempFile {
         &self.dest
     }
 
-    /// Creates (truncates) the temporary file.
+    /// Creates (truncates) the temporary file, or opens the stream.
     pub fn create(&self) -> Result<File, WriteError> {
-        File::create(&self.tmp).map_err(|e| WriteError::new(&self.tmp, e))
+        let e = |e| WriteError::new(&self.dest, e);
+        match self.target {
+            Target::Replace => File::create(&self.tmp).map_err(|e| WriteError::new(&self.tmp, e)),
+            Target::Stream => std::fs::OpenOptions::new()
+                .write(true)
+                .open(&self.dest)
+                .map_err(e),
+            Target::Stdout => stdout_file().map_err(e),
+        }
     }
 
-    /// Fsyncs the temporary file, renames it over the destination and fsyncs the folder.
+    /// Fsyncs the temporary file, renames it over the destination and fsyncs the folder (a
+    /// stream: nothing more to do once written and flushed).
     pub fn commit(mut self) -> Result<PathBuf, WriteError> {
+        if self.is_stream() {
+            self.done = true;
+            return Ok(self.dest.clone());
+        }
         sync_file(&self.tmp)?;
         std::fs::rename(&self.tmp, &self.dest).map_err(|e| WriteError::new(&self.dest, e))?;
         self.done = true;
@@ -114,9 +238,23 @@ impl TempFile {
     }
 }
 
+/// Standard output as a file (the same open file, so `>>` and pipes behave).
+#[cfg(unix)]
+fn stdout_file() -> std::io::Result<File> {
+    use std::os::fd::AsFd;
+    Ok(File::from(std::io::stdout().as_fd().try_clone_to_owned()?))
+}
+
+#[cfg(not(unix))]
+fn stdout_file() -> std::io::Result<File> {
+    Err(std::io::Error::other(
+        "writing to standard output (-) needs a Unix system",
+    ))
+}
+
 impl Drop for TempFile {
     fn drop(&mut self) {
-        if !self.done {
+        if !self.done && self.target == Target::Replace {
             let _ = std::fs::remove_file(&self.tmp);
             crate::interrupt::unregister_temp(&self.tmp);
         }
@@ -170,7 +308,7 @@ where
 {
     let t = TempFile::new_keeping_extension(path)?;
     let v = produce(t.path()).map_err(Into::into)?;
-    if !t.path().is_file() {
+    if !t.is_stream() && !t.path().is_file() {
         anyhow::bail!("{} was not written", path.display());
     }
     t.commit()?;
@@ -181,7 +319,7 @@ where
 /// the destinations are replaced together (a failure part-way is reported, naming what was
 /// already replaced).
 pub fn commit_all(files: Vec<TempFile>) -> Result<Vec<PathBuf>, WriteError> {
-    for t in &files {
+    for t in files.iter().filter(|t| !t.is_stream()) {
         sync_file(&t.tmp)?;
     }
     let mut done = Vec::new();
@@ -231,6 +369,84 @@ mod tests {
         assert!(r.is_err());
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
         assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn a_symlink_is_written_through_to_its_target() {
+        let d = tempfile::tempdir().unwrap();
+        let target = d.path().join("sub/real.txt");
+        std::fs::create_dir(d.path().join("sub")).unwrap();
+        std::fs::write(&target, b"old").unwrap();
+        let link = d.path().join("link.txt");
+        std::os::unix::fs::symlink("sub/real.txt", &link).unwrap();
+        write(&link, b"new").unwrap();
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(std::fs::read(&target).unwrap(), b"new");
+        // A dangling link creates its target.
+        let dangling = d.path().join("dangling.txt");
+        std::os::unix::fs::symlink("sub/new.txt", &dangling).unwrap();
+        write(&dangling, b"x").unwrap();
+        assert_eq!(std::fs::read(d.path().join("sub/new.txt")).unwrap(), b"x");
+        assert!(std::fs::symlink_metadata(&dangling)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+    }
+
+    #[test]
+    fn a_fifo_is_written_as_a_stream_and_stays_a_fifo() {
+        let d = tempfile::tempdir().unwrap();
+        let fifo = d.path().join("pipe");
+        let ok = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap();
+        assert!(ok.success());
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read(fifo).unwrap())
+        };
+        write(&fifo, b"through the pipe").unwrap();
+        assert_eq!(reader.join().unwrap(), b"through the pipe");
+        use std::os::unix::fs::FileTypeExt;
+        assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn a_full_device_is_an_error_and_is_not_replaced() {
+        let e = write(Path::new("/dev/full"), &[0u8; 100_000]).unwrap_err();
+        assert!(e.to_string().contains("No space left"), "{e}");
+        use std::os::unix::fs::FileTypeExt;
+        assert!(std::fs::metadata("/dev/full")
+            .unwrap()
+            .file_type()
+            .is_char_device());
+    }
+
+    #[test]
+    fn stale_partials_of_dead_processes_are_removed() {
+        let d = tempfile::tempdir().unwrap();
+        // pid 4194304 is above Linux's pid_max, so never a live process.
+        let dead = d.path().join(".a.mcap.4194304.0.partial");
+        let dead_ext = d.path().join(".b.png.4194304.3.partial.png");
+        let mine = d
+            .path()
+            .join(format!(".c.{}.9.partial", std::process::id()));
+        let other = d.path().join(".notes.partial");
+        for p in [&dead, &dead_ext, &mine, &other] {
+            std::fs::write(p, b"x").unwrap();
+        }
+        write(&d.path().join("out.txt"), b"y").unwrap();
+        assert!(!dead.exists() && !dead_ext.exists());
+        assert!(mine.exists() && other.exists());
+        assert_eq!(partial_pid(".a.mcap.12.0.partial"), Some(12));
+        assert_eq!(partial_pid(".x.12.0.partial.rrd"), Some(12));
+        assert_eq!(partial_pid(".12.0.partial"), None);
+        assert_eq!(partial_pid("a.12.0.partial"), None);
     }
 
     #[test]

@@ -31,7 +31,7 @@ pub struct Args {
     /// Knowledge base of a learned approach (default: the shipped one for N).
     #[arg(long)]
     pub kb: Option<PathBuf>,
-    /// Output file (default: recordings/<approach>-n<N>-s<seed>.mcap).
+    /// Output file, or - for standard output (default: recordings/<approach>-n<N>-s<seed>.mcap).
     #[arg(long, short = 'o')]
     pub output: Option<PathBuf>,
     /// Record decision CPU times as 0, so that equal runs give byte-identical files.
@@ -126,6 +126,16 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     };
     let summary = crate::record::record_run(&setup, &path)
         .with_context(|| format!("cannot record {}", path.display()))?;
+    // With `-o -` the recording is standard output: the summary goes to standard error.
+    let to_stdout = path.as_os_str() == crate::atomic::STDOUT;
+    let out = |text: &str| -> anyhow::Result<()> {
+        if to_stdout {
+            eprint!("{text}");
+            Ok(())
+        } else {
+            out(text)
+        }
+    };
     if a.json {
         let v = serde_json::json!({
             "approach": a.approach.name(),

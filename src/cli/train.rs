@@ -73,6 +73,9 @@ pub use crate::experiment::training::recording_path;
 
 /// The training options of the arguments.
 pub fn options(a: &Args) -> anyhow::Result<TrainOptions> {
+    if a.output.as_deref() == Some(std::path::Path::new(crate::atomic::STDOUT)) {
+        bail!("-o - is not possible for train: it writes two files, the knowledge base and its training recording <KB>.train.mcap next to it");
+    }
     if !a.approach.is_learned() {
         bail!(
             "approach {} is not trained; train nn-flc, ga-flc or ga-anfis",

@@ -12,6 +12,47 @@ use super::{RecordingError, PROFILE};
 use crate::atomic::TempFile;
 use crate::frame::{schemas, Frame, FrameSink};
 
+/// The writer's output: a seekable file, or a stream (a FIFO, a device, standard output)
+/// that the MCAP writer only asks for its position (with seeking disabled).
+enum Out {
+    File(BufWriter<File>),
+    Stream(mcap::write::NoSeek<BufWriter<File>>),
+}
+
+impl std::io::Write for Out {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self {
+            Out::File(f) => f.write(buf),
+            Out::Stream(s) => s.write(buf),
+        }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Out::File(f) => f.flush(),
+            Out::Stream(s) => s.flush(),
+        }
+    }
+}
+
+impl std::io::Seek for Out {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        match self {
+            Out::File(f) => f.seek(pos),
+            Out::Stream(s) => s.seek(pos),
+        }
+    }
+}
+
+impl Out {
+    fn into_file(self) -> Result<File, std::io::Error> {
+        let buf = match self {
+            Out::File(f) => f,
+            Out::Stream(s) => s.into_inner(),
+        };
+        buf.into_inner().map_err(|e| e.into_error())
+    }
+}
+
 /// A topic to declare: name, schema name, JSON Schema.
 pub struct TopicSpec {
     pub topic: String,
@@ -24,7 +65,7 @@ pub struct TopicSpec {
 /// file alone. A process killed while writing leaves the partial file, whose complete chunks
 /// `navrec recover` keeps (see [`McapWriter::flush`]).
 pub struct McapWriter {
-    writer: Option<mcap::Writer<BufWriter<File>>>,
+    writer: Option<mcap::Writer<Out>>,
     channels: BTreeMap<String, u16>,
     sequence: u32,
     tmp: Option<TempFile>,
@@ -56,7 +97,13 @@ impl McapWriter {
             tmp: Some(tmp),
             path: path.to_path_buf(),
         };
-        w.writer = Some(write_options().create(BufWriter::new(file))?);
+        let stream = w.tmp.as_ref().is_some_and(TempFile::is_stream);
+        let out = if stream {
+            Out::Stream(mcap::write::NoSeek::new(BufWriter::new(file)))
+        } else {
+            Out::File(BufWriter::new(file))
+        };
+        w.writer = Some(write_options().disable_seeking(stream).create(out)?);
         for t in topics {
             w.declare(&t.topic, &t.schema_name, &serde_json::to_vec(&t.schema)?)?;
         }
@@ -158,11 +205,12 @@ impl McapWriter {
         let tmp = self.tmp.take();
         if let (Some(mut w), Some(tmp)) = (self.writer.take(), tmp) {
             w.finish()?;
-            let buf = w.into_inner();
-            buf.into_inner().map_err(|e| RecordingError::Io {
-                path: tmp.path().to_path_buf(),
-                source: e.into_error(),
-            })?;
+            w.into_inner()
+                .into_file()
+                .map_err(|source| RecordingError::Io {
+                    path: tmp.path().to_path_buf(),
+                    source,
+                })?;
             tmp.commit().map_err(|e| RecordingError::Io {
                 path: e.path,
                 source: e.source,
