@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::{Plan, MANIFEST};
@@ -241,23 +242,46 @@ fn file_name(p: &Path) -> String {
         .unwrap_or_default()
 }
 
+/// Reads every run recording of `files` (in parallel on the current rayon pool), each
+/// readable one handed to `keep` as soon as it is read so that only what `keep` returns is
+/// held; results in the order of `files`. The recordings that cannot be read are returned
+/// with the reason (`file` as `name` gives it), as `report` and `export` list them.
+pub fn read_readable<T: Send>(
+    files: &[PathBuf],
+    name: impl Fn(&Path) -> String + Sync,
+    keep: impl Fn(Recording) -> T + Sync,
+) -> (Vec<T>, Vec<Skipped>) {
+    let read: Vec<Result<T, Skipped>> = files
+        .par_iter()
+        .map(|f| {
+            Recording::read(f).map(&keep).map_err(|e| Skipped {
+                file: name(f),
+                reason: e.to_string(),
+            })
+        })
+        .collect();
+    let mut kept = Vec::with_capacity(read.len());
+    let mut skipped = Vec::new();
+    for r in read {
+        match r {
+            Ok(t) => kept.push(t),
+            Err(s) => skipped.push(s),
+        }
+    }
+    (kept, skipped)
+}
+
 /// Reads every recording; those that cannot be read, and second copies of a run, are
 /// returned with the reason. Readable recordings of different configurations are an error.
 fn read_all(files: &[PathBuf]) -> anyhow::Result<(Vec<Recording>, Vec<Skipped>)> {
-    let mut recs: Vec<Recording> = Vec::with_capacity(files.len());
-    let mut skipped = Vec::new();
+    let (read, mut skipped) = read_readable(files, file_name, |r| r);
+    let mut recs: Vec<Recording> = Vec::with_capacity(read.len());
     let mut seen: BTreeMap<(String, String), String> = BTreeMap::new();
-    for f in files {
+    for r in read {
+        let f = &r.path;
         let skip = |reason: String| Skipped {
             file: file_name(f),
             reason,
-        };
-        let r = match Recording::read(f) {
-            Ok(r) => r,
-            Err(e) => {
-                skipped.push(skip(e.to_string()));
-                continue;
-            }
         };
         // Same format version and the same robot and model parameters everywhere: a table
         // over mixed configurations would compare unlike runs, so that is an error.
@@ -295,6 +319,8 @@ fn read_all(files: &[PathBuf]) -> anyhow::Result<(Vec<Recording>, Vec<Skipped>)>
         seen.insert(key, file_name(f));
         recs.push(r);
     }
+    // In file order (the files are sorted), unreadable and second copies together.
+    skipped.sort_by(|a, b| a.file.cmp(&b.file));
     Ok((recs, skipped))
 }
 
@@ -334,6 +360,55 @@ pub fn recordings_in(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     Ok(v)
 }
 
+/// One recording reduced to its row of the report (`time_limit_s`: the time a failed run
+/// counts as, the paper's view).
+pub fn run_row(r: &Recording, time_limit_s: f64) -> RunRow {
+    let s = &r.summary;
+    let failure = match (s.outcome, &s.collision) {
+        (Outcome::Reached, _) => String::new(),
+        (Outcome::Timeout, _) => "timeout".into(),
+        (Outcome::Collision, Some(c)) if c.from_behind || !c.robot_moving => {
+            "collision_from_behind".into()
+        }
+        (Outcome::Collision, _) => "collision".into(),
+    };
+    let all_view = all_contacts_view(r, &failure);
+    RunRow {
+        file: file_name(&r.path),
+        approach: r.config.approach.clone(),
+        // From the name (the reader checked that the recorded number matches it).
+        approach_number: Approach::ALL
+            .iter()
+            .find(|a| a.name() == r.config.approach)
+            .map_or(r.config.approach_number, |a| a.number()),
+        obstacles: r.config.obstacles,
+        seed: r.config.seed,
+        outcome: s.outcome,
+        travel_time_s: s.travel_time_s,
+        time_with_failures_s: if s.outcome == Outcome::Reached {
+            s.travel_time_s
+        } else {
+            time_limit_s
+        },
+        failure,
+        steps: s.steps,
+        stalls: s.stalls,
+        deadlocks: s.deadlocks,
+        ignored_contacts: s.ignored_contacts,
+        path_length_m: s.path_length_m,
+        all_outcome: all_view.0,
+        all_failure: all_view.1,
+        all_time_with_failures_s: if all_view.0 == Outcome::Reached {
+            s.travel_time_s
+        } else {
+            time_limit_s
+        },
+        unforeseen_bounce: s.collision.as_ref().is_some_and(|c| c.unforeseen_bounce),
+        kb_fitness: r.config.kb_fitness.clone(),
+        cpu_ns: r.decisions.iter().map(|d| d.cpu_time_ns).collect(),
+    }
+}
+
 /// Builds the report from the recordings in `dir`.
 pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
     let files = recordings_in(dir)?;
@@ -366,55 +441,7 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
         })
         .collect();
     let time_limit = first.config.model.time_limit(&first.config.robot);
-    let runs: Vec<RunRow> = recs
-        .iter()
-        .map(|r| {
-            let s = &r.summary;
-            let failure = match (s.outcome, &s.collision) {
-                (Outcome::Reached, _) => String::new(),
-                (Outcome::Timeout, _) => "timeout".into(),
-                (Outcome::Collision, Some(c)) if c.from_behind || !c.robot_moving => {
-                    "collision_from_behind".into()
-                }
-                (Outcome::Collision, _) => "collision".into(),
-            };
-            let all_view = all_contacts_view(r, &failure);
-            RunRow {
-                file: file_name(&r.path),
-                approach: r.config.approach.clone(),
-                // From the name (the reader checked that the recorded number matches it).
-                approach_number: Approach::ALL
-                    .iter()
-                    .find(|a| a.name() == r.config.approach)
-                    .map_or(r.config.approach_number, |a| a.number()),
-                obstacles: r.config.obstacles,
-                seed: r.config.seed,
-                outcome: s.outcome,
-                travel_time_s: s.travel_time_s,
-                time_with_failures_s: if s.outcome == Outcome::Reached {
-                    s.travel_time_s
-                } else {
-                    time_limit
-                },
-                failure,
-                steps: s.steps,
-                stalls: s.stalls,
-                deadlocks: s.deadlocks,
-                ignored_contacts: s.ignored_contacts,
-                path_length_m: s.path_length_m,
-                all_outcome: all_view.0,
-                all_failure: all_view.1,
-                all_time_with_failures_s: if all_view.0 == Outcome::Reached {
-                    s.travel_time_s
-                } else {
-                    time_limit
-                },
-                unforeseen_bounce: s.collision.as_ref().is_some_and(|c| c.unforeseen_bounce),
-                kb_fitness: r.config.kb_fitness.clone(),
-                cpu_ns: r.decisions.iter().map(|d| d.cpu_time_ns).collect(),
-            }
-        })
-        .collect();
+    let runs: Vec<RunRow> = recs.iter().map(|r| run_row(r, time_limit)).collect();
     let mut groups: BTreeMap<(usize, u8), Vec<&RunRow>> = BTreeMap::new();
     for r in &runs {
         groups
