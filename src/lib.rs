@@ -15,6 +15,7 @@ pub mod bench;
 pub mod cli;
 pub mod control;
 pub mod experiment;
+pub mod export;
 pub mod frame;
 pub mod fuzzy;
 pub mod interrupt;

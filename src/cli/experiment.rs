@@ -280,9 +280,7 @@ fn summarise(r: &report::Report) -> anyhow::Result<()> {
 
 pub fn report(a: ReportArgs) -> anyhow::Result<Status> {
     let r = report::write(&a.dir)?;
-    for k in &r.skipped {
-        eprintln!("left out {}: {}", k.file, k.reason);
-    }
+    super::print_left_out(&r.skipped);
     for w in &r.warnings {
         eprintln!("warning: {w}");
     }

@@ -6,6 +6,7 @@ mod bench;
 mod diff;
 mod experiment;
 mod explain;
+mod export;
 mod fuzzy;
 mod golden;
 mod inspect;
@@ -54,6 +55,9 @@ pub enum Command {
     Experiment(experiment::ExperimentArgs),
     /// Write the report (Table 2, CSVs, plots) of a directory of recordings.
     Report(experiment::ReportArgs),
+    /// Write recordings as four tables (runs, decisions, constraints, events) in Parquet or
+    /// CSV, for pandas and polars.
+    Export(export::Args),
     /// A small experiment on built-in defaults (N = 8, 5 scenarios, the six approaches and A7), its
     /// report and a guide to what to run next.
     Demo(experiment::DemoArgs),
@@ -97,6 +101,13 @@ pub fn read_recording(path: &std::path::Path) -> anyhow::Result<crate::record::R
 pub fn print_warnings(r: &crate::record::Recording) {
     for w in &r.warnings {
         eprintln!("warning: {}: {w}", r.path.display());
+    }
+}
+
+/// Lists on stderr the recordings a command left out, and why.
+pub fn print_left_out(skipped: &[crate::experiment::report::Skipped]) {
+    for k in skipped {
+        eprintln!("left out {}: {}", k.file, k.reason);
     }
 }
 
@@ -156,6 +167,7 @@ pub fn main() -> ExitCode {
         Command::Schemas(a) => schemas::run(a),
         Command::Experiment(a) => experiment::experiment(a),
         Command::Report(a) => experiment::report(a),
+        Command::Export(a) => export::run(a),
         Command::Demo(a) => experiment::demo(a),
         Command::Diff(a) => diff::run(a),
         Command::Explain(a) => explain::run(a),
