@@ -7,20 +7,6 @@ use common::*;
 use navrec::frame::Outcome;
 use navrec::record::Recording;
 
-fn small_experiment(dir: &std::path::Path) -> std::process::Output {
-    navrec(&[
-        "experiment",
-        "-n",
-        "4,8",
-        "--test",
-        "3",
-        "--approaches",
-        "default,flc,potential-field",
-        "-o",
-        dir.to_str().unwrap(),
-    ])
-}
-
 #[test]
 fn report_numbers_equal_those_recomputed_from_the_recordings() {
     let d = tmpdir();

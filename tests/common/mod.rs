@@ -44,6 +44,22 @@ pub fn record(setup: &RunSetup, path: &Path) {
     write(path, &frames_of(setup));
 }
 
+/// `navrec experiment` at a small size: N = 4 and 8, 3 test scenarios, the three approaches
+/// without a knowledge base, into `dir`.
+pub fn small_experiment(dir: &Path) -> Output {
+    navrec(&[
+        "experiment",
+        "-n",
+        "4,8",
+        "--test",
+        "3",
+        "--approaches",
+        "default,flc,potential-field",
+        "-o",
+        dir.to_str().unwrap(),
+    ])
+}
+
 /// Runs the navrec binary.
 pub fn navrec(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_navrec"))
