@@ -1,8 +1,9 @@
 //! `navrec bench`: what navrec's speed targets are measured with (issue 10), on this
-//! machine, in under a minute: fuzzy inference, the whole decision, one run unrecorded and
-//! recorded, training throughput and replay throughput. Each figure names the scenario and
-//! the repetition count it used. Wall-clock figures, so they vary from run to run and with
-//! the machine's load; never asserted by a test.
+//! machine, in about a minute: fuzzy inference, the whole decision, one run unrecorded and
+//! recorded, training throughput, replay throughput and the export of an experiment's 560
+//! runs (issue 21). Each figure names the scenario and the repetition count it used.
+//! Wall-clock figures, so they vary from run to run and with the machine's load; never
+//! asserted by a test.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -43,6 +44,8 @@ pub enum BenchError {
     Train(#[from] crate::train::TrainError),
     #[error(transparent)]
     Builtin(#[from] crate::control::BuiltinError),
+    #[error("cannot export the benchmark recordings: {0}")]
+    Export(#[from] crate::export::ExportError),
     #[error("cannot use the temporary directory {dir}: {source}")]
     Io { dir: String, source: std::io::Error },
 }
@@ -259,6 +262,69 @@ fn replay(out: &mut Vec<Figure>, dir: &Path) -> Result<(), BenchError> {
     Ok(())
 }
 
+/// Records `count` runs: the four approaches without a knowledge base x N 4-16 x test
+/// scenarios 0.. (in parallel; CPU timing off).
+fn record_runs(dir: &Path, count: usize) -> Result<Vec<std::path::PathBuf>, BenchError> {
+    use rayon::prelude::*;
+    let approaches = [
+        Approach::Default,
+        Approach::Flc,
+        Approach::PotentialField,
+        Approach::VelocityObstacle,
+    ];
+    let per_case = count.div_ceil(approaches.len() * 4) as u64;
+    let mut runs = Vec::with_capacity(count);
+    for a in approaches {
+        for n in [4, 8, 12, 16] {
+            runs.extend((0..per_case).map(|i| (a, n, i)));
+        }
+    }
+    runs.truncate(count);
+    runs.par_iter()
+        .map(|&(a, n, i)| {
+            let mut s = setup(a, n, i)?;
+            s.cpu_timing = false;
+            let path = dir.join(format!("{a}-n{n}-{i}.mcap"));
+            crate::record::record_run(&s, &path)?;
+            Ok(path)
+        })
+        .collect()
+}
+
+fn export(out: &mut Vec<Figure>, dir: &Path) -> Result<(), BenchError> {
+    let runs = dir.join("export-runs");
+    let io = |source| BenchError::Io {
+        dir: runs.display().to_string(),
+        source,
+    };
+    std::fs::create_dir_all(&runs).map_err(io)?;
+    let count = 560;
+    let files = record_runs(&runs, count)?;
+    let bytes: u64 = files
+        .iter()
+        .filter_map(|f| std::fs::metadata(f).ok())
+        .map(|m| m.len())
+        .sum();
+    for format in [crate::export::Format::Parquet, crate::export::Format::Csv] {
+        let target = dir.join(format!("export-{}", format.extension()));
+        let t = Instant::now();
+        let e = crate::export::export(std::slice::from_ref(&runs), &target, format, true)?;
+        let secs = t.elapsed().as_secs_f64();
+        let rows: Vec<String> = e.rows.iter().map(|(t, n)| format!("{n} {t}")).collect();
+        out.push(figure(
+            &format!("export of {count} runs to {}", format.extension()),
+            secs,
+            "s",
+            format!(
+                "{count} recordings ({:.1} MB: default, flc, potential-field, velocity-obstacle x N 4-16 x 35 test scenarios), read, tabled and written: {} rows",
+                bytes as f64 / 1e6,
+                rows.join(", ")
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Runs every benchmark; `dir` holds the temporary files.
 pub fn run_all(dir: &Path) -> Result<Vec<Figure>, BenchError> {
     let mut out = Vec::new();
@@ -267,6 +333,7 @@ pub fn run_all(dir: &Path) -> Result<Vec<Figure>, BenchError> {
     runs(&mut out, dir)?;
     training(&mut out)?;
     replay(&mut out, dir)?;
+    export(&mut out, dir)?;
     Ok(out)
 }
 

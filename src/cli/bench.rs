@@ -14,7 +14,7 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<Status> {
     let dir = std::env::temp_dir().join(format!("navrec-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    eprintln!("measuring (about half a minute) ...");
+    eprintln!("measuring (about a minute) ...");
     let result = crate::bench::run_all(&dir)
         .map_err(anyhow::Error::from)
         .and_then(|mut f| {
