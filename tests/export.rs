@@ -338,6 +338,9 @@ fn a_folder_with_unreadable_files_exports_the_readable_ones_and_lists_the_others
         err.contains("notes.mcap") && err.contains("not an MCAP file"),
         "{err}"
     );
+    // Each file named once on its line.
+    let line = err.lines().find(|l| l.contains("notes.mcap")).unwrap();
+    assert_eq!(line.matches("notes.mcap").count(), 1, "{line}");
     assert!(stdout(&o).contains("runs.csv (2 rows)"), "{}", stdout(&o));
     let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
     assert_eq!(runs.lines().count(), 3);

@@ -139,6 +139,17 @@ pub fn read_tables(files: &[PathBuf]) -> (Option<Tables>, Vec<Skipped>, Vec<Stri
             (Tables::of(&r), warnings)
         },
     );
+    // The reader's messages name the file already; the listing names it once.
+    let skipped = skipped
+        .into_iter()
+        .map(|s| Skipped {
+            reason: match s.reason.strip_prefix(&format!("{}: ", s.file)) {
+                Some(rest) => rest.to_string(),
+                None => s.reason,
+            },
+            file: s.file,
+        })
+        .collect();
     let mut tables: Option<Tables> = None;
     let mut warnings = Vec::new();
     for (t, w) in read {
