@@ -34,28 +34,179 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// The `crate::<module>` paths of a file's non-test, non-comment code, with line numbers.
-fn crate_paths(text: &str) -> Vec<(usize, String)> {
-    let mut out = Vec::new();
-    for (n, line) in text.lines().enumerate() {
-        let code = line.trim_start();
-        if code.starts_with("#[cfg(test)]") {
-            break;
+/// The text with comments and the insides of string and char literals blanked out (newlines
+/// kept, so that line numbers stay), for a scan that sees only code.
+fn mask(text: &str) -> Vec<char> {
+    let c: Vec<char> = text.chars().collect();
+    let mut out = c.clone();
+    let blank = |out: &mut Vec<char>, from: usize, to: usize| {
+        for ch in &mut out[from..to.min(c.len())] {
+            if *ch != '\n' {
+                *ch = ' ';
+            }
         }
-        if code.starts_with("//") {
+    };
+    let ident = |i: usize| i > 0 && (c[i - 1].is_alphanumeric() || c[i - 1] == '_');
+    let mut i = 0;
+    while i < c.len() {
+        let next = c.get(i + 1).copied();
+        if c[i] == '/' && next == Some('/') {
+            let end = (i..c.len()).find(|&j| c[j] == '\n').unwrap_or(c.len());
+            blank(&mut out, i, end);
+            i = end;
+        } else if c[i] == '/' && next == Some('*') {
+            let (mut depth, mut j) = (1, i + 2);
+            while j < c.len() && depth > 0 {
+                if c[j] == '/' && c.get(j + 1) == Some(&'*') {
+                    depth += 1;
+                    j += 1;
+                } else if c[j] == '*' && c.get(j + 1) == Some(&'/') {
+                    depth -= 1;
+                    j += 1;
+                }
+                j += 1;
+            }
+            blank(&mut out, i, j);
+            i = j;
+        } else if c[i] == 'r'
+            && (!ident(i) || (c[i - 1] == 'b' && !ident(i - 1)))
+            && matches!(next, Some('"' | '#'))
+        {
+            // A raw string r"..." or r#"..."#.
+            let hashes = (i + 1..c.len()).take_while(|&j| c[j] == '#').count();
+            let open = i + 1 + hashes;
+            if c.get(open) != Some(&'"') {
+                i += 1;
+                continue;
+            }
+            let mut j = open + 1;
+            while j < c.len() && !(c[j] == '"' && (1..=hashes).all(|h| c.get(j + h) == Some(&'#')))
+            {
+                j += 1;
+            }
+            blank(&mut out, open + 1, j);
+            i = j + 1 + hashes;
+        } else if c[i] == '"' {
+            let mut j = i + 1;
+            while j < c.len() && c[j] != '"' {
+                j += if c[j] == '\\' { 2 } else { 1 };
+            }
+            blank(&mut out, i + 1, j);
+            i = j + 1;
+        } else if c[i] == '\'' && (next == Some('\\') || c.get(i + 2) == Some(&'\'')) {
+            // A char literal ('{', '\''); a lifetime ('a) has no closing quote there.
+            let mut j = i + 2;
+            while j < c.len() && c[j] != '\'' {
+                j += 1;
+            }
+            blank(&mut out, i + 1, j);
+            i = j + 1;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// Blanks every item that `#[cfg(test)]` guards (a test module, a `mod fixtures;`, a test
+/// helper), and the whole file after an inner `#![cfg(test)]`.
+fn blank_test_items(code: &mut [char]) {
+    let find = |code: &[char], pat: &str, from: usize| -> Option<usize> {
+        let p: Vec<char> = pat.chars().collect();
+        (from..code.len().saturating_sub(p.len() - 1)).find(|&i| code[i..i + p.len()] == p[..])
+    };
+    let blank = |code: &mut [char], from: usize, to: usize| {
+        for ch in &mut code[from..to] {
+            if *ch != '\n' {
+                *ch = ' ';
+            }
+        }
+    };
+    if let Some(i) = find(code, "#![cfg(test)]", 0) {
+        let len = code.len();
+        blank(code, i, len);
+    }
+    let mut from = 0;
+    while let Some(start) = find(code, "#[cfg(test)]", from) {
+        let mut i = start + "#[cfg(test)]".len();
+        // The item runs to a `;` outside brackets, or to the brace that closes its body;
+        // further attributes before it are part of it.
+        let mut depth = 0usize;
+        while i < code.len() {
+            match code[i] {
+                '(' | '[' | '{' => depth += 1,
+                ')' | ']' => depth = depth.saturating_sub(1),
+                '}' => {
+                    depth = depth.saturating_sub(1);
+                    if depth == 0 {
+                        break;
+                    }
+                }
+                ';' if depth == 0 => break,
+                _ => {}
+            }
+            i += 1;
+        }
+        let end = (i + 1).min(code.len());
+        blank(code, start, end);
+        from = end;
+    }
+}
+
+/// The `crate::<module>` paths of a file's non-test, non-comment code, with line numbers:
+/// `crate::a::b`, and each of `crate::{a, b::c}` (a glob of the crate root gives `*`).
+fn crate_paths(text: &str) -> Vec<(usize, String)> {
+    let mut code = mask(text);
+    blank_test_items(&mut code);
+    let line_of = |i: usize| 1 + code[..i].iter().filter(|&&c| c == '\n').count();
+    let is_ident = |c: char| c.is_alphanumeric() || c == '_';
+    let skip_ws = |mut i: usize| {
+        while i < code.len() && code[i].is_whitespace() {
+            i += 1;
+        }
+        i
+    };
+    let word = |i: usize| -> String {
+        if code.get(i) == Some(&'*') {
+            return "*".into();
+        }
+        code[i..].iter().take_while(|&&c| is_ident(c)).collect()
+    };
+    let pat: Vec<char> = "crate::".chars().collect();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i + pat.len() <= code.len() {
+        if code[i..i + pat.len()] != pat[..] || (i > 0 && is_ident(code[i - 1])) {
+            i += 1;
             continue;
         }
-        let mut rest = code;
-        while let Some(i) = rest.find("crate::") {
-            let after = &rest[i + 7..];
-            let name: String = after
-                .chars()
-                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
-                .collect();
-            if !name.is_empty() {
-                out.push((n + 1, name));
+        let at = skip_ws(i + pat.len());
+        if code.get(at) == Some(&'{') {
+            // A group: the first name of every top-level part.
+            let (mut depth, mut j, mut part_start) = (1, at + 1, true);
+            while j < code.len() && depth > 0 {
+                match code[j] {
+                    '{' => depth += 1,
+                    '}' => depth -= 1,
+                    ',' if depth == 1 => part_start = true,
+                    c if part_start && !c.is_whitespace() => {
+                        part_start = false;
+                        let name = word(j);
+                        if name != "self" && !name.is_empty() {
+                            out.push((line_of(j), name));
+                        }
+                    }
+                    _ => {}
+                }
+                j += 1;
             }
-            rest = after;
+            i = j;
+        } else {
+            let name = word(at);
+            if !name.is_empty() {
+                out.push((line_of(at), name));
+            }
+            i = at;
         }
     }
     out
@@ -132,4 +283,37 @@ fn the_check_sees_an_upward_import() {
     let text = "use crate::cli::out;\n// crate::replay in a comment\nfn f() { crate::sim::run(); }\n#[cfg(test)]\nmod tests { use crate::bench; }\n";
     let paths: Vec<String> = crate_paths(text).into_iter().map(|p| p.1).collect();
     assert_eq!(paths, vec!["cli".to_string(), "sim".to_string()]);
+}
+
+#[test]
+fn the_check_reads_on_after_a_test_item() {
+    // Regression (issue 26): the scanner stopped at the first `#[cfg(test)]`, so in
+    // src/sim/mod.rs (`#[cfg(test)] mod fixtures;` on line 9) nothing after it was checked.
+    // Only the guarded item is skipped: a one-line `mod x;`, a helper with attributes, a
+    // test module whose strings and chars hold unbalanced braces.
+    let text = "#[cfg(test)]\nmod fixtures;\nuse crate::cli::out;\n\
+        #[cfg(test)]\n#[allow(dead_code)]\nfn helper() -> [u8; 2] { crate::bench::x(); [0; 2] }\n\
+        #[cfg(test)]\nmod tests {\n    const OPEN: char = '{';\n    const S: &str = \"}}\";\n    const R: &str = r#\"}\"#;\n    use crate::replay::x;\n}\n\
+        fn g<'a>(x: &'a str) -> &'a str { crate::experiment::f(x) }\n\
+        /* crate::sweep in a block comment */ const T: &str = \"crate::train in a string\";\n";
+    assert_eq!(
+        crate_paths(text),
+        vec![(3, "cli".to_string()), (14, "experiment".to_string())]
+    );
+}
+
+#[test]
+fn the_check_reads_grouped_imports() {
+    // Regression (issue 26): `use crate::{a, b}` gave an empty module name and was never
+    // checked. Every top-level part of a group counts, on its own line; `self` does not.
+    let text = "use crate::{\n    cli::out,\n    sim::{self, run},\n    self,\n    replay,\n};\nuse crate::*;\n";
+    assert_eq!(
+        crate_paths(text),
+        vec![
+            (2, "cli".to_string()),
+            (3, "sim".to_string()),
+            (5, "replay".to_string()),
+            (7, "*".to_string()),
+        ]
+    );
 }
