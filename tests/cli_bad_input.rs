@@ -120,22 +120,60 @@ fn scenario_outside_the_field() {
 
 #[test]
 fn scenario_with_non_finite_numbers() {
+    // JSON has no infinities: 1e999 is refused by the JSON parser, before the scenario's
+    // own check (issue 26: the test expected "scenario", which the file name matched).
     let d = tmpdir();
     let text =
         valid_scenario_json()
             .to_string()
             .replacen("\"radius\":", "\"radius\":1e999,\"r\":", 1);
-    let f = scenario_file(&d, &text);
+    let p = d.path().join("s.json");
+    std::fs::write(&p, text).unwrap();
     let o = navrec(&[
         "record",
         "-a",
         "flc",
         "--scenario",
-        &f,
+        p.to_str().unwrap(),
         "-o",
         "/tmp/never.mcap",
     ]);
-    assert_fails(&o, "scenario");
+    assert_fails(&o, "is not a valid scenario JSON file");
+    assert_fails(&o, "number out of range");
+}
+
+/// The scenario check itself, which a JSON file cannot reach (see above): every field of an
+/// obstacle that is not finite is named, with the obstacle, for NaN and both infinities.
+#[test]
+fn scenario_check_names_each_non_finite_field() {
+    use navrec::world::{Scenario, ScenarioError};
+    let m = navrec::params::ModelParams::default();
+    let base = Scenario::generate(3, 4, &m).unwrap();
+    for field in ["x", "y", "vx", "vy", "radius"] {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut s = base.clone();
+            let o = &mut s.obstacles[1];
+            *match field {
+                "x" => &mut o.x,
+                "y" => &mut o.y,
+                "vx" => &mut o.vx,
+                "vy" => &mut o.vy,
+                _ => &mut o.radius,
+            } = bad;
+            let e = s.validate(&m, 0.05).unwrap_err();
+            assert_eq!(
+                e,
+                ScenarioError::NonFinite {
+                    id: base.obstacles[1].id,
+                    field
+                },
+                "{field} = {bad}"
+            );
+            assert!(e
+                .to_string()
+                .contains(&format!("{field} is not a finite number")));
+        }
+    }
 }
 
 #[test]

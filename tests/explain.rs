@@ -177,7 +177,69 @@ fn collision_names_obstacle_side_motion_and_prediction() {
         a.conflict_predicted,
         d.avoidance.conflicts.contains(&c.obstacle)
     );
-    assert!(a.text.contains("predicted"), "{}", a.text);
+    assert_prediction_words(&a, d);
+}
+
+/// The words on the avoidance's prediction say what the step's recorded decision holds
+/// (issue 26: "predicted" alone is in both "predicted the conflict" and "predicted no
+/// conflict"): exactly one of the four accounts, chosen from the decision, not the account.
+fn assert_prediction_words(a: &explain::CollisionAccount, d: &navrec::frame::DecisionMsg) {
+    let checked = d.avoidance.checked.contains(&a.obstacle);
+    let predicted = d.avoidance.conflicts.contains(&a.obstacle);
+    let phrases = [
+        "did not check it",
+        "predicted the conflict but found no free direction",
+        "predicted a conflict for the planned direction",
+        "predicted no conflict",
+    ];
+    let expected = match (checked, predicted, d.avoidance.no_free_direction) {
+        (false, _, _) => 0,
+        (true, true, true) => 1,
+        (true, true, false) => 2,
+        (true, false, _) => 3,
+    };
+    for (i, p) in phrases.iter().enumerate() {
+        assert_eq!(a.text.contains(p), i == expected, "'{p}' in: {}", a.text);
+    }
+}
+
+#[test]
+fn collision_accounts_say_whether_the_conflict_was_predicted() {
+    // Every golden and format-1 fixture that ends in a collision: its account's words follow
+    // its decision, and both a predicted (the fixtures) and an unpredicted collision are
+    // among them.
+    let (mut predicted, mut missed) = (0, 0);
+    let mut names: Vec<PathBuf> = [golden(""), format1("")]
+        .iter()
+        .flat_map(|d| std::fs::read_dir(d).unwrap())
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "mcap"))
+        .collect();
+    names.sort();
+    for p in names {
+        let r = Recording::read(&p).unwrap();
+        if r.summary.collision.is_none() {
+            continue;
+        }
+        let a = explain(&r, None)
+            .unwrap()
+            .outcome
+            .collision
+            .expect("account");
+        let Some(d) = r.decisions.iter().find(|d| Some(d.step) == a.step) else {
+            continue;
+        };
+        assert_prediction_words(&a, d);
+        if a.conflict_predicted {
+            predicted += 1;
+        } else {
+            missed += 1;
+        }
+    }
+    assert!(
+        predicted > 0 && missed > 0,
+        "{predicted} predicted, {missed} missed"
+    );
 }
 
 #[test]

@@ -139,6 +139,67 @@ fn every_recorded_message_validates_against_its_schema() {
     }
 }
 
+/// The schema files users read: `schemas/<topic with dots>.schema.json`, parsed from the
+/// repository (issue 26: the test above checks against schemas generated from the same types
+/// that wrote the messages).
+fn committed_schema(topic: &str) -> serde_json::Value {
+    let name = format!(
+        "{}.schema.json",
+        topic.trim_start_matches('/').replace('/', ".")
+    );
+    json_file(&root().join("schemas").join(name))
+}
+
+#[test]
+fn every_recorded_message_validates_against_the_committed_and_embedded_schemas() {
+    let d = tmpdir();
+    let mut topics_seen = std::collections::BTreeSet::new();
+    for (a, n, s) in [
+        ("flc", 16, 1000003),
+        ("velocity-obstacle", 16, 1000001),
+        ("ga-flc", 8, 5),
+    ] {
+        let path = record_cli(d.path(), a, n, s);
+        let bytes = std::fs::read(&path).unwrap();
+        let mut validators = std::collections::BTreeMap::new();
+        for m in mcap::MessageStream::new(&bytes).unwrap() {
+            let m = m.unwrap();
+            let topic = m.channel.topic.clone();
+            if navrec::record::foxglove::is_foxglove_topic(&topic) {
+                continue;
+            }
+            let (committed, embedded) = validators.entry(topic.clone()).or_insert_with(|| {
+                let schema = m
+                    .channel
+                    .schema
+                    .as_ref()
+                    .expect("a schema on every channel");
+                assert_eq!(schema.encoding, "jsonschema", "{topic}");
+                let embedded: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+                (
+                    jsonschema::validator_for(&committed_schema(&topic)).unwrap(),
+                    jsonschema::validator_for(&embedded).unwrap(),
+                )
+            });
+            let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            if let Err(e) = committed.validate(&v) {
+                panic!("{a}: {topic} message fails schemas/: {e}\n{v}");
+            }
+            if let Err(e) = embedded.validate(&v) {
+                panic!("{a}: {topic} message fails the file's own schema: {e}\n{v}");
+            }
+            topics_seen.insert(topic);
+        }
+    }
+    // Every topic of the contract was seen and checked.
+    let all: std::collections::BTreeSet<String> =
+        topics::ALL.iter().map(|t| t.to_string()).collect();
+    assert!(all.is_subset(&topics_seen), "{topics_seen:?}");
+    // The committed files reject what they should: a state without its position.
+    let state = jsonschema::validator_for(&committed_schema(topics::ROBOT_STATE)).unwrap();
+    assert!(!state.is_valid(&serde_json::json!({"step": 0, "t": 0.0, "x": "nope"})));
+}
+
 #[test]
 fn positions_are_the_integral_of_the_recorded_speed_profile() {
     for (a, seed) in [

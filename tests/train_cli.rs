@@ -366,7 +366,27 @@ fn ctrl_c_keeps_the_best_knowledge_base_and_a_readable_recording() {
         );
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // Into its generations: the recording grows by one chunk per generation (issue 26: a
+    // fixed sleep stood here); a few generations, so that "best" has a choice.
+    let size = || -> u64 {
+        std::fs::read_dir(d)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().ends_with(".partial"))
+            .filter_map(|e| e.metadata().ok())
+            .map(|m| m.len())
+            .sum()
+    };
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(300);
+    let mut last = size();
+    for _ in 0..5 {
+        while size() <= last {
+            assert!(child.try_wait().unwrap().is_none(), "training ended early");
+            assert!(std::time::Instant::now() < until, "no generation recorded");
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        last = size();
+    }
     let ok = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -380,8 +400,29 @@ fn ctrl_c_keeps_the_best_knowledge_base_and_a_readable_recording() {
         String::from_utf8_lossy(&out.stderr)
     );
     let (progress, result, _) = progress_and_result(&d.join("kb.train.mcap"));
-    assert!(result.summary.interrupted);
-    assert!(!progress.is_empty() && progress.len() < 100000);
-    assert_eq!(result.summary.iterations_run, progress.len());
+    let s = &result.summary;
+    assert!(s.interrupted);
+    assert!(!progress.is_empty());
+    assert_eq!(s.iterations_run, progress.len());
+    // The kept knowledge base is the best one found (issue 26: "best" was never checked): its
+    // generation has the lowest best fitness of all, the first to reach it, and the file holds
+    // that generation's best memberships and fitness.
+    let lowest = progress
+        .iter()
+        .map(|p| p.best_fitness)
+        .fold(f64::INFINITY, f64::min);
+    let first_lowest = progress
+        .iter()
+        .position(|p| p.best_fitness == lowest)
+        .unwrap();
+    assert_eq!(s.best_iteration, progress[first_lowest].iteration, "{s:?}");
+    assert_eq!(s.objective, lowest);
+    assert_eq!(progress.last().unwrap().best_ever_fitness, lowest);
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&kb).unwrap()).unwrap();
+    assert_eq!(
+        file["memberships"],
+        serde_json::to_value(progress[first_lowest].memberships).unwrap()
+    );
     navrec::train::kb::load(&kb, navrec::control::Approach::GaFlc).expect("usable KB");
 }

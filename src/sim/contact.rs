@@ -285,62 +285,71 @@ mod tests {
         assert!(gap(t - CONTACT_RESOLUTION_S) > 0.0);
     }
 
-    /// The advancement of [`first_contact`] without its shortcuts (no bound, no proof, a look
-    /// at every step while inside) and with the looser bound on the relative speed that holds
-    /// for every obstacle at once: it looks at other times, but the contacts it finds, with
-    /// their times refined on the same lattice, must be the same.
-    fn plain_contact(
+    /// A contact: its time and the obstacle's index.
+    type Contact = (f64, usize);
+
+    /// An independent reference for [`first_contact`] (issue 26: the earlier one shared
+    /// `next_look` and `contact_time` with it): a scan of the gap at every 1024th multiple of
+    /// [`CONTACT_RESOLUTION_S`] (about 1 ms, the advancement's floor), and at the first look
+    /// that sees a contact, a walk back over every multiple since the last look for the first
+    /// one with no gap. A contact that does not count is passed through until a look sees the
+    /// circles apart. Returns the first counting contact and every passed-through one before
+    /// it.
+    fn scanned_contact(
         plan: &StepPlan,
         traj: &ObstacleTrajectory,
         robot_radius: f64,
         counts: impl Fn(f64, usize) -> bool,
-        ignored: &mut Vec<(f64, usize)>,
-    ) -> Option<(f64, usize)> {
-        let t_end = plan.t_end();
-        let v_rel = plan.max_speed() + traj.speed_bound();
-        let mut hit: Option<(f64, usize)> = None;
+    ) -> (Option<Contact>, Vec<Contact>) {
+        const STRIDE: i64 = 1024;
+        let q = CONTACT_RESOLUTION_S;
+        let (k0, k_end) = (
+            (plan.t0 / q).round() as i64,
+            (plan.t_end() / q).floor() as i64,
+        );
+        assert_eq!(k0 as f64 * q, plan.t0, "t0 on the lattice");
+        let mut hit: Option<Contact> = None;
+        let mut passed = Vec::new();
         for i in 0..traj.len() {
             let r = robot_radius + traj.radius(i);
-            let gap_at = |t: f64| (plan.at(t).0 - traj.position(i, t)).norm() - r;
-            let (mut t, mut inside, mut apart_at) = (plan.t0, false, None);
-            loop {
-                if hit
-                    .is_some_and(|(th, _)| t >= th && (inside || apart_at.is_none_or(|a| a >= th)))
-                {
-                    break;
-                }
-                let mut gap = gap_at(t);
-                if gap <= 0.0 {
+            let gap_at =
+                |k: i64| (plan.at(k as f64 * q).0 - traj.position(i, k as f64 * q)).norm() - r;
+            let (mut k, mut inside) = (k0, false);
+            let mut prev: Option<i64> = None;
+            while k <= k_end {
+                if gap_at(k) <= 0.0 {
                     if !inside {
-                        if let Some(lo) = apart_at {
-                            t = contact_time(lo, t, t_end, gap_at);
-                            gap = gap_at(t);
-                        }
-                        if hit.is_some_and(|(th, _)| t >= th) {
-                            break;
-                        }
+                        // The first multiple since the last look with no gap.
+                        let first = match prev {
+                            Some(p) => (p + 1..=k).find(|&j| gap_at(j) <= 0.0).unwrap_or(k),
+                            None => k,
+                        };
+                        let t = first as f64 * q;
                         if counts(t, i) {
-                            hit = Some((t, i));
+                            if hit.is_none_or(|(th, _)| t < th) {
+                                hit = Some((t, i));
+                            }
                             break;
                         }
-                        ignored.push((t, i));
+                        passed.push((t, i));
                         inside = true;
                     }
                 } else {
                     inside = false;
-                    apart_at = Some(t);
                 }
-                if t >= t_end {
-                    break;
-                }
-                t = next_look(t, gap, inside, v_rel, t_end);
+                prev = Some(k);
+                k += STRIDE;
             }
         }
-        hit
+        if let Some((th, _)) = hit {
+            passed.retain(|&(t, _)| t < th);
+        }
+        passed.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        (hit, passed)
     }
 
     #[test]
-    fn contacts_are_those_of_the_plain_advancement() {
+    fn contacts_are_those_of_a_lattice_scan() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let (r, m) = (RobotParams::default(), ModelParams::default());
@@ -389,11 +398,16 @@ mod tests {
             let traj = ObstacleTrajectory::new(&sc, 20.0, 0.05, 30.0);
             // Contacts count only after 10 s, so that earlier ones are passed through.
             let counts = |t: f64, _: usize| t > 10.0;
-            let (mut fast_ignored, mut plain_ignored) = (Vec::new(), Vec::new());
+            let mut fast_ignored = Vec::new();
             let fast = first_contact(&plan, &traj, r.radius_m, counts, &mut fast_ignored);
-            let plain = plain_contact(&plan, &traj, r.radius_m, counts, &mut plain_ignored);
-            assert_eq!(fast, plain, "scene {k}");
-            assert_eq!(fast_ignored, plain_ignored, "scene {k}");
+            let (scanned, scanned_ignored) = scanned_contact(&plan, &traj, r.radius_m, counts);
+            assert_eq!(fast, scanned, "scene {k}");
+            // An obstacle checked before the hit was found records its passes to the end.
+            if let Some((th, _)) = fast {
+                fast_ignored.retain(|&(t, _)| t < th);
+            }
+            fast_ignored.sort_by(|a, b| a.partial_cmp(b).unwrap());
+            assert_eq!(fast_ignored, scanned_ignored, "scene {k}");
             contacts += usize::from(fast.is_some());
             passes += fast_ignored.len();
         }

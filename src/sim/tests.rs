@@ -24,7 +24,7 @@ fn empty() -> Scenario {
 }
 
 #[test]
-fn straight_unobstructed_run_takes_about_137_s() {
+fn straight_unobstructed_run_takes_135_28_s() {
     let mut frames = Vec::new();
     let r = run(&setup(Approach::Default, empty()), None, &mut frames, true).unwrap();
     assert_eq!(r.summary.outcome, Outcome::Reached);
@@ -110,12 +110,18 @@ fn obstacle_parked_on_the_diagonal_forces_a_correction_or_stall() {
     assert!(decisions
         .iter()
         .any(|d| d.avoidance.correction_applied || d.avoidance.no_free_direction));
-    // Whatever happens next, a collision is recorded with its event.
-    if r.summary.outcome == Outcome::Collision {
-        assert!(frames
-            .iter()
-            .any(|f| matches!(f, Frame::Event(e) if e.kind == EventKind::Collision)));
-    }
+    // Whatever happens next, a collision event is recorded exactly when the run ends in one
+    // (issue 26: this asserted nothing when the run did not collide).
+    let collision_events = frames
+        .iter()
+        .filter(|f| matches!(f, Frame::Event(e) if e.kind == EventKind::Collision))
+        .count();
+    assert_eq!(
+        collision_events,
+        usize::from(r.summary.outcome == Outcome::Collision),
+        "{:?}",
+        r.summary.outcome
+    );
 }
 
 #[test]
