@@ -165,3 +165,103 @@ fn a_changed_parameter_makes_the_golden_diff_fail() {
     assert_eq!(c, 2);
     assert!(err.contains("model.pf_xi_rep"), "{err}");
 }
+
+/// `golden list`, `bless`, `bless -a` and `check` on a scratch golden directory (issue 26:
+/// only the real set's passing check and a failing bless were tested): list names the grid
+/// and the extra runs, bless writes exactly what `record --no-cpu-time` writes and rewrites
+/// the manifest, check passes on them and exits 1 naming the golden whose recorded value
+/// changed, and `bless -a` adds an approach without touching the others.
+#[test]
+fn golden_list_bless_and_check_on_a_scratch_set() {
+    let d = tmpdir();
+    let dir = d.path().join("golden");
+    std::fs::create_dir(&dir).unwrap();
+    let ds = dir.to_str().unwrap();
+    std::fs::write(
+        dir.join("manifest.json"),
+        r#"{"approaches": ["flc", "ga-anfis"], "obstacles": [4], "seeds": [1000000],
+            "extra": [{"approach": "default", "obstacles": 4, "seed": 7, "note": "kept"}]}"#,
+    )
+    .unwrap();
+    let names = [
+        "flc-n4-s1000000.mcap",
+        "ga-anfis-n4-s1000000.mcap",
+        "default-n4-s7.mcap",
+    ];
+
+    let o = navrec(&["golden", "list", "--dir", ds]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let listed: Vec<String> = stdout(&o).lines().map(String::from).collect();
+    let expected: Vec<String> = names
+        .iter()
+        .map(|n| dir.join(n).to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(listed, expected);
+
+    let o = navrec(&["golden", "bless", "--dir", ds]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let reference = d.path().join("reference");
+    std::fs::create_dir(&reference).unwrap();
+    for (name, (a, n, s)) in names.iter().zip([
+        ("flc", 4, 1000000),
+        ("ga-anfis", 4, 1000000),
+        ("default", 4, 7),
+    ]) {
+        assert!(
+            stdout(&o).contains(&format!("blessed  {name}")),
+            "{}",
+            stdout(&o)
+        );
+        let fresh = record_cli(&reference, a, n, s);
+        assert_eq!(
+            std::fs::read(dir.join(name)).unwrap(),
+            std::fs::read(fresh).unwrap(),
+            "{name}"
+        );
+    }
+    // The manifest is rewritten as the same manifest.
+    let m = json_file(&dir.join("manifest.json"));
+    assert_eq!(m["approaches"], serde_json::json!(["flc", "ga-anfis"]));
+    assert_eq!(m["extra"][0]["seed"], 7);
+
+    let o = navrec(&["golden", "check", "--dir", ds]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+    assert!(stdout(&o).contains("3 same, 0 changed"), "{}", stdout(&o));
+
+    // One recorded value of one golden changed (a deviation in its last decision, by far
+    // more than the tolerance): check exits 1 and names that golden only.
+    let flc = dir.join(names[0]);
+    let mut frames = navrec::record::Recording::read(&flc).unwrap().frames;
+    let last = frames
+        .iter_mut()
+        .rev()
+        .find_map(|f| match f {
+            navrec::frame::Frame::Decision(d) => Some(d),
+            _ => None,
+        })
+        .expect("a decision");
+    last.final_deviation_deg += 0.5;
+    write(&flc, &frames);
+    let o = navrec(&["golden", "check", "--dir", ds]);
+    assert_eq!(code(&o), 1, "{}{}", stdout(&o), stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains(&format!("CHANGED  {}", names[0])), "{out}");
+    assert!(out.contains(&format!("same     {}", names[1])), "{out}");
+    assert!(out.contains("2 same, 1 changed"), "{out}");
+
+    // `bless -a` adds an approach and blesses only its runs: the changed golden stays.
+    let o = navrec(&["golden", "bless", "--dir", ds, "-a", "potential-field"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert_eq!(
+        stdout(&o).lines().collect::<Vec<_>>(),
+        ["blessed  potential-field-n4-s1000000.mcap"]
+    );
+    let m = json_file(&dir.join("manifest.json"));
+    assert_eq!(
+        m["approaches"],
+        serde_json::json!(["flc", "ga-anfis", "potential-field"])
+    );
+    let o = navrec(&["golden", "check", "--dir", ds]);
+    assert_eq!(code(&o), 1, "{}", stdout(&o));
+    assert!(stdout(&o).contains("3 same, 1 changed"), "{}", stdout(&o));
+}

@@ -135,9 +135,12 @@ fn a_killed_training_leaves_its_progress_recoverable() {
 fn report_lists_unreadable_recordings_and_counts_a_run_once() {
     let d = tmpdir();
     let a = record_cli(d.path(), "flc", 4, 1000000);
-    record_cli(d.path(), "default", 4, 1000000);
-    // A copy of a run under another name, and a broken file.
-    std::fs::copy(&a, d.path().join("copy, of flc.mcap")).unwrap();
+    // A run whose file name needs quoting in CSV (comma and quote), a copy of a run under
+    // another name, and a broken file.
+    let b = record_cli(d.path(), "default", 4, 1000000);
+    let quoted = "default, \"n4\".mcap";
+    std::fs::rename(&b, d.path().join(quoted)).unwrap();
+    std::fs::copy(&a, d.path().join("zz copy of flc.mcap")).unwrap();
     std::fs::write(d.path().join("broken.mcap"), b"not an mcap file").unwrap();
     let o = navrec(&["report", d.path().to_str().unwrap(), "--json"]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
@@ -153,9 +156,20 @@ fn report_lists_unreadable_recordings_and_counts_a_run_once() {
         md.contains("broken.mcap") && md.contains("left out"),
         "{md}"
     );
-    // CSV through the csv crate: a file name with a comma would be quoted.
-    let csv = std::fs::read_to_string(d.path().join("runs.csv")).unwrap();
-    assert!(csv.lines().count() == 3, "{csv}");
+    // CSV through the csv crate: the file name with a comma and a quote reads back whole
+    // (issue 26: this was checked by line count, with the comma in a skipped file's name).
+    let mut r = csv::Reader::from_path(d.path().join("runs.csv")).unwrap();
+    assert_eq!(&r.headers().unwrap()[0], "file");
+    let files: Vec<String> = r
+        .records()
+        .map(|rec| {
+            let rec = rec.unwrap();
+            assert_eq!(rec.len(), 14, "{rec:?}");
+            rec[0].to_string()
+        })
+        .collect();
+    assert_eq!(files.len(), 2, "{files:?}");
+    assert!(files.iter().any(|f| f.ends_with(quoted)), "{files:?}");
     assert!(partial_files(d.path()).is_empty());
 }
 
@@ -331,6 +345,30 @@ fn golden_bless_replaces_all_goldens_or_none() {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names.len(), 2, "{names:?}");
+    // All (issue 26: only "none" was tested): with every entry recordable, the old golden,
+    // the missing one and the manifest are all replaced, and nothing else is left.
+    let manifest = r#"{"approaches": ["flc", "ga-anfis"], "obstacles": [4], "seeds": [1000000]}"#;
+    std::fs::write(d.path().join("manifest.json"), manifest).unwrap();
+    let o = navrec(&["golden", "bless", "--dir", d.path().to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    Recording::read(&old).expect("the old golden replaced by a recording");
+    Recording::read(&d.path().join("ga-anfis-n4-s1000000.mcap")).expect("the new golden");
+    let m = json_file(&d.path().join("manifest.json"));
+    assert_eq!(m["obstacles"], serde_json::json!([4]));
+    let mut names: Vec<String> = std::fs::read_dir(d.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "flc-n4-s1000000.mcap",
+            "ga-anfis-n4-s1000000.mcap",
+            "manifest.json"
+        ]
+    );
 }
 
 #[test]
@@ -350,5 +388,199 @@ fn a_string_length_claiming_gigabytes_is_an_error_not_an_allocation() {
         stderr(&o).contains("bad.mcap") && stderr(&o).contains("string longer than itself"),
         "{}",
         stderr(&o)
+    );
+}
+
+/// Sends SIGINT to a child process.
+fn interrupt(child: &std::process::Child) {
+    let ok = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+}
+
+/// Waits (bounded, only to stop a hung test) until `ready` holds, failing if the child ends
+/// first.
+fn wait_until(child: &mut std::process::Child, what: &str, ready: impl Fn() -> bool) {
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(300);
+    while !ready() {
+        assert!(child.try_wait().unwrap().is_none(), "ended before {what}");
+        assert!(
+            std::time::Instant::now() < until,
+            "timed out waiting for {what}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
+/// Ctrl-C during `golden bless` (issue 26): exit 130, the staged recordings removed, the
+/// goldens and the manifest untouched.
+#[test]
+fn ctrl_c_during_golden_bless_leaves_goldens_and_no_temporary_file() {
+    let d = tmpdir();
+    let seeds: Vec<String> = (0..40).map(|s| s.to_string()).collect();
+    let manifest = format!(
+        r#"{{"approaches": ["flc", "default"], "obstacles": [16], "seeds": [{}]}}"#,
+        seeds.join(", ")
+    );
+    std::fs::write(d.path().join("manifest.json"), &manifest).unwrap();
+    let old = d.path().join("flc-n16-s0.mcap");
+    std::fs::write(&old, b"old golden").unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_navrec"))
+        .args(["golden", "bless", "--dir", d.path().to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Two staged recordings: the first is complete, so the interrupt falls mid-bless.
+    wait_until(&mut child, "two staged goldens", || {
+        partial_files(d.path()).len() >= 2
+    });
+    interrupt(&child);
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        partial_files(d.path()).is_empty(),
+        "{:?}",
+        partial_files(d.path())
+    );
+    assert_eq!(std::fs::read(&old).unwrap(), b"old golden");
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("manifest.json")).unwrap(),
+        manifest
+    );
+    assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 2);
+}
+
+/// Ctrl-C during an experiment's runs (issue 26): the runs in progress finish, exit 130, no
+/// temporary file, every written recording readable, and the report names what is missing.
+#[test]
+fn ctrl_c_during_the_experiments_runs_keeps_a_partial_report() {
+    let d = tmpdir();
+    let out = d.path().join("exp");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_navrec"))
+        .args([
+            "experiment",
+            "-n",
+            "16",
+            "--test",
+            "100",
+            "--approaches",
+            "flc,potential-field,velocity-obstacle",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let runs = |out: &Path| -> Vec<std::path::PathBuf> {
+        std::fs::read_dir(out)
+            .map(|r| {
+                r.filter_map(|e| e.ok().map(|e| e.path()))
+                    .filter(|p| p.extension().is_some_and(|x| x == "mcap"))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    wait_until(&mut child, "three recorded runs", || runs(&out).len() >= 3);
+    interrupt(&child);
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    assert!(partial_files(&out).is_empty(), "{:?}", partial_files(&out));
+    let written = runs(&out);
+    assert!(
+        written.len() >= 3 && written.len() < 300,
+        "{}",
+        written.len()
+    );
+    for p in &written {
+        Recording::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("Partial experiment"), "{md}");
+    let report = json_file(&out.join("report.json"));
+    assert_eq!(
+        report["missing"].as_array().unwrap().len(),
+        300 - written.len(),
+        "{}",
+        report["missing"]
+    );
+}
+
+/// A second Ctrl-C (issue 26): the first one inside a training asks it to finish the
+/// current generation (seen on stderr), the second quits at once with 130 and removes the
+/// temporary files.
+#[test]
+fn a_second_ctrl_c_quits_at_once_without_temporary_files() {
+    use std::io::BufRead;
+    let d = tmpdir();
+    let kb = d.path().join("kb.json");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_navrec"))
+        .args([
+            "train",
+            "-a",
+            "ga-anfis",
+            "-n",
+            "16",
+            "--generations",
+            "100000",
+            "--scenarios",
+            "20",
+            "-q",
+            "-o",
+            kb.to_str().unwrap(),
+        ])
+        .current_dir(d.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // A generation recorded (the training recording grows by one chunk per generation), so
+    // the training's Ctrl-C scope is open; a generation takes seconds, time for a second one.
+    let size = || -> u64 {
+        partial_files(d.path())
+            .iter()
+            .filter_map(|n| std::fs::metadata(d.path().join(n)).ok())
+            .map(|m| m.len())
+            .sum()
+    };
+    wait_until(&mut child, "the training recording", || size() > 0);
+    let first = size();
+    wait_until(&mut child, "a recorded generation", || size() > first);
+    interrupt(&child);
+    // The first Ctrl-C's message, read as it arrives.
+    let mut err = std::io::BufReader::new(child.stderr.take().unwrap());
+    let mut seen = String::new();
+    loop {
+        let mut line = String::new();
+        assert!(
+            err.read_line(&mut line).unwrap() > 0,
+            "stderr closed: {seen}"
+        );
+        seen += &line;
+        if line.contains("Ctrl-C again to quit at once") {
+            break;
+        }
+    }
+    interrupt(&child);
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{seen}");
+    assert!(
+        partial_files(d.path()).is_empty(),
+        "{:?}",
+        partial_files(d.path())
+    );
+    assert!(
+        !kb.exists(),
+        "a knowledge base written after the second Ctrl-C"
     );
 }

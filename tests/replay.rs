@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use navrec::frame::{EventMsg, Frame, FrameSink};
+use navrec::frame::{EventKind, EventMsg, Frame, FrameSink};
 use navrec::record::{McapSink, Recording};
 use navrec::replay::rrd;
 use rerun::components::{Position2D, Scalar, Vector2D};
@@ -423,19 +423,44 @@ fn issue_14_event_labels_show_only_at_their_step() {
         Points2D::descriptor_positions().component,
         "step",
     );
+    // The label an event of the step should show: its recorded name in words, none for the
+    // frequent kinds (the text log has them).
+    let expected_label = |e: &EventMsg| match e.kind {
+        EventKind::AvoidanceCorrection | EventKind::InfeasiblePlan | EventKind::NoRuleFired => None,
+        k => Some(k.name().replace('_', " ")),
+    };
+    let sorted = |mut v: Vec<String>| {
+        v.sort();
+        v
+    };
     let mut labelled = 0;
-    for (step, l) in &labels {
-        let named: Vec<&EventMsg> = r
+    for (i, (step, l)) in labels.iter().enumerate() {
+        let of_step: Vec<String> = r
             .events
             .iter()
             .filter(|e| i64::from(e.step) == *step)
+            .filter_map(expected_label)
             .collect();
-        let shown: Vec<&str> = l
+        let shown: Vec<String> = l
             .iter()
-            .map(|t| t.as_str())
+            .map(|t| t.as_str().to_string())
             .filter(|t| !t.is_empty())
             .collect();
-        assert!(shown.len() <= named.len(), "step {step}: {shown:?}");
+        // A row shows some of its step's labels, never another step's (issue 26: the text
+        // was never compared with the events); the last row of a step shows them all.
+        let mut left = of_step.clone();
+        for t in &shown {
+            let at = left.iter().position(|x| x == t);
+            assert!(
+                at.is_some(),
+                "step {step}: '{t}' shown, the step has {of_step:?}"
+            );
+            left.remove(at.unwrap());
+        }
+        let last_of_step = labels.get(i + 1).is_none_or(|(next, _)| next != step);
+        if last_of_step {
+            assert_eq!(sorted(shown.clone()), sorted(of_step), "step {step}");
+        }
         labelled += shown.len();
     }
     assert!(labelled > 0, "no event labelled");
@@ -580,4 +605,200 @@ fn issue_14_a_viewer_of_another_version_names_the_version_to_install() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("does not run as a Rerun viewer"), "{err}");
+}
+
+/// The `rerun` binary of the `rerun-sdk` package (tests/requirements.txt, installed by
+/// tests/setup.sh), not its Python wrapper, so that a SIGTERM reaches the receiver itself.
+fn real_rerun() -> PathBuf {
+    let o = Command::new("python3")
+        .args([
+            "-c",
+            "import os, rerun_cli; print(os.path.join(os.path.dirname(rerun_cli.__file__), 'rerun'))",
+        ])
+        .output()
+        .expect("python3");
+    let p = PathBuf::from(String::from_utf8_lossy(&o.stdout).trim());
+    assert!(
+        o.status.success() && p.is_file(),
+        "no rerun-sdk for python3 (run tests/setup.sh): {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v = Command::new(&p)
+        .arg("--version")
+        .output()
+        .expect("rerun --version");
+    let v = String::from_utf8_lossy(&v.stdout);
+    assert!(
+        v.contains(&format!(" {} ", navrec::replay::RERUN_VERSION)),
+        "the receiver must be Rerun {}: {v}",
+        navrec::replay::RERUN_VERSION
+    );
+    p
+}
+
+/// Waits (bounded, only to stop a hung test) until something listens on `port`.
+fn wait_for_listener(port: u16, child: &mut std::process::Child) {
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(child.try_wait().unwrap().is_none(), "the receiver exited");
+        assert!(
+            std::time::Instant::now() < until,
+            "no receiver on port {port}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// Stops a receiver with SIGTERM and waits for it (bounded).
+fn stop(pid: u32) {
+    let ok = Command::new("kill")
+        .args(["-TERM", &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    while Path::new(&format!("/proc/{pid}")).exists()
+        && std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| !s.contains(") Z "))
+    {
+        assert!(
+            std::time::Instant::now() < until,
+            "receiver {pid} did not stop"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// `rerun rrd compare --unordered A B`: whether the two .rrd files hold the same data (in
+/// any order: what arrives over gRPC is batched on the way).
+fn same_rrd(rerun: &Path, a: &Path, b: &Path) -> Result<(), String> {
+    let o = Command::new(rerun)
+        .args(["rrd", "compare", "--unordered"])
+        .args([a, b])
+        .output()
+        .unwrap();
+    if o.status.success() {
+        Ok(())
+    } else {
+        Err(String::from_utf8_lossy(&o.stderr).into_owned())
+    }
+}
+
+/// Waits (bounded, only to stop a hung test) until the receiver has written all it got,
+/// which it does after the sender is done: until `rrd compare` finds `recv` equal to `local`.
+fn wait_until_same(rerun: &Path, recv: &Path, local: &Path) -> Result<(), String> {
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    loop {
+        let r = same_rrd(rerun, recv, local);
+        if r.is_ok() || std::time::Instant::now() > until {
+            return r;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+}
+
+/// `replay --connect` to a real receiver (issue 26: only failures were tested): what arrives
+/// is exactly what `--save` writes, compared chunk by chunk by Rerun itself, and the
+/// comparison fails on another run's replay (so it can fail).
+#[test]
+fn connect_delivers_what_save_writes_to_a_real_receiver() {
+    let rerun = real_rerun();
+    let dir = tempfile::tempdir().expect("tempdir");
+    let a = record(dir.path(), "flc", 8, 1_000_000, "a.mcap");
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let recv = dir.path().join("recv.rrd");
+    let mut child = Command::new(&rerun)
+        .args(["--bind", "127.0.0.1", "--port", &port.to_string(), "--save"])
+        .arg(&recv)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for_listener(port, &mut child);
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let o = navrec(&["replay", a.to_str().unwrap(), "--connect", &url]);
+    let local = dir.path().join("local.rrd");
+    assert!(save(&[&a], &local).status.success());
+    let same = wait_until_same(&rerun, &recv, &local);
+    stop(child.id());
+    let _ = child.wait();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    same.expect("what arrived differs from --save");
+    let (_, ch) = chunks(&recv);
+    let rows = rrd::entity_rows(&ch);
+    let e = "/n8/s1000000/flc/scene/robot";
+    assert!(
+        rows.contains_key(e),
+        "{e} did not arrive: {:?}",
+        rows.keys()
+    );
+    // The comparison can fail: another run's replay differs.
+    let b = record(dir.path(), "potential-field", 8, 1_000_000, "b.mcap");
+    let other = dir.path().join("other.rrd");
+    assert!(save(&[&b], &other).status.success());
+    assert!(same_rrd(&rerun, &recv, &other).is_err());
+}
+
+/// `replay --spawn` with a real viewer process: a `rerun` on PATH that runs the real binary
+/// as a headless receiver (`--save`), so the test sees the arguments navrec spawns it with
+/// (bound to 127.0.0.1) and what arrives.
+#[test]
+fn spawn_starts_a_loopback_viewer_that_receives_the_replay() {
+    use std::os::unix::fs::PermissionsExt;
+    let rerun = real_rerun();
+    let dir = tempfile::tempdir().expect("tempdir");
+    let a = record(dir.path(), "flc", 4, 1_000_000, "a.mcap");
+    // Rerun's default port: skip nothing silently if another viewer holds it.
+    assert!(
+        std::net::TcpStream::connect(("127.0.0.1", 9876)).is_err(),
+        "port 9876 is taken: the spawn test needs it free"
+    );
+    let bin = dir.path().join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    let (args, pid, recv) = (
+        dir.path().join("args"),
+        dir.path().join("pid"),
+        dir.path().join("spawned.rrd"),
+    );
+    std::fs::write(
+        bin.join("rerun"),
+        format!(
+            "#!/bin/sh\nif [ \"$1\" = --version ]; then exec '{r}' --version; fi\necho \"$@\" > '{args}'\necho $$ > '{pid}'\nexec '{r}' \"$@\" --save '{recv}' >/dev/null 2>&1\n",
+            r = rerun.display(),
+            args = args.display(),
+            pid = pid.display(),
+            recv = recv.display()
+        ),
+    )
+    .unwrap();
+    std::fs::set_permissions(bin.join("rerun"), std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_navrec"))
+        .args(["replay", a.to_str().unwrap(), "--spawn"])
+        .env("PATH", path)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+        .wait_with_output()
+        .unwrap();
+    let spawned: u32 = std::fs::read_to_string(&pid)
+        .ok()
+        .and_then(|p| p.trim().parse().ok())
+        .expect("navrec spawned the viewer");
+    let local = dir.path().join("local.rrd");
+    assert!(save(&[&a], &local).status.success());
+    let same = wait_until_same(&rerun, &recv, &local);
+    stop(spawned);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let argv = std::fs::read_to_string(&args).unwrap();
+    assert!(argv.contains("--bind 127.0.0.1"), "{argv}");
+    same.expect("what the spawned viewer got differs from --save");
 }
