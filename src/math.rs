@@ -5,6 +5,11 @@ pub use nalgebra::Vector2;
 /// A 2D vector in metres (world frame).
 pub type Vec2 = Vector2<f64>;
 
+/// Length of a plane vector given as `[x, y]` (as recorded).
+pub fn norm(v: [f64; 2]) -> f64 {
+    v[0].hypot(v[1])
+}
+
 /// Wraps an angle in radians into (-pi, pi].
 pub fn wrap_pi(a: f64) -> f64 {
     let two_pi = std::f64::consts::TAU;

@@ -298,9 +298,14 @@ fn zero_budgets_and_unwritable_outputs_are_errors() {
             "training scenarios must be at least 1",
         ),
         (
-            vec!["train", "-a", "ga-flc", "--scenarios", "101"],
-            "between 1 and 100",
+            vec!["train", "-a", "ga-flc", "--scenarios", "10001"],
+            "between 1 and 10000",
         ),
+        (
+            vec!["train", "-a", "nn-flc", "--init", "manual"],
+            "only for the GA approaches",
+        ),
+        (vec!["train", "-a", "ga-anfis", "--budget", "0"], "--budget"),
         (
             vec!["train", "-a", "ga-flc", "--mutation-prob", "1.5"],
             "must be a probability",

@@ -254,7 +254,7 @@ pub fn run_experiment_with(
             "interrupted: the report below covers what was recorded and lists what is missing"
         );
     }
-    let r = report::write(&a.out)?;
+    let r = crate::experiment::output::write(&a.out)?;
     Ok((r, done.interrupted))
 }
 
@@ -294,7 +294,7 @@ fn summarise(r: &report::Report) -> anyhow::Result<()> {
 }
 
 pub fn report(a: ReportArgs) -> anyhow::Result<Status> {
-    let r = report::write(&a.dir)?;
+    let r = crate::experiment::output::write(&a.dir)?;
     super::print_left_out(&r.skipped);
     for w in &r.warnings {
         eprintln!("warning: {w}");

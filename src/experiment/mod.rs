@@ -1,6 +1,7 @@
 //! The paper's experiment (section 4): all six approaches, and Approach 7 (not in the paper), on the same test scenarios for
 //! each N, one recording per run, then a report computed only from the recordings.
 
+pub mod output;
 pub mod plots;
 pub mod report;
 pub mod stats;
@@ -81,6 +82,15 @@ impl Plan {
             model,
             runs,
         })
+    }
+}
+
+/// `A4 ga-flc`; Approach 7 marked as not in the paper.
+pub(crate) fn approach_label(num: u8, name: &str) -> String {
+    if Approach::parse(name).is_some_and(|a| !a.in_paper()) {
+        format!("A{num} {name} (not in the paper)")
+    } else {
+        format!("A{num} {name}")
     }
 }
 

@@ -39,15 +39,6 @@ const COLORS: [RGBColor; 7] = [
     RGBColor(23, 190, 207),
 ];
 
-/// `A4 ga-flc`; Approach 7 marked as not in the paper.
-pub(crate) fn approach_label(num: u8, name: &str) -> String {
-    if crate::control::Approach::parse(name).is_some_and(|a| !a.in_paper()) {
-        format!("A{num} {name} (not in the paper)")
-    } else {
-        format!("A{num} {name}")
-    }
-}
-
 fn color(approach_number: u8) -> RGBColor {
     COLORS[(approach_number.max(1) as usize - 1) % COLORS.len()]
 }
@@ -242,7 +233,7 @@ fn travel_time<DB: DrawingBackend>(
                 c.stroke_width(2),
             ))
             .map_err(err)?
-            .label(approach_label(num, &name))
+            .label(super::approach_label(num, &name))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
         chart
             .draw_series(
@@ -348,7 +339,7 @@ fn paths<DB: DrawingBackend>(
         let c = color(r.config.approach_number);
         let label = format!(
             "{} ({}, {:.1} s)",
-            approach_label(r.config.approach_number, &r.config.approach),
+            super::approach_label(r.config.approach_number, &r.config.approach),
             r.summary.outcome,
             r.summary.travel_time_s
         );
@@ -433,7 +424,7 @@ fn cpu<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, report: &Report) -> PRe
         chart
             .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
             .map_err(err)?
-            .label(approach_label(num, &name))
+            .label(super::approach_label(num, &name))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
         chart
             .draw_series(pts.iter().map(|p| Circle::new(*p, 3, c.filled())))

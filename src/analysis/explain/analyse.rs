@@ -3,6 +3,7 @@
 //! deadlocks and collision with their causes, from the recording alone. The words come from
 //! `words::explain`.
 
+use crate::math::norm;
 use std::collections::BTreeMap;
 
 use super::types::*;
@@ -482,10 +483,6 @@ impl<'a> Ctx<'a> {
             text,
         }
     }
-}
-
-pub(crate) fn norm(v: [f64; 2]) -> f64 {
-    v[0].hypot(v[1])
 }
 
 /// The check with the smallest relative margin of a step (violated checks first).

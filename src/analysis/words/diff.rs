@@ -6,6 +6,7 @@ use super::*;
 use crate::analysis::diff::{Aspect, DiffReport, RunFigures};
 use crate::analysis::messages::{brief, PathDiff};
 use crate::frame::*;
+use crate::math::norm;
 use crate::record::Recording;
 use crate::robot::ConstraintCheck;
 
@@ -87,9 +88,9 @@ pub(crate) fn aspect_words(
                     .map(|p| {
                         format!(
                             "attractive {:.3}, repulsive {:.3}, total {:.3}",
-                            p.attractive[0].hypot(p.attractive[1]),
-                            p.repulsive[0].hypot(p.repulsive[1]),
-                            p.total[0].hypot(p.total[1])
+                            norm(p.attractive),
+                            norm(p.repulsive),
+                            norm(p.total)
                         )
                     })
                     .unwrap_or_else(|| "no forces".into())
@@ -224,9 +225,9 @@ pub(crate) fn action_words(r: &Recording, d: &DecisionMsg) -> String {
     } else if let Some(p) = &d.potential {
         parts.push(format!(
             "felt attraction {:.2} and repulsion {:.2} (total {:.2})",
-            p.attractive[0].hypot(p.attractive[1]),
-            p.repulsive[0].hypot(p.repulsive[1]),
-            p.total[0].hypot(p.total[1])
+            norm(p.attractive),
+            norm(p.repulsive),
+            norm(p.total)
         ));
     } else if let Some(v) = &d.velocity_obstacle {
         parts.push(format!("weighed {} candidates", v.candidates.len()));

@@ -2,9 +2,9 @@
 //! deadlocks and their causes, collisions, and the outcome.
 
 use super::*;
-use crate::analysis::explain::analyse::norm;
 use crate::analysis::explain::{BindingConstraint, Blocker, DeadlockCause, RejectedObstacle};
 use crate::frame::*;
+use crate::math::norm;
 use crate::params::{AvoidanceMode, ModelParams};
 use std::collections::BTreeMap;
 
