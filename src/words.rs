@@ -78,7 +78,12 @@ pub fn event_detail(e: &EventData) -> String {
             progress_m,
             critical,
         } => format!(
-            "{steps} consecutive steps ({first_step}-{last_step}) with less than {progress_m:.2} m progress toward G; critical obstacles {critical:?}"
+            "{steps} consecutive steps ({first_step}-{last_step}) with less than {progress_m:.2} m progress toward G; critical obstacle by step: {}",
+            critical
+                .iter()
+                .map(|c| c.map_or("none".to_string(), |id| id.to_string()))
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
         EventData::Timeout {
             max_steps,
@@ -128,7 +133,7 @@ mod tests {
                 progress_m: 0.05,
                 critical: vec![Some(1), None, Some(2)],
             }),
-            "3 consecutive steps (4-6) with less than 0.05 m progress toward G; critical obstacles [Some(1), None, Some(2)]"
+            "3 consecutive steps (4-6) with less than 0.05 m progress toward G; critical obstacle by step: 1, none, 2"
         );
         assert_eq!(
             event_detail(&EventData::StallNoFreeDirection {

@@ -253,8 +253,10 @@ pub(crate) fn collision_text(
     let prediction = match d {
         None => "no decision preceded it (during the initial alignment)".to_string(),
         Some(d) if !checked => format!(
-            "the avoidance did not check it (mode {}, critical obstacle {:?})",
-            avoidance, d.critical
+            "the avoidance did not check it (mode {}, critical obstacle {})",
+            avoidance,
+            d.critical
+                .map_or("none".to_string(), |c| c.to_string())
         ),
         Some(d) if conflict_predicted && d.avoidance.no_free_direction => {
             "the avoidance predicted the conflict but found no free direction, so the robot stood still".to_string()
