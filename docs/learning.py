@@ -9,7 +9,7 @@ per fitness and approach, one row per variant (seed, start, optimiser, budget): 
 knowledge base's objective and training travel time, the held-out travel time on the 20 test
 scenarios (failures counted at the time limit + 100 s), and the paired difference to the
 manual FLC on the same held-out scenarios with its 95 % bootstrap interval (navrec's own,
-from report.json). Then the convergence of the runs at more than the paper's budget.
+from report.json). Then the convergence of every training (best objective at quarters of it).
 Nothing here is fitted or tuned; every number is read from the sweep's own outputs.
 """
 
@@ -140,33 +140,29 @@ def main():
                           f"{statistics.mean(h):.1f} ({min(h):.1f} - {max(h):.1f}) | "
                           f"{fmt(v[0]['manual_train_s'])}, {fmt(v[0]['manual_held_s'])} |")
             print()
-    # Convergence: best objective so far at quarters of each run, and at multiples of the
-    # paper's budget for the longer runs.
+    # Convergence: best objective so far at quarters of each run.
     conv = []
     for d, o, rep, wall in points:
-        budget = int(o.get("budget", "1"))
         for path in sorted(d.glob("*.train.mcap")):
             prog = progress(path)
             if not prog:
                 continue
             kb = json.loads((d / path.name.replace(".train.mcap", ".json")).read_text())
             marks = [prog[max(1, round(len(prog) * q)) - 1]["best_ever_fitness"] for q in (0.25, 0.5, 0.75, 1.0)]
-            per = len(prog) // budget
-            multiples = [prog[k * per - 1]["best_ever_fitness"] for k in range(1, budget + 1)] if budget > 1 else []
             conv.append((path.name.replace(".train.mcap", ""), o.get("fitness", "eq20"), variant(o),
-                         o.get("train-seed", "1"), len(prog), marks, kb["result"]["best_iteration"], multiples))
+                         o.get("train-seed", "1"), len(prog), marks, kb["result"]["best_iteration"]))
     if conv:
         print("### Convergence\n")
         print("Best objective so far after a quarter, half, three quarters and all of each training's "
-              "iterations (generations), and the iteration the kept knowledge base was found in. A run "
-              "at K x the paper's budget also lists its best after 1x, 2x, ... (its first 1x is the "
-              "paper-budget run of the same seed: the GA's streams are per generation).\n")
-        print("| approach | fitness | variant | seed | iterations | best at 1/4, 1/2, 3/4, end | kept from | at 1x, 2x, ... |")
-        print("|---|---|---|---|---|---|---|---|")
-        for name, fit, var, seed, iters, marks, best_it, mult in sorted(conv, key=lambda c: (c[0], c[1], c[2], c[3])):
+              "iterations (generations), and the iteration the kept knowledge base was found in. For a "
+              "run at 4x the paper's budget the quarters are 1x, 2x, 3x and 4x, and its first 1x is the "
+              "paper-budget run of the same seed (the GA's streams are per generation).\n")
+        print("| approach | fitness | variant | seed | iterations | best at 1/4, 1/2, 3/4, end | kept from |")
+        print("|---|---|---|---|---|---|---|")
+        for name, fit, var, seed, iters, marks, best_it in sorted(conv, key=lambda c: (c[0], c[1], c[2], c[3])):
             digits = 3 if fit == "travel-time" else 0
             print(f"| {name} | {fit} | {var} | {seed} | {iters} | {', '.join(fmt(m, digits) for m in marks)} | "
-                  f"{best_it} | {', '.join(fmt(m, digits) for m in mult) or '-'} |")
+                  f"{best_it} |")
         print()
     if plots is not None:
         plots.mkdir(parents=True, exist_ok=True)

@@ -39,6 +39,12 @@ fn record_args(out: &str) -> Vec<String> {
     .collect()
 }
 
+/// `navrec record` of that run to `out`.
+fn record_to(out: &str) -> std::process::Output {
+    let args = record_args(out);
+    navrec(&args.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
 #[test]
 fn record_to_standard_output_writes_the_recording_there_and_the_summary_to_stderr() {
     let d = tempfile::tempdir().unwrap();
@@ -54,14 +60,9 @@ fn record_to_standard_output_writes_the_recording_there_and_the_summary_to_stder
     let bytes = std::fs::read(&file).unwrap();
     assert!(bytes.starts_with(MCAP_MAGIC) && bytes.ends_with(MCAP_MAGIC));
     assert!(stderr(&o).contains("flc"), "{}", stderr(&o));
-    // The same run written to a regular file has the same bytes.
+    // The same run written to a regular file reads back the same.
     let reference = d.path().join("ref.mcap");
-    let o = navrec(
-        &record_args(reference.to_str().unwrap())
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-    );
+    let o = record_to(reference.to_str().unwrap());
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     assert_eq!(outcome_of(&file), outcome_of(&reference));
     assert!(!std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -84,12 +85,7 @@ fn record_into_a_fifo_streams_to_its_reader() {
         .arg(format!("cat '{}' > '{}'", fifo.display(), got.display()))
         .spawn()
         .unwrap();
-    let o = navrec(
-        &record_args(fifo.to_str().unwrap())
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-    );
+    let o = record_to(fifo.to_str().unwrap());
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     assert!(reader.wait_with_output().unwrap().status.success());
     use std::os::unix::fs::FileTypeExt;
@@ -106,12 +102,7 @@ fn record_through_a_symlink_replaces_its_target_and_keeps_the_link() {
     std::fs::write(&target, b"old").unwrap();
     let link = d.path().join("link.mcap");
     std::os::unix::fs::symlink(&target, &link).unwrap();
-    let o = navrec(
-        &record_args(link.to_str().unwrap())
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-    );
+    let o = record_to(link.to_str().unwrap());
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     assert!(std::fs::symlink_metadata(&link)
         .unwrap()
@@ -125,12 +116,7 @@ fn record_through_a_symlink_replaces_its_target_and_keeps_the_link() {
 
 #[test]
 fn record_onto_a_full_device_fails_and_leaves_the_device() {
-    let o = navrec(
-        &record_args("/dev/full")
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-    );
+    let o = record_to("/dev/full");
     assert_eq!(code(&o), 2, "{}", stderr(&o));
     assert!(stderr(&o).contains("No space left"), "{}", stderr(&o));
     use std::os::unix::fs::FileTypeExt;

@@ -222,22 +222,9 @@ impl KnowledgeBase {
         }
     }
 
-    /// The Takagi-Sugeno knowledge base of a decoded 610-bit string (Approach 5).
-    pub fn takagi_sugeno(
-        case: usize,
-        id: String,
-        genome: &Genome,
-        seed: u64,
-        training: TrainingParams,
-        result: TrainingSummary,
-    ) -> Self {
-        let net = anfis_genome::decode(genome);
-        Self::takagi_sugeno_of(case, id, net, Some(genome), seed, training, result)
-    }
-
-    /// The Takagi-Sugeno knowledge base of decoded parameters (V1 m, V2 deg, consequents),
+    /// The Takagi-Sugeno knowledge base (Approach 5) of decoded parameters (V1 m, V2 deg, consequents),
     /// with the string they came from if any (none: the reference optimiser's real values).
-    pub fn takagi_sugeno_of(
+    pub fn takagi_sugeno(
         case: usize,
         id: String,
         (v1, v2, cons): (f64, f64, [[Linear; 2]; anfis_genome::RULES]),

@@ -57,14 +57,6 @@ impl Init {
     pub fn is_random(&self) -> bool {
         *self == Init::Random
     }
-
-    /// The recorded name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Init::Random => "random",
-            Init::Manual => "manual",
-        }
-    }
 }
 
 /// The training parameters, as stored in the knowledge base and `/train/config`.

@@ -338,28 +338,60 @@ fn train_ga(
         counts.get(),
     );
     let kb = if opts.approach == Approach::GaAnfis {
-        KnowledgeBase::takagi_sugeno(
-            opts.case,
-            opts.kb_id(),
-            &result.best,
-            opts.seed,
-            opts.params(),
-            summary.clone(),
+        searched_kb(
+            opts,
+            Searched::Tsk(Box::new(anfis::decode(&result.best))),
+            Some(&result.best),
+            &summary,
         )
     } else {
         let (p, present) = flc::decode(&result.best, opts.model.accel_anchor);
-        KnowledgeBase::mamdani(
+        searched_kb(
+            opts,
+            Searched::Mamdani(p, present),
+            Some(&result.best),
+            &summary,
+        )
+    };
+    Ok((kb, summary))
+}
+
+/// What a search (GA or CMA-ES) kept, decoded.
+enum Searched {
+    /// ga-anfis: V1 m, V2 deg and the consequents.
+    Tsk(Box<(f64, f64, [[crate::fuzzy::anfis::Linear; 2]; anfis::RULES])>),
+    /// ga-flc: widths and rule mask.
+    Mamdani(crate::control::FlcParams, [bool; 20]),
+}
+
+/// The knowledge base of a search's kept candidate, with the string it came from if any.
+fn searched_kb(
+    opts: &TrainOptions,
+    kept: Searched,
+    genome: Option<&Genome>,
+    summary: &TrainingSummary,
+) -> KnowledgeBase {
+    match kept {
+        Searched::Tsk(net) => KnowledgeBase::takagi_sugeno(
+            opts.case,
+            opts.kb_id(),
+            *net,
+            genome,
+            opts.seed,
+            opts.params(),
+            summary.clone(),
+        ),
+        Searched::Mamdani(p, present) => KnowledgeBase::mamdani(
             Approach::GaFlc,
             opts.case,
             opts.kb_id(),
             &ManualFlc::new(p, present),
-            Some(&result.best),
+            genome,
             opts.seed,
             opts.params(),
             summary.clone(),
-        )
-    };
-    Ok((kb, summary))
+        ),
+    }
 }
 
 /// CMA-ES on the unit cube of the decoded parameters (the learning study's reference
@@ -436,26 +468,15 @@ fn train_cmaes(
         counts.get(),
     );
     let kb = if anfis_net {
-        KnowledgeBase::takagi_sugeno_of(
-            opts.case,
-            opts.kb_id(),
-            anfis::decode_unit(&result.best),
+        searched_kb(
+            opts,
+            Searched::Tsk(Box::new(anfis::decode_unit(&result.best))),
             None,
-            opts.seed,
-            opts.params(),
-            summary.clone(),
+            &summary,
         )
     } else {
-        KnowledgeBase::mamdani(
-            Approach::GaFlc,
-            opts.case,
-            opts.kb_id(),
-            &ManualFlc::new(flc::decode_unit(&result.best, anchor), [true; 20]),
-            None,
-            opts.seed,
-            opts.params(),
-            summary.clone(),
-        )
+        let p = flc::decode_unit(&result.best, anchor);
+        searched_kb(opts, Searched::Mamdani(p, [true; 20]), None, &summary)
     };
     Ok((kb, summary))
 }
