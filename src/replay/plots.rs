@@ -222,7 +222,14 @@ pub fn log_constraints(rec: &RecordingStream, run: &Run) -> Result<usize, Replay
     }
     let labels: Vec<String> = names_
         .iter()
-        .map(|n| format!("{n} (value/limit)"))
+        .map(|n| {
+            let ratio = if LOWER_BOUNDS.contains(&n.as_str()) {
+                "limit/value"
+            } else {
+                "value/limit"
+            };
+            format!("{n} ({ratio}, 1 = at the limit)")
+        })
         .collect();
     let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
     let colors: Vec<u32> = (0..labels.len()).map(Palette::rule).collect();
@@ -266,7 +273,7 @@ pub fn log_limit_line(
         entity,
         &times,
         vec![1.0, 1.0],
-        &["limit (value/limit = 1)".to_string()],
+        &["limit (1; above = violated)".to_string()],
         &[0xE0201BFF],
     )
 }
