@@ -15,6 +15,12 @@ static DRAINS: AtomicUsize = AtomicUsize::new(0);
 static TEMPS: Mutex<BTreeSet<PathBuf>> = Mutex::new(BTreeSet::new());
 static INSTALLED: OnceLock<Result<(), String>> = OnceLock::new();
 
+/// An interruption (Ctrl-C) that ended a piece of work before it had anything to show: its
+/// message says what was finished (exit 130).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct Interrupted(pub String);
+
 /// Exit code of a process stopped by Ctrl-C.
 pub const EXIT_INTERRUPTED: i32 = 130;
 

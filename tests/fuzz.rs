@@ -579,7 +579,7 @@ fn exercise(
     std::fs::create_dir_all(&rdir).unwrap();
     std::fs::copy(&input.path, rdir.join("run.mcap")).unwrap();
     if i.is_multiple_of(400) {
-        let _ = navrec::experiment::output::write(&rdir);
+        let _ = navrec::experiment::write_report(&rdir);
         tally.plotted += 1;
     } else {
         let _ = navrec::experiment::report::build(&rdir);

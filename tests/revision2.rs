@@ -142,7 +142,7 @@ fn the_derived_all_view_equals_real_all_runs() {
             record(&s, &all_path);
             let paper = Recording::read(&paper_path).unwrap();
             let all = Recording::read(&all_path).unwrap();
-            let (outcome, _) = all_contacts_view(&paper, "");
+            let (outcome, _) = all_contacts_view(&paper, None);
             assert_eq!(outcome, all.summary.outcome, "{approach} seed {seed}");
             if outcome == Outcome::Reached {
                 assert_eq!(

@@ -1,7 +1,7 @@
 //! `navrec experiment`, `navrec report` and `navrec demo`: the paper's comparison as
 //! recordings plus a report computed from them.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{bail, Context};
 
@@ -9,9 +9,7 @@ use super::options::FitnessArg;
 use super::options::{ModelArgs, SearchArgs};
 use super::{out, Status};
 use crate::control::Approach;
-use crate::experiment::{self, report, Plan};
-use crate::params::RobotParams;
-use crate::train::template::ApproachTemplate;
+use crate::experiment::{self, report, Existing, Knowledge, Retrain};
 
 #[derive(Debug, clap::Args)]
 pub struct ExperimentArgs {
@@ -81,185 +79,136 @@ pub struct DemoArgs {
     pub test: u64,
 }
 
-/// Checks that `dir` can be written, refusing a non-empty one unless `force` (or, for the
-/// demo, unless it holds an earlier experiment).
-fn prepare_dir(dir: &Path, force: bool, replace_own: bool) -> anyhow::Result<()> {
-    if dir.exists() {
-        if !dir.is_dir() {
-            bail!("{} exists and is not a directory", dir.display());
-        }
-        let entries: Vec<_> = std::fs::read_dir(dir)
-            .with_context(|| format!("cannot read {}", dir.display()))?
-            .filter_map(|e| e.ok())
-            .collect();
-        let own = dir.join(experiment::MANIFEST).exists();
-        let allowed = entries.is_empty() || force || (replace_own && own);
-        if !allowed {
-            bail!(
-                "output directory {} is not empty; use --force to write into it anyway",
-                dir.display()
-            );
-        }
-        if own && (force || replace_own) {
-            for e in entries {
-                let p = e.path();
-                let name = p
-                    .file_name()
-                    .map(|n| n.to_string_lossy().to_string())
-                    .unwrap_or_default();
-                let ours = [".mcap", ".png", ".svg", ".csv", ".rrd"]
-                    .iter()
-                    .any(|x| name.ends_with(x))
-                    || name.starts_with("report.")
-                    || name == experiment::MANIFEST;
-                if ours && p.is_file() {
-                    std::fs::remove_file(&p)
-                        .with_context(|| format!("cannot remove {}", p.display()))?;
-                }
-            }
-        }
-    } else {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create output directory {}", dir.display()))?;
+impl ExperimentArgs {
+    /// The experiment these arguments ask for, writing into `--out` as `existing` allows
+    /// (`--force` makes it `Overwrite`).
+    pub fn spec(&self, existing: Existing) -> anyhow::Result<experiment::Spec> {
+        let search = self.search.search();
+        let knowledge = if self.retrain {
+            let seed = match self.train_seed {
+                Some(s) => s,
+                None => self.seed.checked_add(1).with_context(|| {
+                    format!(
+                        "--seed {} is too large (the training seed is seed + 1)",
+                        self.seed
+                    )
+                })?,
+            };
+            Knowledge::Retrain(Retrain {
+                scenarios: self.train,
+                seed,
+                fitness: self.fitness.into(),
+                early_end_penalty: self.early_end_penalty,
+                search,
+            })
+        } else if self.train_seed.is_some() || !search.is_paper() {
+            bail!("--train-seed, --init, --optimizer and --budget change how the learned approaches are trained: they need --retrain");
+        } else if let Some(d) = &self.kb_dir {
+            Knowledge::Dir(d.clone())
+        } else {
+            Knowledge::Shipped
+        };
+        Ok(experiment::Spec {
+            obstacles: self.obstacles.clone(),
+            test: self.test,
+            seed: self.seed,
+            approaches: self
+                .approaches
+                .clone()
+                .unwrap_or_else(|| Approach::ALL.to_vec()),
+            model: self.model.model(),
+            knowledge,
+            out: self.out.clone(),
+            existing: if self.force {
+                Existing::Overwrite
+            } else {
+                existing
+            },
+        })
     }
-    let probe = dir.join(".navrec-write-test");
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("output directory {} is not writable", dir.display()))?;
-    let _ = std::fs::remove_file(probe);
-    Ok(())
+}
+
+/// What an experiment shows on stderr as it goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Show {
+    /// Trainings, a progress bar of the runs, warnings and a summary line.
+    Progress,
+    /// Warnings only (a sweep's points).
+    WarningsOnly,
+}
+
+/// The experiment's progress on stderr: a bar of the runs, the trainings and warnings.
+struct Progress {
+    show: Show,
+    bar: indicatif::ProgressBar,
+}
+
+impl Progress {
+    fn new(show: Show) -> Self {
+        let bar = match show {
+            Show::Progress => indicatif::ProgressBar::new(0),
+            Show::WarningsOnly => indicatif::ProgressBar::hidden(),
+        };
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{msg:>12} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, {eta} left",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar.set_message("recording");
+        Self { show, bar }
+    }
+}
+
+impl experiment::Observer for Progress {
+    fn training(&self, approach: Approach, n: usize, scenarios: u64) {
+        if self.show == Show::Progress {
+            eprintln!("training {approach} for N = {n} on {scenarios} scenarios ...");
+        }
+    }
+    fn warning(&self, message: &str) {
+        eprintln!("{message}");
+    }
+    fn recording(&self, runs: usize) {
+        self.bar.set_length(runs as u64);
+        self.bar.reset_elapsed();
+    }
+    fn recorded(&self, _run: &experiment::PlannedRun) {
+        self.bar.inc(1);
+    }
 }
 
 /// Runs an experiment; returns (report, interrupted). Ctrl-C stops it cleanly: during a
 /// training (`--retrain`) before any run is recorded with the cut-short knowledge base,
 /// during the runs after the runs in progress; the report covers what was recorded.
-pub fn run_experiment(
+pub fn run(
     a: &ExperimentArgs,
-    replace_own: bool,
+    existing: Existing,
+    show: Show,
 ) -> anyhow::Result<(report::Report, bool)> {
-    run_experiment_with(a, replace_own, false)
-}
-
-/// [`run_experiment`], with no progress bar and no messages on stderr but warnings when
-/// `quiet` (a sweep's points).
-pub fn run_experiment_with(
-    a: &ExperimentArgs,
-    replace_own: bool,
-    quiet: bool,
-) -> anyhow::Result<(report::Report, bool)> {
-    if a.obstacles.is_empty() || a.obstacles.iter().any(|&n| n > crate::world::MAX_OBSTACLES) {
-        bail!(
-            "--obstacles must list cases between 0 and {}",
-            crate::world::MAX_OBSTACLES
-        );
-    }
-    if a.test == 0 {
-        bail!("--test must be at least 1");
-    }
-    if a.retrain && a.train == 0 {
-        bail!("--train must be at least 1");
-    }
-    if !a.retrain
-        && (a.train_seed.is_some() || a.search.changes_the_search() || a.search.budget != 1)
-    {
-        bail!("--train-seed, --init, --optimizer and --budget change how the learned approaches are trained: they need --retrain");
-    }
-    prepare_dir(&a.out, a.force, replace_own)?;
-    let model = a.model.model();
-    let robot = RobotParams::default();
-    let approaches = a
-        .approaches
-        .clone()
-        .unwrap_or_else(|| Approach::ALL.to_vec());
-    // One scope for the whole experiment: a Ctrl-C during a training also stops the runs.
-    let _scope = crate::interrupt::Scope::begin();
-    let mut templates = Vec::new();
-    let mut trained = Vec::new();
-    for &n in &a.obstacles {
-        for &ap in &approaches {
-            let t = if a.retrain && ap.is_learned() {
-                // Train with the paper's budgets into the output directory, then load it.
-                let kb = a.out.join(format!("{}-n{n}.json", ap.name()));
-                let seed = match a.train_seed {
-                    Some(s) => s,
-                    None => a.seed.checked_add(1).with_context(|| {
-                        format!(
-                            "--seed {} is too large (the training seed is seed + 1)",
-                            a.seed
-                        )
-                    })?,
-                };
-                let mut opts = crate::train::TrainOptions::paper(ap, n, seed);
-                opts.scenarios = a.train as usize;
-                opts.model = model.clone();
-                opts.fitness = a.fitness.into();
-                opts.early_end_penalty = a.early_end_penalty;
-                a.search.apply(&mut opts);
-                opts.validate()?;
-                if !quiet {
-                    eprintln!("training {ap} for N = {n} on {} scenarios ...", a.train);
-                }
-                let files = crate::experiment::training::train_to_files(&opts, &kb, None, |_| {})?;
-                if files.trained.summary.interrupted || crate::interrupt::requested() {
-                    return Err(super::Interrupted(format!(
-                        "interrupted during the training of {ap} for N = {n}: no run was recorded (a knowledge base whose training was cut short is never used). Finished trainings: {}. The cut-short knowledge base {} is marked interrupted.",
-                        if trained.is_empty() { "none".to_string() } else { trained.join(", ") },
-                        kb.display()
-                    ))
-                    .into());
-                }
-                trained.push(format!("{ap} N={n}"));
-                ApproachTemplate::load(ap, n, Some(&kb), &robot, &model)?
-            } else {
-                let kb = a
-                    .kb_dir
-                    .as_ref()
-                    .filter(|_| ap.is_learned())
-                    .map(|d| d.join(format!("{}-n{n}.json", ap.name())));
-                ApproachTemplate::load(ap, n, kb.as_deref(), &robot, &model)?
-            };
-            if let Some(w) = t.mismatch_warning() {
-                eprintln!("{w}");
-            }
-            templates.push((ap, n, t));
-        }
-    }
-    let plan = Plan::new(a.obstacles.clone(), a.test, a.seed, approaches, model)?;
-    let stop = crate::interrupt::flag();
-    let bar = if quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        indicatif::ProgressBar::new(plan.runs.len() as u64)
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{msg:>12} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, {eta} left",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    bar.set_message("recording");
-    let started = std::time::Instant::now();
-    let done = experiment::execute(&plan, &a.out, &templates, stop, &|_| bar.inc(1))?;
-    bar.finish_and_clear();
-    if !quiet {
+    let spec = a.spec(existing)?;
+    let progress = Progress::new(show);
+    let done = experiment::run(&spec, &progress)?;
+    progress.bar.finish_and_clear();
+    if show == Show::Progress {
         eprintln!(
             "recorded {} of {} runs into {} in {:.2} s",
-            done.written.len(),
-            plan.runs.len(),
+            done.executed.written.len(),
+            done.plan.runs.len(),
             a.out.display(),
-            started.elapsed().as_secs_f64()
+            done.recording_s
         );
+        if done.executed.interrupted {
+            eprintln!(
+                "interrupted: the report below covers what was recorded and lists what is missing"
+            );
+        }
     }
-    if done.interrupted && !quiet {
-        eprintln!(
-            "interrupted: the report below covers what was recorded and lists what is missing"
-        );
-    }
-    let r = crate::experiment::output::write(&a.out)?;
-    Ok((r, done.interrupted))
+    Ok((done.report, done.executed.interrupted))
 }
 
 pub fn experiment(a: ExperimentArgs) -> anyhow::Result<Status> {
-    let (r, interrupted) = run_experiment(&a, false)?;
+    let (r, interrupted) = run(&a, Existing::Refuse, Show::Progress)?;
     out(&format!("report: {}\n", a.out.join("report.md").display()))?;
     summarise(&r)?;
     Ok(if interrupted {
@@ -294,7 +243,7 @@ fn summarise(r: &report::Report) -> anyhow::Result<()> {
 }
 
 pub fn report(a: ReportArgs) -> anyhow::Result<Status> {
-    let r = crate::experiment::output::write(&a.dir)?;
+    let r = experiment::write_report(&a.dir)?;
     super::print_left_out(&r.skipped);
     for w in &r.warnings {
         eprintln!("warning: {w}");
@@ -329,7 +278,7 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
         out: a.out.clone(),
         force: false,
     };
-    let (r, interrupted) = run_experiment(&args, true)?;
+    let (r, interrupted) = run(&args, Existing::ReplaceOwn, Show::Progress)?;
     summarise(&r)?;
     if interrupted {
         return Ok(Status::Interrupted);

@@ -84,11 +84,7 @@ pub enum Status {
     Interrupted,
 }
 
-/// An interruption (Ctrl-C) that ended a command before it had anything to show: its
-/// message says what was finished (exit 130).
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct Interrupted(pub String);
+pub use crate::interrupt::Interrupted;
 
 /// Reads a run recording and prints its warnings on stderr.
 pub fn read_recording(path: &std::path::Path) -> anyhow::Result<crate::record::Recording> {

@@ -1,7 +1,6 @@
 //! The model options shared by `record`, `train` and `experiment` (SPEC 6, 7, 13; revision 2
 //! defaults), as clap types, and the knowledge-base check of a learned approach's options.
 
-use crate::control::Approach;
 use crate::params::{
     AccelAnchor, AvoidanceMode, ContactPolicy, ModelParams, Prediction, VoParams, WorldParams,
 };
@@ -304,22 +303,13 @@ impl Default for SearchArgs {
 }
 
 impl SearchArgs {
-    /// Applies the arguments to a learned approach's options (the start and optimiser only
-    /// to the GA-tuned approaches).
-    pub fn apply(&self, o: &mut crate::train::TrainOptions) {
-        let k = self.budget as usize;
-        o.ga.generations *= k;
-        o.bp.epochs *= k;
-        o.cmaes.evaluations *= k;
-        if o.approach != Approach::NnFlc {
-            o.init = self.init.into();
-            o.optimizer = self.optimizer.into();
+    /// The search these arguments ask for.
+    pub fn search(&self) -> crate::train::Search {
+        crate::train::Search {
+            init: self.init.into(),
+            optimizer: self.optimizer.into(),
+            budget: self.budget,
         }
-    }
-
-    /// Whether the start or optimiser differ from the paper's.
-    pub fn changes_the_search(&self) -> bool {
-        self.init != InitArg::Random || self.optimizer != OptimizerArg::Ga
     }
 }
 

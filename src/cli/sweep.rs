@@ -262,7 +262,11 @@ impl JobRunner for CliRunner {
                 let mut a = experiment_args(options)?;
                 a.out = dir.to_path_buf();
                 a.force = true;
-                let (_, interrupted) = super::experiment::run_experiment_with(&a, false, true)?;
+                let (_, interrupted) = super::experiment::run(
+                    &a,
+                    crate::experiment::Existing::Refuse,
+                    super::experiment::Show::WarningsOnly,
+                )?;
                 if interrupted {
                     bail!("interrupted");
                 }

@@ -69,7 +69,7 @@ pub struct Args {
     pub search: SearchArgs,
 }
 
-pub use crate::experiment::training::recording_path;
+pub use crate::train::files::recording_path;
 
 /// The training options of the arguments.
 pub fn options(a: &Args) -> anyhow::Result<TrainOptions> {
@@ -137,10 +137,10 @@ pub fn options(a: &Args) -> anyhow::Result<TrainOptions> {
         o.bp.learning_rate = v;
     }
     o.cmaes.evaluations = o.ga.population * o.ga.generations;
-    if a.approach == Approach::NnFlc && a.search.changes_the_search() {
+    if a.approach == Approach::NnFlc && a.search.search().changes_the_search() {
         bail!("--init and --optimizer are only for the GA approaches (ga-flc, ga-anfis): nn-flc's back-propagation starts at the manual FLC");
     }
-    a.search.apply(&mut o);
+    a.search.search().apply(&mut o);
     o.validate()?;
     Ok(o)
 }
@@ -169,7 +169,7 @@ pub fn train_quietly(a: &Args) -> anyhow::Result<()> {
     let Some(kb_path) = &a.output else {
         bail!("a sweep's training needs an output file");
     };
-    let files = crate::experiment::training::train_to_files(&opts, kb_path, a.threads, |_| {})?;
+    let files = crate::train::files::train_to_files(&opts, kb_path, a.threads, |_| {})?;
     if files.trained.summary.interrupted {
         bail!("interrupted");
     }
@@ -204,7 +204,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     }
     let bar = progress_bar(opts.iterations(), a.quiet);
     bar.set_prefix(format!("{} N={}", opts.approach, opts.case));
-    let files = crate::experiment::training::train_to_files(&opts, &kb_path, a.threads, |m| {
+    let files = crate::train::files::train_to_files(&opts, &kb_path, a.threads, |m| {
         bar.set_position(m.iteration as u64);
         bar.set_message(format!(
             "best {:.4} mean {:.4} | T {:.1} s, {} failures",

@@ -100,7 +100,7 @@ fn runs(r: &Recording, run: &str) -> Table {
         columns: vec![
             col("run", [run.to_string()]),
             col("file", [row.file]),
-            col("approach", [row.approach]),
+            col("approach", [row.approach.name().to_string()]),
             col("approach_number", [row.approach_number]),
             col("obstacles", [c.obstacles as u64]),
             col("seed", [c.seed]),
@@ -112,7 +112,10 @@ fn runs(r: &Recording, run: &str) -> Table {
             col("options", [options(c)]),
             col("cpu_timing", [c.cpu_timing]),
             col("outcome", [name(&s.outcome)]),
-            col("failure", [row.failure]),
+            col(
+                "failure",
+                [crate::experiment::report::Failure::name_of(row.failure).to_string()],
+            ),
             col("travel_time_s", [s.travel_time_s]),
             col("time_with_failures_s", [row.time_with_failures_s]),
             col("time_limit_s", [time_limit_s]),

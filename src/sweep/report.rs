@@ -706,7 +706,7 @@ fn draw(out: &Path, g: &Grid) -> anyhow::Result<()> {
 /// interval contains 0), as heatmaps over the first two axes with more than one value (a
 /// line over one), one plot per value of the axes after those. Returns the SVG names.
 fn plots(out: &Path, r: &SweepReport, metric: &str) -> anyhow::Result<Vec<String>> {
-    crate::experiment::plots::register_font();
+    crate::experiment::render::plots::register_font();
     let varied: Vec<&AxisSummary> = r.axes.iter().filter(|a| a.values.len() > 1).collect();
     if varied.is_empty() {
         return Ok(Vec::new());

@@ -10,6 +10,7 @@
 pub mod anfis;
 pub mod bp;
 pub mod cmaes;
+pub mod files;
 pub mod fitness;
 pub mod flc;
 pub mod ga;
@@ -19,7 +20,7 @@ pub mod options;
 pub mod template;
 
 pub use messages::*;
-pub use options::{Optimizer, TrainOptions};
+pub use options::{Optimizer, Search, TrainOptions};
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -54,6 +54,52 @@ pub enum Optimizer {
     Cmaes,
 }
 
+/// How the learned approaches search, beyond the paper's: where the search starts, the
+/// optimiser of the GA-tuned approaches, and a multiple of the budget.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Search {
+    pub init: Init,
+    pub optimizer: Optimizer,
+    /// Multiplies GA generations, back-propagation epochs and CMA-ES evaluations.
+    pub budget: u32,
+}
+
+impl Default for Search {
+    /// The paper's: a random start, the GA, the paper's budget.
+    fn default() -> Self {
+        Self {
+            init: Init::Random,
+            optimizer: Optimizer::Ga,
+            budget: 1,
+        }
+    }
+}
+
+impl Search {
+    /// Applies the search to a learned approach's options (the start and optimiser only to
+    /// the GA-tuned approaches: nn-flc's back-propagation starts at the manual FLC).
+    pub fn apply(&self, o: &mut TrainOptions) {
+        let k = self.budget as usize;
+        o.ga.generations *= k;
+        o.bp.epochs *= k;
+        o.cmaes.evaluations *= k;
+        if o.approach != Approach::NnFlc {
+            o.init = self.init;
+            o.optimizer = self.optimizer;
+        }
+    }
+
+    /// Whether the start or optimiser differ from the paper's.
+    pub fn changes_the_search(&self) -> bool {
+        self.init != Init::Random || self.optimizer != Optimizer::Ga
+    }
+
+    /// Whether this is the paper's search at the paper's budget.
+    pub fn is_paper(&self) -> bool {
+        !self.changes_the_search() && self.budget == 1
+    }
+}
+
 impl TrainOptions {
     /// The paper's budgets for an approach (SPEC 8-10).
     pub fn paper(approach: Approach, case: usize, seed: u64) -> Self {

@@ -4,14 +4,16 @@
 //! decision against N (Fig. 27) and training curves (Figs. 16-18) when training recordings
 //! are present.
 
+mod paths;
+
 use std::path::Path;
 use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::report::Report;
 use crate::control::Approach;
+use crate::experiment::report::Report;
 use crate::frame::Outcome;
 use crate::record::Recording;
 use crate::train::TrainProgressMsg;
@@ -24,7 +26,7 @@ pub(crate) fn register_font() {
         let _ = plotters::style::register_font(
             "sans-serif",
             FontStyle::Normal,
-            include_bytes!("../../assets/fonts/DejaVuSans.ttf"),
+            include_bytes!("../../../../assets/fonts/DejaVuSans.ttf"),
         );
     });
 }
@@ -99,7 +101,7 @@ pub fn write_all(dir: &Path, report: &Report, recs: &[Recording]) -> anyhow::Res
                 dir,
                 &format!("paths_n{n}_s{seed}"),
                 (820, 820),
-                |root| paths(root, &runs, n, seed)
+                |root| paths::paths(root, &runs, n, seed)
             )?);
         }
     }
@@ -142,7 +144,8 @@ pub fn write_all(dir: &Path, report: &Report, recs: &[Recording]) -> anyhow::Res
     Ok(out)
 }
 
-fn most_varied_scenario(report: &Report, n: usize) -> Option<u64> {
+/// The test scenarios' seeds at N, once each, in order.
+fn seeds_at(report: &Report, n: usize) -> Vec<u64> {
     let mut seeds: Vec<u64> = report
         .runs
         .iter()
@@ -151,6 +154,11 @@ fn most_varied_scenario(report: &Report, n: usize) -> Option<u64> {
         .collect();
     seeds.sort_unstable();
     seeds.dedup();
+    seeds
+}
+
+fn most_varied_scenario(report: &Report, n: usize) -> Option<u64> {
+    let seeds = seeds_at(report, n);
     seeds.into_iter().max_by(|a, b| {
         let spread = |s: u64| {
             let t: Vec<f64> = report
@@ -165,20 +173,47 @@ fn most_varied_scenario(report: &Report, n: usize) -> Option<u64> {
     })
 }
 
+/// The chart type of every plot: f64 on both axes.
+type Chart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The approaches among `approaches`, once each, in the paper's order.
+fn distinct(approaches: impl Iterator<Item = Approach>) -> Vec<Approach> {
+    let mut v: Vec<Approach> = approaches.collect();
+    v.sort();
+    v.dedup();
+    v
+}
+
+/// A legend line of `color` for a series.
+fn legend_line(c: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+}
+
+/// Draws the legend of the series at `position`.
+fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    position: SeriesLabelPosition,
+) -> PResult {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)
+}
+
 fn travel_time<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     report: &Report,
     n: usize,
 ) -> PResult {
     root.fill(&WHITE).map_err(err)?;
-    let mut seeds: Vec<u64> = report
-        .runs
-        .iter()
-        .filter(|r| r.obstacles == n)
-        .filter_map(|r| r.seed)
-        .collect();
-    seeds.sort_unstable();
-    seeds.dedup();
+    let seeds = seeds_at(report, n);
     let ymax = report.time_limit_s + 10.0;
     let mut chart = ChartBuilder::on(&root)
         .caption(
@@ -200,185 +235,70 @@ fn travel_time<DB: DrawingBackend>(
         .x_labels(seeds.len().min(20))
         .draw()
         .map_err(err)?;
-    let mut numbers: Vec<(u8, String)> = report
-        .runs
-        .iter()
-        .filter(|r| r.obstacles == n)
-        .map(|r| (r.approach_number, r.approach.clone()))
-        .collect();
-    numbers.sort();
-    numbers.dedup();
-    for (num, name) in numbers {
-        let c = color(num);
-        let pts: Vec<(f64, f64, bool)> = seeds
+    let approaches = distinct(
+        report
+            .runs
             .iter()
-            .enumerate()
-            .filter_map(|(i, s)| {
-                report
-                    .runs
-                    .iter()
-                    .find(|r| r.obstacles == n && r.seed == Some(*s) && r.approach_number == num)
-                    .map(|r| {
-                        (
-                            i as f64 + 1.0,
-                            r.time_with_failures_s,
-                            r.outcome != Outcome::Reached,
-                        )
-                    })
-            })
-            .collect();
-        chart
-            .draw_series(LineSeries::new(
-                pts.iter().map(|p| (p.0, p.1)),
-                c.stroke_width(2),
-            ))
-            .map_err(err)?
-            .label(super::approach_label(num, &name))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
-        chart
-            .draw_series(
-                pts.iter()
-                    .filter(|p| !p.2)
-                    .map(|p| Circle::new((p.0, p.1), 3, c.filled())),
-            )
-            .map_err(err)?;
-        chart
-            .draw_series(
-                pts.iter()
-                    .filter(|p| p.2)
-                    .map(|p| Cross::new((p.0, p.1), 6, c.stroke_width(2))),
-            )
-            .map_err(err)?;
+            .filter(|r| r.obstacles == n)
+            .map(|r| r.approach),
+    );
+    for approach in approaches {
+        draw_travel_times(&mut chart, report, n, &seeds, approach)?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(err)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     root.present().map_err(err)
 }
 
-/// Robot path of a recording, sampled along its exact segments (the replay's sampling).
-pub fn robot_path(r: &Recording) -> Vec<(f64, f64)> {
-    let segments = crate::record::path::segments(&r.states, r.summary.travel_time_s);
-    crate::record::path::sample_path(&segments, crate::record::path::MAX_SAMPLE_SECS)
-        .iter()
-        .map(|p| (p.pos.x, p.pos.y))
-        .collect()
-}
-
-fn paths<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    runs: &[&Recording],
+/// One approach's travel times per test scenario: a line, a dot where G was reached and a
+/// cross where the run failed.
+fn draw_travel_times<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    report: &Report,
     n: usize,
-    seed: u64,
+    seeds: &[u64],
+    approach: Approach,
 ) -> PResult {
-    root.fill(&WHITE).map_err(err)?;
-    let Some(first) = runs.first() else {
-        return Ok(());
-    };
-    let field = first.config.model.field_m;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!("Robot and obstacle paths, {n} obstacles, scenario seed {seed}"),
-            ("sans-serif", 20),
-        )
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(40)
-        .build_cartesian_2d(0f64..field, 0f64..field)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .light_line_style(RGBColor(240, 240, 240))
-        .draw()
-        .map_err(err)?;
-    // Obstacles: recorded positions at the decision points of the longest run, initial circles.
-    let longest = runs
+    let c = color(approach.number());
+    let pts: Vec<(f64, f64, bool)> = seeds
         .iter()
-        .max_by_key(|r| r.obstacles.len())
-        .copied()
-        .unwrap_or(first);
-    let gray = RGBColor(170, 170, 170);
-    for o in &first.config.scenario.obstacles {
-        let mut pts: Vec<(f64, f64)> = vec![(o.x, o.y)];
-        for m in &longest.obstacles {
-            if let Some(s) = m.obstacles.iter().find(|s| s.id == o.id) {
-                pts.push((s.x, s.y));
-            }
-        }
-        chart
-            .draw_series(LineSeries::new(pts.clone(), gray.stroke_width(1)))
-            .map_err(err)?;
-        chart
-            .draw_series(std::iter::once(Polygon::new(
-                (0..36)
-                    .map(|k| {
-                        let a = k as f64 * std::f64::consts::TAU / 36.0;
-                        (o.x + o.radius * a.cos(), o.y + o.radius * a.sin())
-                    })
-                    .collect::<Vec<_>>(),
-                gray.mix(0.25).filled(),
-            )))
-            .map_err(err)?;
-        chart
-            .draw_series(std::iter::once(Text::new(
-                format!("{}", o.id),
-                (o.x, o.y),
-                ("sans-serif", 12),
-            )))
-            .map_err(err)?;
-    }
-    let mut sorted: Vec<&&Recording> = runs.iter().collect();
-    sorted.sort_by_key(|r| r.config.approach_number);
-    for r in sorted {
-        let c = color(r.config.approach_number);
-        let label = format!(
-            "{} ({}, {:.1} s)",
-            super::approach_label(r.config.approach_number, &r.config.approach),
-            r.summary.outcome,
-            r.summary.travel_time_s
-        );
-        chart
-            .draw_series(LineSeries::new(robot_path(r), c.stroke_width(2)))
-            .map_err(err)?
-            .label(label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
-        if let Some(col) = &r.summary.collision {
-            chart
-                .draw_series(std::iter::once(Cross::new(
-                    (col.x, col.y),
-                    8,
-                    c.stroke_width(3),
-                )))
-                .map_err(err)?;
-        }
-    }
-    let (s, g) = (first.config.model.start, first.config.model.goal);
+        .enumerate()
+        .filter_map(|(i, s)| {
+            report
+                .runs
+                .iter()
+                .find(|r| r.obstacles == n && r.seed == Some(*s) && r.approach == approach)
+                .map(|r| {
+                    (
+                        i as f64 + 1.0,
+                        r.time_with_failures_s,
+                        r.outcome != Outcome::Reached,
+                    )
+                })
+        })
+        .collect();
     chart
-        .draw_series([
-            Circle::new((s[0], s[1]), 5, BLACK.filled()),
-            Circle::new((g[0], g[1]), 5, BLACK.filled()),
-        ])
+        .draw_series(LineSeries::new(
+            pts.iter().map(|p| (p.0, p.1)),
+            c.stroke_width(2),
+        ))
+        .map_err(err)?
+        .label(super::approach_label(approach))
+        .legend(legend_line(c));
+    chart
+        .draw_series(
+            pts.iter()
+                .filter(|p| !p.2)
+                .map(|p| Circle::new((p.0, p.1), 3, c.filled())),
+        )
         .map_err(err)?;
     chart
-        .draw_series([
-            Text::new("S", (s[0] + 0.3, s[1]), ("sans-serif", 16)),
-            Text::new("G", (g[0] - 0.8, g[1]), ("sans-serif", 16)),
-        ])
+        .draw_series(
+            pts.iter()
+                .filter(|p| p.2)
+                .map(|p| Cross::new((p.0, p.1), 6, c.stroke_width(2))),
+        )
         .map_err(err)?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(err)?;
-    root.present().map_err(err)
+    Ok(())
 }
 
 fn cpu<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, report: &Report) -> PResult {
@@ -406,14 +326,8 @@ fn cpu<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, report: &Report) -> PRe
         .y_desc("CPU per decision (us)")
         .draw()
         .map_err(err)?;
-    let mut numbers: Vec<(u8, String)> = report
-        .table
-        .iter()
-        .map(|c| (c.approach_number, c.approach.clone()))
-        .collect();
-    numbers.sort();
-    numbers.dedup();
-    for (num, name) in numbers {
+    for approach in distinct(report.table.iter().map(|c| c.approach)) {
+        let num = approach.number();
         let c = color(num);
         let pts: Vec<(f64, f64)> = report
             .table
@@ -424,19 +338,13 @@ fn cpu<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, report: &Report) -> PRe
         chart
             .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
             .map_err(err)?
-            .label(super::approach_label(num, &name))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            .label(super::approach_label(approach))
+            .legend(legend_line(c));
         chart
             .draw_series(pts.iter().map(|p| Circle::new(*p, 3, c.filled())))
             .map_err(err)?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(err)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     root.present().map_err(err)
 }
 

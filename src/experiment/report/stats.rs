@@ -154,6 +154,28 @@ pub fn comparisons(runs: &[Paired]) -> Vec<Comparison> {
     out
 }
 
+pub fn mean_std(v: &[f64]) -> (f64, f64) {
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    let s = if v.len() > 1 {
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+    } else {
+        0.0
+    };
+    (m, s)
+}
+
+/// Percentile (nearest rank) of sorted values.
+pub fn percentile(sorted: &[u64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let rank = ((p / 100.0) * sorted.len() as f64).ceil().max(1.0) as usize;
+    sorted[rank.min(sorted.len()) - 1] as f64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -236,5 +258,14 @@ mod tests {
         assert_eq!(c[0].interval.n, 2);
         assert_eq!(c[0].interval.mean_s, -10.0);
         assert_eq!(c[0].interval.verdict, Verdict::FirstFaster);
+    }
+
+    #[test]
+    fn statistics() {
+        let (m, s) = mean_std(&[1.0, 2.0, 3.0, 4.0]);
+        assert!((m - 2.5).abs() < 1e-12);
+        assert!((s - (5.0f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert_eq!(percentile(&[1, 2, 3, 4, 5, 6, 7, 8, 9, 10], 50.0), 5.0);
+        assert_eq!(percentile(&[1, 2, 3, 4, 5, 6, 7, 8, 9, 10], 99.0), 10.0);
     }
 }

@@ -1,10 +1,6 @@
-//! Writing a report: `report.md`, `report.json`, `table2.csv`, `runs.csv` and the plots,
-//! each file atomically. The report's model and markdown are in [`super::report`], the
-//! plots in [`super::plots`]; both depend on the model, never on this file.
+//! The report's tables as CSV (`table2.csv`, `runs.csv`).
 
-use std::path::Path;
-
-use super::{plots, report, report::Report};
+use crate::experiment::report::{Failure, Report};
 
 /// A CSV file as bytes, through the `csv` crate (quoting fields that need it, e.g. a file
 /// name with a comma or a quote).
@@ -57,17 +53,8 @@ const RUNS_HEADER: [&str; 14] = [
     "path_length_m",
 ];
 
-/// Writes `report.md`, `report.json`, `table2.csv`, `runs.csv` and the plots into `dir`,
-/// each file atomically.
-pub fn write(dir: &Path) -> anyhow::Result<Report> {
-    let (report, recs) = report::build(dir)?;
-    let plots = plots::write_all(dir, &report, &recs)?;
-    let atomic = |name: &str, bytes: &[u8]| crate::atomic::write(&dir.join(name), bytes);
-    atomic("report.md", report::markdown(&report, &plots).as_bytes())?;
-    atomic(
-        "report.json",
-        (serde_json::to_string_pretty(&report)? + "\n").as_bytes(),
-    )?;
+/// `table2.csv`: one row per cell of Table 2.
+pub fn table2(report: &Report) -> anyhow::Result<Vec<u8>> {
     let o = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_default();
     let rows: Vec<Vec<String>> = report
         .table
@@ -76,7 +63,7 @@ pub fn write(dir: &Path) -> anyhow::Result<Report> {
             vec![
                 c.obstacles.to_string(),
                 c.approach_number.to_string(),
-                c.approach.clone(),
+                c.approach.name().to_string(),
                 c.runs.to_string(),
                 c.reached.to_string(),
                 o(c.mean_s),
@@ -96,7 +83,11 @@ pub fn write(dir: &Path) -> anyhow::Result<Report> {
             ]
         })
         .collect();
-    atomic("table2.csv", &csv_bytes(&TABLE2_HEADER, &rows)?)?;
+    csv_bytes(&TABLE2_HEADER, &rows)
+}
+
+/// `runs.csv`: one row per run.
+pub fn runs(report: &Report) -> anyhow::Result<Vec<u8>> {
     let rows: Vec<Vec<String>> = report
         .runs
         .iter()
@@ -105,10 +96,10 @@ pub fn write(dir: &Path) -> anyhow::Result<Report> {
                 r.file.clone(),
                 r.obstacles.to_string(),
                 r.approach_number.to_string(),
-                r.approach.clone(),
+                r.approach.name().to_string(),
                 r.seed.map(|s| s.to_string()).unwrap_or_default(),
                 r.outcome.to_string(),
-                r.failure.clone(),
+                Failure::name_of(r.failure).to_string(),
                 format!("{:.6}", r.travel_time_s),
                 format!("{:.6}", r.time_with_failures_s),
                 r.steps.to_string(),
@@ -119,8 +110,7 @@ pub fn write(dir: &Path) -> anyhow::Result<Report> {
             ]
         })
         .collect();
-    atomic("runs.csv", &csv_bytes(&RUNS_HEADER, &rows)?)?;
-    Ok(report)
+    csv_bytes(&RUNS_HEADER, &rows)
 }
 
 #[cfg(test)]

@@ -6,10 +6,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 
+use super::{kb, topics, TrainConfigMsg, TrainOptions, TrainProgressMsg, TrainResultMsg, Trained};
 use crate::record::{McapWriter, TopicSpec};
-use crate::train::{
-    self, kb, topics, TrainConfigMsg, TrainOptions, TrainProgressMsg, TrainResultMsg, Trained,
-};
 
 /// The training recording's path for a knowledge-base path: `X.json` -> `X.train.mcap`.
 pub fn recording_path(kb: &Path) -> PathBuf {
@@ -45,20 +43,8 @@ pub fn train_to_files(
         bail!("output {} is a directory", kb_path.display());
     }
     let rec_path = recording_path(kb_path);
-    let specs: Vec<TopicSpec> = train::schemas()
-        .into_iter()
-        .map(|(topic, name, schema)| TopicSpec {
-            topic: topic.into(),
-            schema_name: name.into(),
-            schema,
-        })
-        .collect();
     // Created first, so that an unwritable output fails before any training.
-    let mut writer = McapWriter::create(&rec_path, &specs)
-        .with_context(|| format!("cannot create training recording {}", rec_path.display()))?;
-    let config = opts.config();
-    writer.write(topics::CONFIG, 0.0, &serde_json::to_vec(&config)?)?;
-    writer.flush()?;
+    let mut writer = open_recording(&rec_path, opts)?;
     // Ctrl-C stops between iterations; the flag is this training's own (a scope opened by
     // an experiment around it is shared, so its Ctrl-C stops both).
     let _scope = crate::interrupt::Scope::begin();
@@ -90,14 +76,50 @@ pub fn train_to_files(
                 .num_threads(n.max(1))
                 .build()
                 .context("cannot start the worker threads")?;
-            pool.install(|| train::train(opts, stop, &mut progress))
+            pool.install(|| super::train(opts, stop, &mut progress))
         }
-        None => train::train(opts, stop, &mut progress),
+        None => super::train(opts, stop, &mut progress),
     };
     let trained = trained?;
     if let Some(e) = write_error {
         return Err(e.context(format!("cannot write {}", rec_path.display())));
     }
+    let digest = write_result(&mut writer, &trained, kb_path, last)?;
+    writer.finish()?;
+    Ok(TrainedFiles {
+        trained,
+        kb_path: kb_path.to_path_buf(),
+        recording_path: rec_path,
+        digest,
+    })
+}
+
+/// Creates the training recording at `path` with its topics and writes the configuration.
+fn open_recording(path: &Path, opts: &TrainOptions) -> anyhow::Result<McapWriter> {
+    let specs: Vec<TopicSpec> = super::schemas()
+        .into_iter()
+        .map(|(topic, name, schema)| TopicSpec {
+            topic: topic.into(),
+            schema_name: name.into(),
+            schema,
+        })
+        .collect();
+    let mut writer = McapWriter::create(path, &specs)
+        .with_context(|| format!("cannot create training recording {}", path.display()))?;
+    let config = opts.config();
+    writer.write(topics::CONFIG, 0.0, &serde_json::to_vec(&config)?)?;
+    writer.flush()?;
+    Ok(writer)
+}
+
+/// Writes the knowledge base to `kb_path` (atomically) and its result message and copy as
+/// an attachment into the training recording; returns the file's digest.
+fn write_result(
+    writer: &mut McapWriter,
+    trained: &Trained,
+    kb_path: &Path,
+    last: usize,
+) -> anyhow::Result<String> {
     let text = trained.kb.to_json()?;
     crate::atomic::write(kb_path, text.as_bytes())?;
     let digest = kb::digest(text.as_bytes());
@@ -116,13 +138,7 @@ pub fn train_to_files(
         .map(|n| n.to_string_lossy().to_string())
         .unwrap_or_else(|| "kb.json".into());
     writer.attach(&attach_name, "application/json", text.as_bytes())?;
-    writer.finish()?;
-    Ok(TrainedFiles {
-        trained,
-        kb_path: kb_path.to_path_buf(),
-        recording_path: rec_path,
-        digest,
-    })
+    Ok(digest)
 }
 
 /// A training recording read back: its configuration, every progress message and the kept
