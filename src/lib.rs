@@ -18,6 +18,7 @@ pub mod experiment;
 pub mod export;
 pub mod frame;
 pub mod fuzzy;
+pub mod golden;
 pub mod interrupt;
 pub mod math;
 pub mod params;
