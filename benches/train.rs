@@ -12,7 +12,7 @@ use navrec::control::{Approach, Controller, ManualFlc, Observation};
 use navrec::math::Vec2;
 use navrec::train::fitness::{Evaluator, TrainingSet};
 use navrec::train::ga::Genome;
-use navrec::train::{anfis, flc};
+use navrec::train::{anfis_genome, flc_genome};
 
 fn observation(d: f64, a: f64) -> Observation {
     Observation {
@@ -45,7 +45,7 @@ fn bench(c: &mut Criterion) {
     });
 
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let net = anfis::controller(&Genome::random(anfis::ANFIS_BITS, &mut rng));
+    let net = anfis_genome::controller(&Genome::random(anfis_genome::ANFIS_BITS, &mut rng));
     let inputs: Vec<Observation> = (0..1024)
         .map(|_| observation(rng.random_range(0.0..3.2), rng.random_range(-60.0..60.0)))
         .collect();
@@ -72,8 +72,8 @@ fn bench(c: &mut Criterion) {
                 let mut ev = Evaluator::new(&set);
                 let pop: Vec<Controller> = (0..60)
                     .map(|_| {
-                        flc::controller(
-                            &Genome::random(flc::FLC_BITS, &mut rng),
+                        flc_genome::controller(
+                            &Genome::random(flc_genome::FLC_BITS, &mut rng),
                             navrec::control::AccelAnchor::Top,
                         )
                     })

@@ -73,7 +73,7 @@ fn setup(approach: Approach, n: usize, i: u64) -> Result<RunSetup, BenchError> {
 /// A fixed ANFIS (a seeded random 610-bit string), so the figure needs no knowledge base.
 fn anfis() -> Controller {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    train::anfis::controller(&Genome::random(train::anfis::ANFIS_BITS, &mut rng))
+    train::anfis_genome::controller(&Genome::random(train::anfis_genome::ANFIS_BITS, &mut rng))
 }
 
 /// ns per call of `f` over `reps` calls.

@@ -117,7 +117,7 @@ pub fn record_entry(e: &Entry, path: &Path) -> anyhow::Result<()> {
     let model = ModelParams::default();
     let scenario = Scenario::generate(e.obstacles, e.seed, &model)
         .with_context(|| format!("cannot generate scenario N={} seed {}", e.obstacles, e.seed))?;
-    let (mut setup, _) = crate::train::template::run_setup(e.approach, scenario, model, None)?;
+    let (mut setup, _) = crate::setup::run_setup(e.approach, scenario, model, None)?;
     setup.cpu_timing = false;
     crate::record::record_run(&setup, path)?;
     Ok(())

@@ -25,6 +25,7 @@ pub mod params;
 pub mod record;
 pub mod replay;
 pub mod robot;
+pub mod setup;
 pub mod sim;
 pub mod sweep;
 pub mod train;

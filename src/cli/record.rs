@@ -65,7 +65,7 @@ pub fn make_setup(
     model: ModelParams,
     kb: Option<&Path>,
 ) -> anyhow::Result<RunSetup> {
-    let (setup, warning) = crate::train::template::run_setup(approach, scenario, model, kb)?;
+    let (setup, warning) = crate::setup::run_setup(approach, scenario, model, kb)?;
     if let Some(w) = warning {
         eprintln!("{w}");
     }

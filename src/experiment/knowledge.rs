@@ -8,7 +8,7 @@ use super::{Knowledge, Observer, Prepared, Retrain};
 use crate::control::Approach;
 use crate::interrupt::Interrupted;
 use crate::params::{ModelParams, RobotParams};
-use crate::train::template::ApproachTemplate;
+use crate::setup::ApproachTemplate;
 use crate::train::TrainOptions;
 
 /// The controllers of an experiment: one per approach and N.

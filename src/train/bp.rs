@@ -18,7 +18,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::fitness::{Aggregate, RunStats, TrainingSet, DEVIATION_SCALE_DEG};
-use super::flc::{nominal_widths, params_from, widths_of, WIDTH_RANGE};
+use super::flc_genome::{nominal_widths, params_from, widths_of, WIDTH_RANGE};
 use crate::control::flc::{ACCEL_START_MPS2, ACCEL_TOP_MPS2};
 use crate::control::{AccelAnchor, Controller, FlcParams, ManualFlc};
 use crate::sim::RunResult;

@@ -9,8 +9,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use super::anfis::{self as anfis_genome, ANFIS_BITS, COEFF_RANGES};
-use super::flc::{self as flc_genome, nominal_widths, FLC_BITS, WIDTH_RANGE};
+use super::anfis_genome::{self, ANFIS_BITS, COEFF_RANGES};
+use super::flc_genome::{self, nominal_widths, FLC_BITS, WIDTH_RANGE};
 use super::ga::Genome;
 use super::{TrainingParams, TrainingSummary};
 use crate::control::anfis::AnfisController;

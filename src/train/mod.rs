@@ -7,17 +7,16 @@
 //! only from ChaCha8 streams derived from the seed, fitness evaluation is parallel over
 //! scenarios with results collected in order, and every reduction runs in a fixed order.
 
-pub mod anfis;
+pub mod anfis_genome;
 pub mod bp;
 pub mod cmaes;
 pub mod files;
 pub mod fitness;
-pub mod flc;
+pub mod flc_genome;
 pub mod ga;
 pub mod kb;
 pub mod messages;
 pub mod options;
-pub mod template;
 
 pub use messages::*;
 pub use options::{Optimizer, Search, TrainOptions};
@@ -105,23 +104,32 @@ pub fn train(
         (Approach::NnFlc, _) => train_bp(opts, &set, stop, &mut keep_going)?,
         (_, Optimizer::Cmaes) => train_cmaes(opts, &set, &mut keep_going)?,
         (Approach::GaFlc, _) => {
-            let initial = initial_population(opts, flc::manual_genome);
-            train_ga(opts, &set, flc::FLC_BITS, initial, &mut keep_going, |g| {
-                let (p, _) = flc::decode(g, anchor);
-                (flc::controller(g, anchor), mamdani_memberships(&p))
-            })?
-        }
-        _ => {
-            let initial = initial_population(opts, || anfis::encode_unit(&anfis::manual_unit()));
+            let initial = initial_population(opts, flc_genome::manual_genome);
             train_ga(
                 opts,
                 &set,
-                anfis::ANFIS_BITS,
+                flc_genome::FLC_BITS,
                 initial,
                 &mut keep_going,
                 |g| {
-                    let (v1, v2, _) = anfis::decode(g);
-                    (anfis::controller(g), tsk_memberships(v1, v2))
+                    let (p, _) = flc_genome::decode(g, anchor);
+                    (flc_genome::controller(g, anchor), mamdani_memberships(&p))
+                },
+            )?
+        }
+        _ => {
+            let initial = initial_population(opts, || {
+                anfis_genome::encode_unit(&anfis_genome::manual_unit())
+            });
+            train_ga(
+                opts,
+                &set,
+                anfis_genome::ANFIS_BITS,
+                initial,
+                &mut keep_going,
+                |g| {
+                    let (v1, v2, _) = anfis_genome::decode(g);
+                    (anfis_genome::controller(g), tsk_memberships(v1, v2))
                 },
             )?
         }
@@ -341,12 +349,12 @@ fn train_ga(
     let kb = if opts.approach == Approach::GaAnfis {
         searched_kb(
             opts,
-            Searched::Tsk(Box::new(anfis::decode(&result.best))),
+            Searched::Tsk(Box::new(anfis_genome::decode(&result.best))),
             Some(&result.best),
             &summary,
         )
     } else {
-        let (p, present) = flc::decode(&result.best, opts.model.accel_anchor);
+        let (p, present) = flc_genome::decode(&result.best, opts.model.accel_anchor);
         searched_kb(
             opts,
             Searched::Mamdani(p, present),
@@ -360,7 +368,13 @@ fn train_ga(
 /// What a search (GA or CMA-ES) kept, decoded.
 enum Searched {
     /// ga-anfis: V1 m, V2 deg and the consequents.
-    Tsk(Box<(f64, f64, [[crate::fuzzy::anfis::Linear; 2]; anfis::RULES])>),
+    Tsk(
+        Box<(
+            f64,
+            f64,
+            [[crate::fuzzy::anfis::Linear; 2]; anfis_genome::RULES],
+        )>,
+    ),
     /// ga-flc: widths and rule mask.
     Mamdani(crate::control::FlcParams, [bool; 20]),
 }
@@ -407,10 +421,10 @@ fn train_cmaes(
     let anfis_net = opts.approach == Approach::GaAnfis;
     let decode = |x: &[f64]| -> (Controller, Memberships) {
         if anfis_net {
-            let (v1, v2, _) = anfis::decode_unit(x);
-            (anfis::controller_unit(x), tsk_memberships(v1, v2))
+            let (v1, v2, _) = anfis_genome::decode_unit(x);
+            (anfis_genome::controller_unit(x), tsk_memberships(v1, v2))
         } else {
-            let p = flc::decode_unit(x, anchor);
+            let p = flc_genome::decode_unit(x, anchor);
             (
                 Controller::Flc(Box::new(ManualFlc::new(p, [true; 20]))),
                 mamdani_memberships(&p),
@@ -419,8 +433,8 @@ fn train_cmaes(
     };
     let dims = opts.cmaes_dimensions();
     let start = match opts.init {
-        Init::Manual if anfis_net => anfis::manual_unit(),
-        Init::Manual => flc::manual_unit(),
+        Init::Manual if anfis_net => anfis_genome::manual_unit(),
+        Init::Manual => flc_genome::manual_unit(),
         Init::Random => {
             use rand::{Rng, SeedableRng};
             let mut rng =
@@ -471,12 +485,12 @@ fn train_cmaes(
     let kb = if anfis_net {
         searched_kb(
             opts,
-            Searched::Tsk(Box::new(anfis::decode_unit(&result.best))),
+            Searched::Tsk(Box::new(anfis_genome::decode_unit(&result.best))),
             None,
             &summary,
         )
     } else {
-        let p = flc::decode_unit(&result.best, anchor);
+        let p = flc_genome::decode_unit(&result.best, anchor);
         searched_kb(opts, Searched::Mamdani(p, [true; 20]), None, &summary)
     };
     Ok((kb, summary))
@@ -647,9 +661,9 @@ mod tests {
             // The manual string is in the first population, so the first generation's best
             // is at least as fit as it.
             let manual = if approach == Approach::GaFlc {
-                flc::controller(&flc::manual_genome(), o.model.accel_anchor)
+                flc_genome::controller(&flc_genome::manual_genome(), o.model.accel_anchor)
             } else {
-                anfis::controller(&anfis::encode_unit(&anfis::manual_unit()))
+                anfis_genome::controller(&anfis_genome::encode_unit(&anfis_genome::manual_unit()))
             };
             let set = TrainingSet::new(approach, 12, 4, ModelParams::default(), FitnessKind::Eq20)
                 .unwrap();

@@ -8,7 +8,7 @@ use super::fitness::{
 };
 use super::ga::GaParams;
 use super::messages::{FitnessKind, Init, Method, TrainConfigMsg, TrainingParams};
-use super::{anfis, bp, flc, TrainError};
+use super::{anfis_genome, bp, flc_genome, TrainError};
 use crate::control::Approach;
 use crate::frame::FORMAT_VERSION;
 use crate::params::{ModelParams, RobotParams};
@@ -140,8 +140,8 @@ impl TrainOptions {
     /// The number of real-valued parameters CMA-ES searches (0 for nn-flc).
     pub fn cmaes_dimensions(&self) -> usize {
         match self.approach {
-            Approach::GaAnfis => anfis::REAL_PARAMS,
-            Approach::GaFlc => flc::REAL_PARAMS,
+            Approach::GaAnfis => anfis_genome::REAL_PARAMS,
+            Approach::GaFlc => flc_genome::REAL_PARAMS,
             _ => 0,
         }
     }
@@ -261,9 +261,9 @@ impl TrainOptions {
                 crossover_prob: self.ga.crossover_prob,
                 mutation_prob: self.ga.mutation_prob,
                 genome_bits: if a == Approach::GaAnfis {
-                    anfis::ANFIS_BITS
+                    anfis_genome::ANFIS_BITS
                 } else {
-                    flc::FLC_BITS
+                    flc_genome::FLC_BITS
                 },
                 init: self.init,
             },

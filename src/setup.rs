@@ -1,6 +1,7 @@
 //! An approach ready to run on many scenarios of a case N: its controller (built in, or from
 //! a knowledge base, loaded once) and the knowledge base's identity, fitness and the model
-//! options it was trained under (a run under other options is flagged, SPEC 9).
+//! options it was trained under (a run under other options is flagged, SPEC 9). What
+//! `record`, `golden` and the experiment run; a training builds its own candidates.
 
 use std::path::Path;
 
@@ -9,7 +10,7 @@ use crate::params::{ModelParams, RobotParams};
 use crate::sim::RunSetup;
 use crate::world::Scenario;
 
-use super::kb::KbError;
+use crate::train::kb::KbError;
 
 /// Why an approach template could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -43,7 +44,7 @@ pub struct LoadedKb {
     pub id: String,
     pub digest: String,
     pub model: ModelParams,
-    pub fitness: super::FitnessKind,
+    pub fitness: crate::train::FitnessKind,
 }
 
 /// The model options of a run that differ from those a knowledge base was trained under,
@@ -87,9 +88,9 @@ pub fn load_kb(
     }
     let path = match path {
         Some(p) => p.to_path_buf(),
-        None => super::kb::find_shipped(approach, n)?,
+        None => crate::train::kb::find_shipped(approach, n)?,
     };
-    let loaded = super::kb::load(&path, approach)?;
+    let loaded = crate::train::kb::load(&path, approach)?;
     Ok(LoadedKb {
         controller: loaded.controller,
         model: loaded.kb.training.model.clone(),
