@@ -49,41 +49,84 @@ pub fn outputs_and_gradient(
     distance_m: f64,
     angle_deg: f64,
 ) -> Option<([f64; 2], [[f64; 4]; 2])> {
-    let e = &flc.engine;
-    let x = [distance_m, angle_deg];
-    // Peak = anchor + k * width: distance k = i (anchor 0.1 m), angle k = j - 2 (anchor 0).
-    let k_in = |input: usize, term: usize| -> f64 {
-        if input == 0 {
-            term as f64
-        } else {
-            term as f64 - 2.0
-        }
-    };
-    // Deviation peaks (m - 2) W1; acceleration peaks 0.005 + m W2 (bottom anchoring) or
-    // a_max - (3 - m) W2 (top anchoring).
     let top = flc.params.accel_anchor == AccelAnchor::Top;
-    let k_out = |output: usize, term: usize| -> f64 {
-        if output == 0 {
-            term as f64 - 2.0
-        } else if top {
-            term as f64 - 3.0
-        } else {
-            term as f64
+    let Sums {
+        num,
+        den,
+        dnum,
+        dden,
+    } = weighted_sums(flc, [distance_m, angle_deg], top)?;
+    let mut out = [num[0] / den[0], num[1] / den[1]];
+    let mut grad = [[0.0; 4]; 2];
+    for k in 0..2 {
+        for p in 0..4 {
+            grad[k][p] = (dnum[k][p] - out[k] * dden[k][p]) / den[k];
         }
-    };
+    }
+    // The top anchoring clamps the acceleration to [a_min, a_max] (ManualFlc::infer); a
+    // clamped output does not move with the widths.
+    if top {
+        let clamped = out[1].clamp(ACCEL_START_MPS2, ACCEL_TOP_MPS2);
+        if clamped != out[1] {
+            out[1] = clamped;
+            grad[1] = [0.0; 4];
+        }
+    }
+    Some((out, grad))
+}
+
+/// The centroid's numerators and denominators per output, and their derivatives with
+/// respect to the widths (V1, V2, W1, W2).
+struct Sums {
+    num: [f64; 2],
+    den: [f64; 2],
+    dnum: [[f64; 4]; 2],
+    dden: [[f64; 4]; 2],
+}
+
+/// An input peak's multiple of its width: peak = anchor + k * width, distance k = i (anchor
+/// 0.1 m), angle k = j - 2 (anchor 0).
+fn input_factor(input: usize, term: usize) -> f64 {
+    if input == 0 {
+        term as f64
+    } else {
+        term as f64 - 2.0
+    }
+}
+
+/// An output centre's multiple of its width: deviation centres (m - 2) W1; acceleration
+/// centres 0.005 + m W2 (bottom anchoring) or a_max - (3 - m) W2 (top anchoring).
+fn output_factor(output: usize, term: usize, top: bool) -> f64 {
+    if output == 0 {
+        term as f64 - 2.0
+    } else if top {
+        term as f64 - 3.0
+    } else {
+        term as f64
+    }
+}
+
+/// The centroid sums of every fired rule at `x` (distance, angle); none when no rule fires
+/// or an output has no area.
+// `p` indexes dh and both derivative sums together.
+#[allow(clippy::needless_range_loop)]
+fn weighted_sums(flc: &ManualFlc, x: [f64; 2], top: bool) -> Option<Sums> {
+    let e = &flc.engine;
     let mu = [e.inputs[0].memberships(x[0]), e.inputs[1].memberships(x[1])];
     let dmu: [Vec<f64>; 2] = [0, 1].map(|v| {
         e.inputs[v]
             .terms
             .iter()
             .enumerate()
-            .map(|(t, term)| term.d_membership_d_width(x[v], k_in(v, t)))
+            .map(|(t, term)| term.d_membership_d_width(x[v], input_factor(v, t)))
             .collect()
     });
-    let mut num = [0.0; 2];
-    let mut den = [0.0; 2];
-    let mut dnum = [[0.0; 4]; 2];
-    let mut dden = [[0.0; 4]; 2];
+    let mut s = Sums {
+        num: [0.0; 2],
+        den: [0.0; 2],
+        dnum: [[0.0; 4]; 2],
+        dden: [[0.0; 4]; 2],
+    };
     let mut fired = false;
     for rule in &e.rules {
         let [i, j] = rule.antecedents;
@@ -102,42 +145,26 @@ pub fn outputs_and_gradient(
             let term = e.outputs[k].terms[rule.consequents[k]];
             let (w, m) = (term.width(), term.peak());
             let area = w * h * (2.0 - h);
-            num[k] += area * m;
-            den[k] += area;
+            s.num[k] += area * m;
+            s.den[k] += area;
             for p in 0..4 {
                 // dA = dW h (2 - h) + W (2 - 2h) dh; dM = k_out dW (own width only).
                 let own = p == 2 + k;
                 let d_area = w * (2.0 - 2.0 * h) * dh[p] + if own { h * (2.0 - h) } else { 0.0 };
                 let d_centre = if own {
-                    k_out(k, rule.consequents[k])
+                    output_factor(k, rule.consequents[k], top)
                 } else {
                     0.0
                 };
-                dnum[k][p] += d_area * m + area * d_centre;
-                dden[k][p] += d_area;
+                s.dnum[k][p] += d_area * m + area * d_centre;
+                s.dden[k][p] += d_area;
             }
         }
     }
-    if !fired || den[0] <= 0.0 || den[1] <= 0.0 {
+    if !fired || s.den[0] <= 0.0 || s.den[1] <= 0.0 {
         return None;
     }
-    let mut out = [num[0] / den[0], num[1] / den[1]];
-    let mut grad = [[0.0; 4]; 2];
-    for k in 0..2 {
-        for p in 0..4 {
-            grad[k][p] = (dnum[k][p] - out[k] * dden[k][p]) / den[k];
-        }
-    }
-    // The top anchoring clamps the acceleration to [a_min, a_max] (ManualFlc::infer); a
-    // clamped output does not move with the widths.
-    if top {
-        let clamped = out[1].clamp(ACCEL_START_MPS2, ACCEL_TOP_MPS2);
-        if clamped != out[1] {
-            out[1] = clamped;
-            grad[1] = [0.0; 4];
-        }
-    }
-    Some((out, grad))
+    Some(s)
 }
 
 /// The error of Eq. 18 at fixed observations and its gradient with respect to the widths.

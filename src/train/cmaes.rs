@@ -108,31 +108,9 @@ pub fn run<T: Clone>(
     if n == 0 || params.evaluations == 0 || !(params.sigma0 > 0.0 && params.sigma0.is_finite()) {
         return None;
     }
-    let nf = n as f64;
-    let lambda = params.lambda(n).max(2);
-    let mu = lambda / 2;
-    let raw: Vec<f64> = (0..mu)
-        .map(|i| ((lambda as f64 + 1.0) / 2.0).ln() - ((i + 1) as f64).ln())
-        .collect();
-    let sum: f64 = raw.iter().sum();
-    let w: Vec<f64> = raw.iter().map(|x| x / sum).collect();
-    let mu_eff = 1.0 / w.iter().map(|x| x * x).sum::<f64>();
-    let c_sigma = (mu_eff + 2.0) / (nf + mu_eff + 5.0);
-    let d_sigma = 1.0 + 2.0 * (((mu_eff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + c_sigma;
-    let c_c = (4.0 + mu_eff / nf) / (nf + 4.0 + 2.0 * mu_eff / nf);
-    let c_1 = 2.0 / ((nf + 1.3).powi(2) + mu_eff);
-    let c_mu = (1.0 - c_1).min(2.0 * (mu_eff - 2.0 + 1.0 / mu_eff) / ((nf + 2.0).powi(2) + mu_eff));
-    let chi_n = nf.sqrt() * (1.0 - 1.0 / (4.0 * nf) + 1.0 / (21.0 * nf * nf));
-    // Eigendecomposition every `eigen_every` generations (the tutorial's lazy update).
-    let eigen_every = ((lambda as f64 / ((c_1 + c_mu) * nf * 10.0)).floor() as usize).max(1);
-
-    let mut mean = DVector::from_column_slice(start);
-    let mut sigma = params.sigma0;
-    let mut c = DMatrix::<f64>::identity(n, n);
-    let mut b = DMatrix::<f64>::identity(n, n);
-    let mut d = DVector::<f64>::from_element(n, 1.0);
-    let mut p_sigma = DVector::<f64>::zeros(n);
-    let mut p_c = DVector::<f64>::zeros(n);
+    let strategy = Strategy::new(n, params.lambda(n).max(2));
+    let lambda = strategy.lambda;
+    let mut state = State::new(start, params.sigma0);
     let mut best: Option<CmaesResult<T>> = None;
     let mut evaluated = 0usize;
     let mut number = 0usize;
@@ -140,17 +118,8 @@ pub fn run<T: Clone>(
         number += 1;
         let mut rng =
             ChaCha8Rng::seed_from_u64(derive_seed(params.seed, 0x636d_6100_0000 + number as u64));
-        // y_k = B D z_k, x_k = m + sigma y_k.
-        let ys: Vec<DVector<f64>> = (0..lambda)
-            .map(|_| {
-                let z = DVector::from_iterator(n, (0..n).map(|_| normal(&mut rng)));
-                &b * z.component_mul(&d)
-            })
-            .collect();
-        let points: Vec<Vec<f64>> = ys
-            .iter()
-            .map(|y| (&mean + y * sigma).iter().map(|&x| reflect(x)).collect())
-            .collect();
+        let ys = state.sample(lambda, &mut rng);
+        let points = state.points(&ys);
         let results = evaluate(&points);
         assert_eq!(results.len(), lambda, "one result per point");
         evaluated += lambda;
@@ -173,39 +142,7 @@ pub fn run<T: Clone>(
                 evaluated,
             });
         }
-        // Selection and recombination.
-        let mut y_w = DVector::<f64>::zeros(n);
-        for (i, &k) in order.iter().take(mu).enumerate() {
-            y_w += &ys[k] * w[i];
-        }
-        mean += &y_w * sigma;
-        // Step-size control: C^{-1/2} y_w = B D^{-1} B^T y_w.
-        let inv_sqrt_y = &b * (b.transpose() * &y_w).component_div(&d);
-        p_sigma =
-            &p_sigma * (1.0 - c_sigma) + inv_sqrt_y * (c_sigma * (2.0 - c_sigma) * mu_eff).sqrt();
-        let norm_ps = p_sigma.norm();
-        let h_sigma = norm_ps / (1.0 - (1.0 - c_sigma).powi(2 * number as i32)).sqrt()
-            < (1.4 + 2.0 / (nf + 1.0)) * chi_n;
-        let h = if h_sigma { 1.0 } else { 0.0 };
-        // Covariance matrix adaptation.
-        p_c = &p_c * (1.0 - c_c) + &y_w * (h * (c_c * (2.0 - c_c) * mu_eff).sqrt());
-        let delta_h = (1.0 - h) * c_c * (2.0 - c_c);
-        let mut rank_mu = DMatrix::<f64>::zeros(n, n);
-        for (i, &k) in order.iter().take(mu).enumerate() {
-            rank_mu.ger(w[i], &ys[k], &ys[k], 1.0);
-        }
-        c = &c * (1.0 - c_1 - c_mu + c_1 * delta_h)
-            + (&p_c * p_c.transpose()) * c_1
-            + rank_mu * c_mu;
-        sigma *= ((c_sigma / d_sigma) * (norm_ps / chi_n - 1.0)).exp();
-        if number.is_multiple_of(eigen_every) {
-            // Enforce symmetry against rounding, then C = B D^2 B^T.
-            let sym = (&c + c.transpose()) * 0.5;
-            c = sym.clone();
-            let eig = SymmetricEigen::new(sym);
-            b = eig.eigenvectors;
-            d = eig.eigenvalues.map(|v| v.max(1e-300).sqrt());
-        }
+        state.update(&strategy, &ys, &order, number);
         let bst = best.as_mut()?;
         bst.generations_run = number;
         bst.evaluated = evaluated;
@@ -216,14 +153,158 @@ pub fn run<T: Clone>(
             evaluations: &evaluations,
             best: g_best,
             best_ever: (&bst.best, bst.best_fitness),
-            sigma,
+            sigma: state.sigma,
             evaluated,
         });
-        if !go_on || !sigma.is_finite() {
+        if !go_on || !state.sigma.is_finite() {
             break;
         }
     }
     best
+}
+
+/// The strategy's constants for dimension n and population lambda (the tutorial's
+/// defaults).
+struct Strategy {
+    nf: f64,
+    lambda: usize,
+    mu: usize,
+    /// Recombination weights of the mu best.
+    w: Vec<f64>,
+    mu_eff: f64,
+    c_sigma: f64,
+    d_sigma: f64,
+    c_c: f64,
+    c_1: f64,
+    c_mu: f64,
+    /// E||N(0, I)||.
+    chi_n: f64,
+    /// Eigendecomposition every `eigen_every` generations (the tutorial's lazy update).
+    eigen_every: usize,
+}
+
+impl Strategy {
+    fn new(n: usize, lambda: usize) -> Self {
+        let nf = n as f64;
+        let mu = lambda / 2;
+        let raw: Vec<f64> = (0..mu)
+            .map(|i| ((lambda as f64 + 1.0) / 2.0).ln() - ((i + 1) as f64).ln())
+            .collect();
+        let sum: f64 = raw.iter().sum();
+        let w: Vec<f64> = raw.iter().map(|x| x / sum).collect();
+        let mu_eff = 1.0 / w.iter().map(|x| x * x).sum::<f64>();
+        let c_sigma = (mu_eff + 2.0) / (nf + mu_eff + 5.0);
+        let d_sigma = 1.0 + 2.0 * (((mu_eff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + c_sigma;
+        let c_c = (4.0 + mu_eff / nf) / (nf + 4.0 + 2.0 * mu_eff / nf);
+        let c_1 = 2.0 / ((nf + 1.3).powi(2) + mu_eff);
+        let c_mu =
+            (1.0 - c_1).min(2.0 * (mu_eff - 2.0 + 1.0 / mu_eff) / ((nf + 2.0).powi(2) + mu_eff));
+        let chi_n = nf.sqrt() * (1.0 - 1.0 / (4.0 * nf) + 1.0 / (21.0 * nf * nf));
+        let eigen_every = ((lambda as f64 / ((c_1 + c_mu) * nf * 10.0)).floor() as usize).max(1);
+        Self {
+            nf,
+            lambda,
+            mu,
+            w,
+            mu_eff,
+            c_sigma,
+            d_sigma,
+            c_c,
+            c_1,
+            c_mu,
+            chi_n,
+            eigen_every,
+        }
+    }
+}
+
+/// The search distribution: mean, step size, covariance C = B D^2 B^T and the evolution
+/// paths.
+struct State {
+    mean: DVector<f64>,
+    sigma: f64,
+    c: DMatrix<f64>,
+    b: DMatrix<f64>,
+    d: DVector<f64>,
+    p_sigma: DVector<f64>,
+    p_c: DVector<f64>,
+}
+
+impl State {
+    fn new(start: &[f64], sigma0: f64) -> Self {
+        let n = start.len();
+        Self {
+            mean: DVector::from_column_slice(start),
+            sigma: sigma0,
+            c: DMatrix::<f64>::identity(n, n),
+            b: DMatrix::<f64>::identity(n, n),
+            d: DVector::<f64>::from_element(n, 1.0),
+            p_sigma: DVector::<f64>::zeros(n),
+            p_c: DVector::<f64>::zeros(n),
+        }
+    }
+
+    /// `lambda` steps y_k = B D z_k.
+    fn sample(&self, lambda: usize, rng: &mut ChaCha8Rng) -> Vec<DVector<f64>> {
+        let n = self.mean.len();
+        (0..lambda)
+            .map(|_| {
+                let z = DVector::from_iterator(n, (0..n).map(|_| normal(rng)));
+                &self.b * z.component_mul(&self.d)
+            })
+            .collect()
+    }
+
+    /// The points x_k = m + sigma y_k, reflected into the unit cube.
+    fn points(&self, ys: &[DVector<f64>]) -> Vec<Vec<f64>> {
+        ys.iter()
+            .map(|y| {
+                (&self.mean + y * self.sigma)
+                    .iter()
+                    .map(|&x| reflect(x))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Selection and recombination, step-size control and covariance adaptation after
+    /// generation `number`, whose steps `ys` rank as `order` (best first).
+    fn update(&mut self, s: &Strategy, ys: &[DVector<f64>], order: &[usize], number: usize) {
+        let n = self.mean.len();
+        let mut y_w = DVector::<f64>::zeros(n);
+        for (i, &k) in order.iter().take(s.mu).enumerate() {
+            y_w += &ys[k] * s.w[i];
+        }
+        self.mean += &y_w * self.sigma;
+        // Step-size control: C^{-1/2} y_w = B D^{-1} B^T y_w.
+        let inv_sqrt_y = &self.b * (self.b.transpose() * &y_w).component_div(&self.d);
+        self.p_sigma = &self.p_sigma * (1.0 - s.c_sigma)
+            + inv_sqrt_y * (s.c_sigma * (2.0 - s.c_sigma) * s.mu_eff).sqrt();
+        let norm_ps = self.p_sigma.norm();
+        let h_sigma = norm_ps / (1.0 - (1.0 - s.c_sigma).powi(2 * number as i32)).sqrt()
+            < (1.4 + 2.0 / (s.nf + 1.0)) * s.chi_n;
+        let h = if h_sigma { 1.0 } else { 0.0 };
+        // Covariance matrix adaptation.
+        self.p_c =
+            &self.p_c * (1.0 - s.c_c) + &y_w * (h * (s.c_c * (2.0 - s.c_c) * s.mu_eff).sqrt());
+        let delta_h = (1.0 - h) * s.c_c * (2.0 - s.c_c);
+        let mut rank_mu = DMatrix::<f64>::zeros(n, n);
+        for (i, &k) in order.iter().take(s.mu).enumerate() {
+            rank_mu.ger(s.w[i], &ys[k], &ys[k], 1.0);
+        }
+        self.c = &self.c * (1.0 - s.c_1 - s.c_mu + s.c_1 * delta_h)
+            + (&self.p_c * self.p_c.transpose()) * s.c_1
+            + rank_mu * s.c_mu;
+        self.sigma *= ((s.c_sigma / s.d_sigma) * (norm_ps / s.chi_n - 1.0)).exp();
+        if number.is_multiple_of(s.eigen_every) {
+            // Enforce symmetry against rounding, then C = B D^2 B^T.
+            let sym = (&self.c + self.c.transpose()) * 0.5;
+            self.c = sym.clone();
+            let eig = SymmetricEigen::new(sym);
+            self.b = eig.eigenvectors;
+            self.d = eig.eigenvalues.map(|v| v.max(1e-300).sqrt());
+        }
+    }
 }
 
 /// A standard normal deviate (Box-Muller).

@@ -17,17 +17,18 @@ pub mod ga;
 pub mod kb;
 pub mod messages;
 pub mod options;
+mod search;
 
 pub use messages::*;
 pub use options::{Optimizer, Search, TrainOptions};
 
-use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use crate::control::{Approach, Controller, ManualFlc};
-use fitness::{Aggregate, Evaluator, TrainingSet};
+use crate::control::{Approach, ManualFlc};
+use fitness::{Aggregate, TrainingSet};
 use ga::Genome;
 use kb::{KnowledgeBase, Memberships};
+use search::{train_cmaes, train_ga};
 
 /// Topics of a training recording.
 pub mod topics {
@@ -279,220 +280,6 @@ fn train_bp(
         opts.params(),
         summary.clone(),
     );
-    Ok((kb, summary))
-}
-
-fn train_ga(
-    opts: &TrainOptions,
-    set: &TrainingSet,
-    bits: usize,
-    initial: Vec<Genome>,
-    keep_going: &mut dyn FnMut(&TrainProgressMsg) -> bool,
-    decode: impl Fn(&Genome) -> (Controller, Memberships),
-) -> Result<(KnowledgeBase, TrainingSummary), TrainError> {
-    let mut evaluator = Evaluator::new(set);
-    // Exact duplicates (frequent once the population converges) are not even re-walked.
-    let mut known: HashMap<Genome, Aggregate> = HashMap::new();
-    let mut reused_total = 0u64;
-    let counts = std::cell::Cell::new((0u64, 0u64));
-    let result = ga::run_from(
-        &opts.ga,
-        bits,
-        initial,
-        |population| {
-            let fresh: Vec<&Genome> = {
-                let mut seen = std::collections::BTreeSet::new();
-                population
-                    .iter()
-                    .filter(|g| !known.contains_key(*g) && seen.insert(*g))
-                    .collect()
-            };
-            let controllers: Vec<Controller> = fresh.iter().map(|g| decode(g).0).collect();
-            let stats = evaluator.evaluate(&controllers);
-            for (g, s) in fresh.iter().zip(&stats) {
-                known.insert((*g).clone(), Aggregate::of(set, s));
-            }
-            let duplicates = (population.len() - fresh.len()) * set.scenarios.len();
-            reused_total += duplicates as u64;
-            counts.set((evaluator.simulated, evaluator.reused + reused_total));
-            population
-                .iter()
-                .map(|g| {
-                    let a = known[g];
-                    (a.fitness, a)
-                })
-                .collect()
-        },
-        |gen| {
-            keep_going(&population_progress(
-                gen.number,
-                gen.fitness,
-                gen.best,
-                gen.best_ever.1,
-                &gen.evaluations[gen.best],
-                decode(&gen.population[gen.best]).1,
-                counts.get(),
-            ))
-        },
-    )
-    .ok_or(TrainError::ZeroBudget {
-        what: "generations",
-    })?;
-    let best = result.best_evaluation;
-    let summary = summary_of(
-        &best,
-        best.fitness,
-        result.generations_run,
-        result.best_generation,
-        counts.get(),
-    );
-    let kb = if opts.approach == Approach::GaAnfis {
-        searched_kb(
-            opts,
-            Searched::Tsk(Box::new(anfis_genome::decode(&result.best))),
-            Some(&result.best),
-            &summary,
-        )
-    } else {
-        let (p, present) = flc_genome::decode(&result.best, opts.model.accel_anchor);
-        searched_kb(
-            opts,
-            Searched::Mamdani(p, present),
-            Some(&result.best),
-            &summary,
-        )
-    };
-    Ok((kb, summary))
-}
-
-/// What a search (GA or CMA-ES) kept, decoded.
-enum Searched {
-    /// ga-anfis: V1 m, V2 deg and the consequents.
-    Tsk(
-        Box<(
-            f64,
-            f64,
-            [[crate::fuzzy::anfis::Linear; 2]; anfis_genome::RULES],
-        )>,
-    ),
-    /// ga-flc: widths and rule mask.
-    Mamdani(crate::control::FlcParams, [bool; 20]),
-}
-
-/// The knowledge base of a search's kept candidate, with the string it came from if any.
-fn searched_kb(
-    opts: &TrainOptions,
-    kept: Searched,
-    genome: Option<&Genome>,
-    summary: &TrainingSummary,
-) -> KnowledgeBase {
-    match kept {
-        Searched::Tsk(net) => KnowledgeBase::takagi_sugeno(
-            opts.case,
-            opts.kb_id(),
-            *net,
-            genome,
-            opts.seed,
-            opts.params(),
-            summary.clone(),
-        ),
-        Searched::Mamdani(p, present) => KnowledgeBase::mamdani(
-            Approach::GaFlc,
-            opts.case,
-            opts.kb_id(),
-            &ManualFlc::new(p, present),
-            genome,
-            opts.seed,
-            opts.params(),
-            summary.clone(),
-        ),
-    }
-}
-
-/// CMA-ES on the unit cube of the decoded parameters (the learning study's reference
-/// optimiser): ga-flc's four widths with every rule present, ga-anfis's two widths and 120
-/// coefficients, unquantised.
-fn train_cmaes(
-    opts: &TrainOptions,
-    set: &TrainingSet,
-    keep_going: &mut dyn FnMut(&TrainProgressMsg) -> bool,
-) -> Result<(KnowledgeBase, TrainingSummary), TrainError> {
-    let anchor = opts.model.accel_anchor;
-    let anfis_net = opts.approach == Approach::GaAnfis;
-    let decode = |x: &[f64]| -> (Controller, Memberships) {
-        if anfis_net {
-            let (v1, v2, _) = anfis_genome::decode_unit(x);
-            (anfis_genome::controller_unit(x), tsk_memberships(v1, v2))
-        } else {
-            let p = flc_genome::decode_unit(x, anchor);
-            (
-                Controller::Flc(Box::new(ManualFlc::new(p, [true; 20]))),
-                mamdani_memberships(&p),
-            )
-        }
-    };
-    let dims = opts.cmaes_dimensions();
-    let start = match opts.init {
-        Init::Manual if anfis_net => anfis_genome::manual_unit(),
-        Init::Manual => flc_genome::manual_unit(),
-        Init::Random => {
-            use rand::{Rng, SeedableRng};
-            let mut rng =
-                rand_chacha::ChaCha8Rng::seed_from_u64(derive_seed(opts.cmaes.seed, 0x636d_6169));
-            (0..dims).map(|_| rng.random::<f64>()).collect()
-        }
-    };
-    let mut evaluator = Evaluator::new(set);
-    let counts = std::cell::Cell::new((0u64, 0u64));
-    let result = cmaes::run(
-        &opts.cmaes,
-        &start,
-        |points| {
-            let controllers: Vec<Controller> = points.iter().map(|x| decode(x).0).collect();
-            let stats = evaluator.evaluate(&controllers);
-            counts.set((evaluator.simulated, evaluator.reused));
-            stats
-                .iter()
-                .map(|s| {
-                    let a = Aggregate::of(set, s);
-                    (a.fitness, a)
-                })
-                .collect()
-        },
-        |gen| {
-            keep_going(&population_progress(
-                gen.number,
-                gen.fitness,
-                gen.best,
-                gen.best_ever.1,
-                &gen.evaluations[gen.best],
-                decode(&gen.points[gen.best]).1,
-                counts.get(),
-            ))
-        },
-    )
-    .ok_or(TrainError::ZeroBudget {
-        what: "CMA-ES evaluations",
-    })?;
-    let best = result.best_evaluation;
-    let summary = summary_of(
-        &best,
-        best.fitness,
-        result.generations_run,
-        result.best_generation,
-        counts.get(),
-    );
-    let kb = if anfis_net {
-        searched_kb(
-            opts,
-            Searched::Tsk(Box::new(anfis_genome::decode_unit(&result.best))),
-            None,
-            &summary,
-        )
-    } else {
-        let p = flc_genome::decode_unit(&result.best, anchor);
-        searched_kb(opts, Searched::Mamdani(p, [true; 20]), None, &summary)
-    };
     Ok((kb, summary))
 }
 

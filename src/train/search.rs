@@ -1,0 +1,260 @@
+//! The two searches of the GA-tuned approaches: the paper's binary GA over the string
+//! (each distinct string simulated once) and CMA-ES over the decoded parameters on their
+//! unit cube; both keep the best candidate as a knowledge base.
+
+use std::collections::HashMap;
+
+use super::fitness::{Aggregate, Evaluator, TrainingSet};
+use super::ga::{self, Genome};
+use super::kb::{KnowledgeBase, Memberships};
+use super::{
+    anfis_genome, cmaes, derive_seed, flc_genome, mamdani_memberships, population_progress,
+    summary_of, tsk_memberships, Init, TrainError, TrainOptions, TrainProgressMsg, TrainingSummary,
+};
+use crate::control::{Approach, Controller, ManualFlc};
+
+pub(super) fn train_ga(
+    opts: &TrainOptions,
+    set: &TrainingSet,
+    bits: usize,
+    initial: Vec<Genome>,
+    keep_going: &mut dyn FnMut(&TrainProgressMsg) -> bool,
+    decode: impl Fn(&Genome) -> (Controller, Memberships),
+) -> Result<(KnowledgeBase, TrainingSummary), TrainError> {
+    let mut memo = Memo::new(set);
+    let counts = std::cell::Cell::new((0u64, 0u64));
+    let result = ga::run_from(
+        &opts.ga,
+        bits,
+        initial,
+        |population| {
+            let scored = memo.score(population, &decode);
+            counts.set(memo.counts());
+            scored
+        },
+        |gen| {
+            keep_going(&population_progress(
+                gen.number,
+                gen.fitness,
+                gen.best,
+                gen.best_ever.1,
+                &gen.evaluations[gen.best],
+                decode(&gen.population[gen.best]).1,
+                counts.get(),
+            ))
+        },
+    )
+    .ok_or(TrainError::ZeroBudget {
+        what: "generations",
+    })?;
+    let best = result.best_evaluation;
+    let summary = summary_of(
+        &best,
+        best.fitness,
+        result.generations_run,
+        result.best_generation,
+        counts.get(),
+    );
+    let kb = ga_kb(opts, &result.best, &summary);
+    Ok((kb, summary))
+}
+
+/// The knowledge base of the GA's best string.
+fn ga_kb(opts: &TrainOptions, best: &Genome, summary: &TrainingSummary) -> KnowledgeBase {
+    let searched = if opts.approach == Approach::GaAnfis {
+        Searched::Tsk(Box::new(anfis_genome::decode(best)))
+    } else {
+        let (p, present) = flc_genome::decode(best, opts.model.accel_anchor);
+        Searched::Mamdani(p, present)
+    };
+    searched_kb(opts, searched, Some(best), summary)
+}
+
+/// The GA's evaluations: each distinct string simulated once (exact duplicates, frequent
+/// once the population converges, are not even re-walked), with the runs counted.
+struct Memo<'a> {
+    set: &'a TrainingSet,
+    evaluator: Evaluator<'a>,
+    known: HashMap<Genome, Aggregate>,
+    /// Runs answered from `known`.
+    reused: u64,
+}
+
+impl<'a> Memo<'a> {
+    fn new(set: &'a TrainingSet) -> Self {
+        Self {
+            set,
+            evaluator: Evaluator::new(set),
+            known: HashMap::new(),
+            reused: 0,
+        }
+    }
+
+    /// The fitness and aggregate of every string of `population`, in order.
+    fn score(
+        &mut self,
+        population: &[Genome],
+        decode: &impl Fn(&Genome) -> (Controller, Memberships),
+    ) -> Vec<(f64, Aggregate)> {
+        let fresh: Vec<&Genome> = {
+            let mut seen = std::collections::BTreeSet::new();
+            population
+                .iter()
+                .filter(|g| !self.known.contains_key(*g) && seen.insert(*g))
+                .collect()
+        };
+        let controllers: Vec<Controller> = fresh.iter().map(|g| decode(g).0).collect();
+        let stats = self.evaluator.evaluate(&controllers);
+        for (g, s) in fresh.iter().zip(&stats) {
+            self.known.insert((*g).clone(), Aggregate::of(self.set, s));
+        }
+        let duplicates = (population.len() - fresh.len()) * self.set.scenarios.len();
+        self.reused += duplicates as u64;
+        population
+            .iter()
+            .map(|g| {
+                let a = self.known[g];
+                (a.fitness, a)
+            })
+            .collect()
+    }
+
+    /// (runs simulated, runs answered from the decision trees or the memo).
+    fn counts(&self) -> (u64, u64) {
+        (
+            self.evaluator.simulated,
+            self.evaluator.reused + self.reused,
+        )
+    }
+}
+
+/// What a search (GA or CMA-ES) kept, decoded.
+enum Searched {
+    /// ga-anfis: V1 m, V2 deg and the consequents.
+    Tsk(
+        Box<(
+            f64,
+            f64,
+            [[crate::fuzzy::anfis::Linear; 2]; anfis_genome::RULES],
+        )>,
+    ),
+    /// ga-flc: widths and rule mask.
+    Mamdani(crate::control::FlcParams, [bool; 20]),
+}
+
+/// The knowledge base of a search's kept candidate, with the string it came from if any.
+fn searched_kb(
+    opts: &TrainOptions,
+    kept: Searched,
+    genome: Option<&Genome>,
+    summary: &TrainingSummary,
+) -> KnowledgeBase {
+    match kept {
+        Searched::Tsk(net) => KnowledgeBase::takagi_sugeno(
+            opts.case,
+            opts.kb_id(),
+            *net,
+            genome,
+            opts.seed,
+            opts.params(),
+            summary.clone(),
+        ),
+        Searched::Mamdani(p, present) => KnowledgeBase::mamdani(
+            Approach::GaFlc,
+            opts.case,
+            opts.kb_id(),
+            &ManualFlc::new(p, present),
+            genome,
+            opts.seed,
+            opts.params(),
+            summary.clone(),
+        ),
+    }
+}
+
+/// CMA-ES on the unit cube of the decoded parameters (the learning study's reference
+/// optimiser): ga-flc's four widths with every rule present, ga-anfis's two widths and 120
+/// coefficients, unquantised.
+pub(super) fn train_cmaes(
+    opts: &TrainOptions,
+    set: &TrainingSet,
+    keep_going: &mut dyn FnMut(&TrainProgressMsg) -> bool,
+) -> Result<(KnowledgeBase, TrainingSummary), TrainError> {
+    let anchor = opts.model.accel_anchor;
+    let anfis_net = opts.approach == Approach::GaAnfis;
+    let decode = |x: &[f64]| -> (Controller, Memberships) {
+        if anfis_net {
+            let (v1, v2, _) = anfis_genome::decode_unit(x);
+            (anfis_genome::controller_unit(x), tsk_memberships(v1, v2))
+        } else {
+            let p = flc_genome::decode_unit(x, anchor);
+            (
+                Controller::Flc(Box::new(ManualFlc::new(p, [true; 20]))),
+                mamdani_memberships(&p),
+            )
+        }
+    };
+    let start = cmaes_start(opts);
+    let mut evaluator = Evaluator::new(set);
+    let counts = std::cell::Cell::new((0u64, 0u64));
+    let result = cmaes::run(
+        &opts.cmaes,
+        &start,
+        |points| {
+            let controllers: Vec<Controller> = points.iter().map(|x| decode(x).0).collect();
+            let stats = evaluator.evaluate(&controllers);
+            counts.set((evaluator.simulated, evaluator.reused));
+            stats
+                .iter()
+                .map(|s| {
+                    let a = Aggregate::of(set, s);
+                    (a.fitness, a)
+                })
+                .collect()
+        },
+        |gen| {
+            keep_going(&population_progress(
+                gen.number,
+                gen.fitness,
+                gen.best,
+                gen.best_ever.1,
+                &gen.evaluations[gen.best],
+                decode(&gen.points[gen.best]).1,
+                counts.get(),
+            ))
+        },
+    )
+    .ok_or(TrainError::ZeroBudget {
+        what: "CMA-ES evaluations",
+    })?;
+    let best = result.best_evaluation;
+    let summary = summary_of(
+        &best,
+        best.fitness,
+        result.generations_run,
+        result.best_generation,
+        counts.get(),
+    );
+    let searched = if anfis_net {
+        Searched::Tsk(Box::new(anfis_genome::decode_unit(&result.best)))
+    } else {
+        Searched::Mamdani(flc_genome::decode_unit(&result.best, anchor), [true; 20])
+    };
+    Ok((searched_kb(opts, searched, None, &summary), summary))
+}
+
+/// Where CMA-ES starts on the unit cube: the manual FLC's point, or a seeded uniform one.
+fn cmaes_start(opts: &TrainOptions) -> Vec<f64> {
+    match opts.init {
+        Init::Manual if opts.approach == Approach::GaAnfis => anfis_genome::manual_unit(),
+        Init::Manual => flc_genome::manual_unit(),
+        Init::Random => {
+            use rand::{Rng, SeedableRng};
+            let mut rng =
+                rand_chacha::ChaCha8Rng::seed_from_u64(derive_seed(opts.cmaes.seed, 0x636d_6169));
+            (0..opts.cmaes_dimensions())
+                .map(|_| rng.random::<f64>())
+                .collect()
+        }
+    }
+}
