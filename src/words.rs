@@ -2,7 +2,7 @@
 //! the event's data ([`EventData`]). The simulator emits data; this is the one place its
 //! sentences are written (the analysis layer's explanations are in `analysis::words`).
 
-use crate::frame::EventData;
+use crate::frame::{CollisionMsg, EventData};
 
 /// The recorded `detail` sentence of an event.
 pub fn event_detail(e: &EventData) -> String {
@@ -47,27 +47,7 @@ pub fn event_detail(e: &EventData) -> String {
         } => format!(
             "direction corrected by {correction_deg:+.0} deg (deviation {from_deg:.1} -> {to_deg:.1} deg) to clear obstacles {conflicts:?}"
         ),
-        EventData::Contact { contact: c, ignored } => {
-            let what = if *ignored {
-                "contact ignored by the paper's contact policy"
-            } else {
-                "collision"
-            };
-            format!(
-                "{what}: obstacle {} at t = {:.3} s, contact {:.0} deg {} of the heading ({}), robot {}{}",
-                c.obstacle,
-                c.t,
-                c.contact_angle_deg.abs(),
-                side(c.contact_angle_deg),
-                if c.from_behind { "from behind" } else { "frontal" },
-                if c.robot_moving { "moving" } else { "stationary" },
-                if c.unforeseen_bounce {
-                    ", after a bounce the avoidance did not foresee"
-                } else {
-                    ""
-                }
-            )
-        }
+        EventData::Contact { contact: c, ignored } => contact_detail(c, *ignored),
         EventData::GoalReached { t, steps } => {
             format!("goal reached at t = {t:.3} s after {steps} steps")
         }
@@ -79,17 +59,53 @@ pub fn event_detail(e: &EventData) -> String {
             critical,
         } => format!(
             "{steps} consecutive steps ({first_step}-{last_step}) with less than {progress_m:.2} m progress toward G; critical obstacle by step: {}",
-            critical
-                .iter()
-                .map(|c| c.map_or("none".to_string(), |id| id.to_string()))
-                .collect::<Vec<_>>()
-                .join(", ")
+            critical_by_step(critical)
         ),
         EventData::Timeout {
             max_steps,
             remaining_m,
         } => format!("goal not reached in {max_steps} time steps; {remaining_m:.3} m to go"),
     }
+}
+
+/// A contact (a collision, or one the contact policy ignored) in words.
+fn contact_detail(c: &CollisionMsg, ignored: bool) -> String {
+    let what = if ignored {
+        "contact ignored by the paper's contact policy"
+    } else {
+        "collision"
+    };
+    format!(
+        "{what}: obstacle {} at t = {:.3} s, contact {:.0} deg {} of the heading ({}), robot {}{}",
+        c.obstacle,
+        c.t,
+        c.contact_angle_deg.abs(),
+        side(c.contact_angle_deg),
+        if c.from_behind {
+            "from behind"
+        } else {
+            "frontal"
+        },
+        if c.robot_moving {
+            "moving"
+        } else {
+            "stationary"
+        },
+        if c.unforeseen_bounce {
+            ", after a bounce the avoidance did not foresee"
+        } else {
+            ""
+        }
+    )
+}
+
+/// The critical obstacle of each step of a deadlock window: `3, 3, none`.
+fn critical_by_step(critical: &[Option<u32>]) -> String {
+    critical
+        .iter()
+        .map(|c| c.map_or("none".to_string(), |id| id.to_string()))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// `left` for a negative controller angle, `right` otherwise (SPEC 1).

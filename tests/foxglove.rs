@@ -14,7 +14,7 @@ use std::path::Path;
 use navrec::frame::{DecisionMsg, EventKind, RobotStateMsg};
 use navrec::math::wrap_pi;
 use navrec::record::foxglove::{self, topics, SCHEMAS};
-use navrec::record::path::{pose_at, segments};
+use navrec::record::motion::{pose_at, segments};
 use navrec::record::{read_mcap_messages, Recording};
 use serde_json::Value;
 

@@ -25,7 +25,7 @@ use rand_chacha::ChaCha8Rng;
 use serde_json::Value;
 
 use navrec::analysis::{diff, explain, DiffOptions};
-use navrec::record::scan::scan;
+use navrec::record::scan::{scan, FileEnd};
 use navrec::record::{McapWriter, Recording, TopicSpec};
 
 /// Largest single allocation any input may cause, bytes.
@@ -134,7 +134,7 @@ fn bases() -> Vec<Base> {
         .iter()
         .map(|p| {
             let bytes = std::fs::read(p).unwrap();
-            let s = scan(&bytes, false);
+            let s = scan(&bytes, FileEnd::Closed);
             assert!(s.error.is_none(), "{}: {:?}", p.display(), s.error);
             let specs = s
                 .channel_order
@@ -525,7 +525,7 @@ fn exercise(
     if !input.valid_container {
         // What `navrec recover` reads: a pass that keeps what precedes the damage.
         let bytes = std::fs::read(&input.path).map_err(|e| e.to_string())?;
-        let s = scan(&bytes, true);
+        let s = scan(&bytes, FileEnd::MaybeCutOff);
         if s.messages.len() > base.messages.len() + 1 {
             return Err(format!("recover scan found {} messages", s.messages.len()));
         }

@@ -1,12 +1,14 @@
 //! Understanding recordings, computed from the MCAP files alone (never by re-running the
 //! simulation): `explain` gives a per-step account of one run and the cause of its outcome,
-//! `diff` compares two runs of the same scenario decision by decision.
+//! `diff` compares two runs of the same scenario decision by decision, `inspect` says what a
+//! recording holds.
 
+mod compare;
 pub mod diff;
 pub mod explain;
 #[cfg(test)]
 mod fixtures;
-mod messages;
+pub mod inspect;
 mod words;
 
 pub use diff::{diff, DiffOptions, DiffReport};

@@ -3,7 +3,7 @@
 use anyhow::bail;
 
 use super::{out, Status};
-use crate::control::{ManualFlc, Observation};
+use crate::control::{ManualFlc, Observation, PlannerOutput};
 use crate::math::Vec2;
 
 #[derive(Debug, clap::Args)]
@@ -20,6 +20,36 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<Status> {
+    check_inputs(&a)?;
+    let obs = Observation {
+        distance_m: a.distance,
+        angle_deg: a.angle,
+        robot: Vec2::zeros(),
+        goal: Vec2::zeros(),
+        obstacle: Vec2::zeros(),
+        obstacle_radius: 0.0,
+        robot_radius: 0.0,
+    };
+    let p = ManualFlc::manual().plan(&obs);
+    if a.json {
+        let v = serde_json::json!({
+            "distance_m": a.distance,
+            "angle_deg": a.angle,
+            "memberships": p.memberships,
+            "fired_rules": p.fired_rules,
+            "deviation_deg": p.outputs.map(|o| o.0),
+            "accel_mps2": p.outputs.map(|o| o.1),
+            "no_rule_fired": p.outputs.is_none(),
+        });
+        out(&(serde_json::to_string_pretty(&v)? + "\n"))?;
+    } else {
+        out(&trace_text(&a, &p))?;
+    }
+    Ok(Status::Ok)
+}
+
+/// Finite inputs, a distance that is not negative, an angle within -180..180 deg.
+fn check_inputs(a: &Args) -> anyhow::Result<()> {
     if !a.distance.is_finite() || !a.angle.is_finite() {
         bail!("distance and angle must be finite numbers");
     }
@@ -32,30 +62,11 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     if a.angle.abs() > 180.0 {
         bail!("angle {} deg is outside -180..180", a.angle);
     }
-    let flc = ManualFlc::manual();
-    let obs = Observation {
-        distance_m: a.distance,
-        angle_deg: a.angle,
-        robot: Vec2::zeros(),
-        goal: Vec2::zeros(),
-        obstacle: Vec2::zeros(),
-        obstacle_radius: 0.0,
-        robot_radius: 0.0,
-    };
-    let p = flc.plan(&obs);
-    if a.json {
-        let v = serde_json::json!({
-            "distance_m": a.distance,
-            "angle_deg": a.angle,
-            "memberships": p.memberships,
-            "fired_rules": p.fired_rules,
-            "deviation_deg": p.outputs.map(|o| o.0),
-            "accel_mps2": p.outputs.map(|o| o.1),
-            "no_rule_fired": p.outputs.is_none(),
-        });
-        out(&(serde_json::to_string_pretty(&v)? + "\n"))?;
-        return Ok(Status::Ok);
-    }
+    Ok(())
+}
+
+/// The trace as text: memberships, fired rules with their consequents, outputs.
+fn trace_text(a: &Args, p: &PlannerOutput) -> String {
     let mut s = format!(
         "manual FLC at distance {} m, angle {} deg\n",
         a.distance, a.angle
@@ -99,6 +110,5 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             s += "  no rule fired: the robot falls back to deviation 0 and maximum acceleration\n"
         }
     }
-    out(&s)?;
-    Ok(Status::Ok)
+    s
 }

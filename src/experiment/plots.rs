@@ -262,8 +262,8 @@ fn travel_time<DB: DrawingBackend>(
 
 /// Robot path of a recording, sampled along its exact segments (the replay's sampling).
 pub fn robot_path(r: &Recording) -> Vec<(f64, f64)> {
-    let segments = crate::record::path::segments(&r.states, r.summary.travel_time_s);
-    crate::record::path::sample_path(&segments, crate::record::path::MAX_SAMPLE_SECS)
+    let segments = crate::record::motion::segments(&r.states, r.summary.travel_time_s);
+    crate::record::motion::sample_path(&segments, crate::record::motion::MAX_SAMPLE_SECS)
         .iter()
         .map(|p| (p.pos.x, p.pos.y))
         .collect()

@@ -4,8 +4,9 @@
 //! checked messages with clear errors for foreign or broken files.
 
 pub mod foxglove;
-pub mod path;
+pub mod motion;
 mod reader;
+pub mod recover;
 pub mod scan;
 pub mod validate;
 mod writer;

@@ -54,7 +54,7 @@ fn read_messages_keeping(
     }
     // One linear pass reads the data and the summary section (every record checked before
     // the mcap crate parses it), through footer and closing magic.
-    let scan = super::scan::scan_keeping(&bytes, false, keep);
+    let scan = super::scan::scan_keeping(&bytes, super::scan::FileEnd::Closed, keep);
     if scan.profile != PROFILE {
         // A reader error before the header is a broken file, not a foreign one.
         if let (Some((e, _)), true) = (&scan.error, scan.profile.is_empty()) {
@@ -124,104 +124,19 @@ impl Recording {
     /// kept). Warnings (inconsistencies the analyses survive) are kept in `warnings`.
     pub fn read(path: &Path) -> Result<Self, RecordingError> {
         let raw = read_messages_keeping(path, "run", &|t| !super::foxglove::is_foxglove_topic(t))?;
+        check_run_topics(path, &raw)?;
+        let (frames, log_times) = decode_frames(path, &raw.messages)?;
+        Self::from_frames(path, frames, log_times, raw.attachments)
+    }
+
+    /// The recording of decoded `frames`: their messages sorted by topic, then checked.
+    fn from_frames(
+        path: &Path,
+        frames: Vec<Frame>,
+        log_times: Vec<u64>,
+        attachments: Vec<(String, String, Vec<u8>)>,
+    ) -> Result<Self, RecordingError> {
         let p = || path.to_path_buf();
-        let count = |topic: &str| raw.messages.iter().filter(|m| m.topic == topic).count();
-        if count(topics::CONFIG) == 0 {
-            if raw.messages.iter().any(|m| m.topic.starts_with("/train/")) {
-                return Err(RecordingError::Foreign {
-                    path: p(),
-                    profile: raw.profile,
-                    library: raw.library,
-                    kind: "run (this is a training recording)",
-                });
-            }
-            return Err(RecordingError::MissingTopic {
-                path: p(),
-                topic: topics::CONFIG.into(),
-            });
-        }
-        // Check the version before parsing the rest, so a newer file gets a clear message.
-        if let Some(m) = raw.messages.iter().find(|m| m.topic == topics::CONFIG) {
-            let v: serde_json::Value =
-                serde_json::from_slice(&m.data).map_err(|e| RecordingError::BadMessage {
-                    path: p(),
-                    topic: m.topic.clone(),
-                    index: 0,
-                    detail: e.to_string(),
-                })?;
-            let found = v
-                .get("format_version")
-                .and_then(|x| x.as_u64())
-                .unwrap_or(0);
-            if found > u64::from(FORMAT_VERSION) {
-                return Err(RecordingError::NewerFormat {
-                    path: p(),
-                    found: u32::try_from(found).unwrap_or(u32::MAX),
-                    supported: FORMAT_VERSION,
-                });
-            }
-        }
-        for topic in [topics::CONFIG, topics::SUMMARY] {
-            let n = count(topic);
-            if n > 1 {
-                return Err(RecordingError::Invalid {
-                    path: p(),
-                    problem: Problem {
-                        topic,
-                        index: 1,
-                        field: "(whole message)".into(),
-                        detail: format!(
-                            "{n} {topic} messages; a recording has exactly one, so which one holds is unknown"
-                        ),
-                    },
-                });
-            }
-        }
-        let mut frames = Vec::with_capacity(raw.messages.len());
-        let mut log_times = Vec::with_capacity(raw.messages.len());
-        let mut per_topic: std::collections::BTreeMap<&str, usize> = Default::default();
-        for m in &raw.messages {
-            let index = {
-                let n = per_topic.entry(m.topic.as_str()).or_default();
-                *n += 1;
-                *n - 1
-            };
-            let bad = |detail: String| RecordingError::BadMessage {
-                path: p(),
-                topic: m.topic.clone(),
-                index,
-                detail,
-            };
-            let frame = match Frame::from_json(&m.topic, &m.data) {
-                Some(Ok(f)) => f,
-                Some(Err(e)) => return Err(bad(e.to_string())),
-                // Unknown topics are skipped (forward compatible), as the Foxglove ones are.
-                None => continue,
-            };
-            let oversized = if super::validate::may_hold_oversized(&m.data) {
-                let value: serde_json::Value =
-                    serde_json::from_slice(&m.data).map_err(|e| bad(e.to_string()))?;
-                super::validate::oversized_number(&value)
-            } else {
-                None
-            };
-            if let Some((field, x)) = oversized {
-                return Err(RecordingError::Invalid {
-                    path: p(),
-                    problem: Problem {
-                        topic: frame.topic(),
-                        index,
-                        field,
-                        detail: format!(
-                            "{x} is out of range (magnitude above {:e})",
-                            super::validate::MAX_MAGNITUDE
-                        ),
-                    },
-                });
-            }
-            frames.push(frame);
-            log_times.push(m.log_time);
-        }
         let mut config = None;
         let mut summary = None;
         let (mut obstacles, mut states, mut decisions, mut constraints, mut events) =
@@ -266,8 +181,139 @@ impl Recording {
             summary,
             frames,
             log_times,
-            attachments: raw.attachments,
+            attachments,
             warnings,
         })
     }
+}
+
+/// What makes a file a run recording that this navrec reads: a `/run/config` (a training
+/// recording is named as such), of a format version it knows, and at most one config and
+/// one summary.
+fn check_run_topics(path: &Path, raw: &RawMcap) -> Result<(), RecordingError> {
+    let p = || path.to_path_buf();
+    let count = |topic: &str| raw.messages.iter().filter(|m| m.topic == topic).count();
+    if count(topics::CONFIG) == 0 {
+        if raw.messages.iter().any(|m| m.topic.starts_with("/train/")) {
+            return Err(RecordingError::Foreign {
+                path: p(),
+                profile: raw.profile.clone(),
+                library: raw.library.clone(),
+                kind: "run (this is a training recording)",
+            });
+        }
+        return Err(RecordingError::MissingTopic {
+            path: p(),
+            topic: topics::CONFIG.into(),
+        });
+    }
+    // Check the version before parsing the rest, so a newer file gets a clear message.
+    if let Some(m) = raw.messages.iter().find(|m| m.topic == topics::CONFIG) {
+        check_format_version(path, m)?;
+    }
+    for topic in [topics::CONFIG, topics::SUMMARY] {
+        let n = count(topic);
+        if n > 1 {
+            return Err(RecordingError::Invalid {
+                path: p(),
+                problem: Problem {
+                    topic,
+                    index: 1,
+                    field: "(whole message)".into(),
+                    detail: format!(
+                        "{n} {topic} messages; a recording has exactly one, so which one holds is unknown"
+                    ),
+                },
+            });
+        }
+    }
+    Ok(())
+}
+
+/// A `/run/config` message whose format version is not newer than [`FORMAT_VERSION`].
+fn check_format_version(path: &Path, config: &RawMessage) -> Result<(), RecordingError> {
+    let v: serde_json::Value =
+        serde_json::from_slice(&config.data).map_err(|e| RecordingError::BadMessage {
+            path: path.to_path_buf(),
+            topic: config.topic.clone(),
+            index: 0,
+            detail: e.to_string(),
+        })?;
+    let found = v
+        .get("format_version")
+        .and_then(|x| x.as_u64())
+        .unwrap_or(0);
+    if found > u64::from(FORMAT_VERSION) {
+        return Err(RecordingError::NewerFormat {
+            path: path.to_path_buf(),
+            found: u32::try_from(found).unwrap_or(u32::MAX),
+            supported: FORMAT_VERSION,
+        });
+    }
+    Ok(())
+}
+
+/// Every message of a known topic as a frame, with its log time; unknown topics are
+/// skipped (forward compatible), as the Foxglove ones are.
+fn decode_frames(
+    path: &Path,
+    messages: &[RawMessage],
+) -> Result<(Vec<Frame>, Vec<u64>), RecordingError> {
+    let mut frames = Vec::with_capacity(messages.len());
+    let mut log_times = Vec::with_capacity(messages.len());
+    let mut per_topic: std::collections::BTreeMap<&str, usize> = Default::default();
+    for m in messages {
+        let index = {
+            let n = per_topic.entry(m.topic.as_str()).or_default();
+            *n += 1;
+            *n - 1
+        };
+        if let Some(frame) = decode_frame(path, m, index)? {
+            frames.push(frame);
+            log_times.push(m.log_time);
+        }
+    }
+    Ok((frames, log_times))
+}
+
+/// Message `index` of its topic as a frame (None for an unknown topic), every number in it
+/// within [`super::validate::MAX_MAGNITUDE`].
+fn decode_frame(
+    path: &Path,
+    m: &RawMessage,
+    index: usize,
+) -> Result<Option<Frame>, RecordingError> {
+    let bad = |detail: String| RecordingError::BadMessage {
+        path: path.to_path_buf(),
+        topic: m.topic.clone(),
+        index,
+        detail,
+    };
+    let frame = match Frame::from_json(&m.topic, &m.data) {
+        Some(Ok(f)) => f,
+        Some(Err(e)) => return Err(bad(e.to_string())),
+        None => return Ok(None),
+    };
+    let oversized = if super::validate::may_hold_oversized(&m.data) {
+        let value: serde_json::Value =
+            serde_json::from_slice(&m.data).map_err(|e| bad(e.to_string()))?;
+        super::validate::oversized_number(&value)
+    } else {
+        None
+    };
+    if let Some((field, x)) = oversized {
+        return Err(RecordingError::Invalid {
+            path: path.to_path_buf(),
+            problem: Problem {
+                topic: frame.topic(),
+                index,
+                field,
+                detail: format!(
+                    "{x} is out of range (magnitude above {:e})",
+                    super::validate::MAX_MAGNITUDE
+                ),
+            },
+        });
+    }
+    Ok(Some(frame))
 }

@@ -70,14 +70,25 @@ pub struct Scan {
     pub intact_bytes: usize,
 }
 
-/// Reads `bytes` linearly. `skip_end_magic` reads a file that was cut off (no footer).
-pub fn scan(bytes: &[u8], skip_end_magic: bool) -> Scan {
-    scan_keeping(bytes, skip_end_magic, &|_| true)
+/// What a scan expects at the end of the file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FileEnd {
+    /// A closed file: the summary, the footer and the closing magic follow the data section.
+    Closed,
+    /// A file that may have been cut off (a killed run): no closing magic is required, and the
+    /// scan stops at the data-end record.
+    MaybeCutOff,
+}
+
+/// Reads `bytes` linearly, expecting the end `end`.
+pub fn scan(bytes: &[u8], end: FileEnd) -> Scan {
+    scan_keeping(bytes, end, &|_| true)
 }
 
 /// [`scan`], keeping only the messages of the topics `keep` accepts (the others are read
 /// and checked like every record, but not copied).
-pub fn scan_keeping(bytes: &[u8], skip_end_magic: bool, keep: &dyn Fn(&str) -> bool) -> Scan {
+pub fn scan_keeping(bytes: &[u8], end: FileEnd, keep: &dyn Fn(&str) -> bool) -> Scan {
+    let skip_end_magic = end == FileEnd::MaybeCutOff;
     let limit = record_limit(bytes.len());
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()

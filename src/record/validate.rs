@@ -155,7 +155,37 @@ pub struct Parts<'a> {
 
 /// Checks a decoded recording: `Err` with the first fatal problem, else the warnings.
 pub fn check(r: &Parts) -> Result<Vec<Problem>, Problem> {
-    let c = r.config;
+    check_config(r.config)?;
+    let mut ids = KnownIds::of(r.config);
+    for (i, m) in r.obstacles.iter().enumerate() {
+        check_obstacles(i, m, &mut ids)?;
+    }
+    for (i, m) in r.states.iter().enumerate() {
+        not_negative(topics::ROBOT_STATE, i, m.t)?;
+    }
+    for (i, d) in r.decisions.iter().enumerate() {
+        check_decision(i, d, &mut ids)?;
+    }
+    for (i, m) in r.constraints.iter().enumerate() {
+        not_negative(topics::CONSTRAINTS, i, m.t)?;
+    }
+    for (i, e) in r.events.iter().enumerate() {
+        not_negative(topics::EVENTS, i, e.t)?;
+        if let Some(id) = e.obstacle {
+            ids.check(topics::EVENTS, i, "obstacle", id);
+        }
+    }
+    check_summary(r.summary, &mut ids)?;
+    let mut w = ids.unknown;
+    // One warning per kind is enough to say the file was edited.
+    w.truncate(3);
+    w.extend(warnings(r));
+    Ok(w)
+}
+
+/// The run's configuration: a known approach with its number, as many obstacles as the
+/// scenario has, positive step, size, speed, field and substep, a valid scenario.
+fn check_config(c: &RunConfig) -> Result<(), Problem> {
     let cfg = |field: &str, detail: String| problem(topics::CONFIG, 0, field, detail);
     let approach = Approach::ALL
         .iter()
@@ -201,116 +231,131 @@ pub fn check(r: &Parts) -> Result<Vec<Problem>, Problem> {
     }
     c.scenario
         .validate(&c.model, c.robot.radius_m)
-        .map_err(|e| cfg("scenario", e.to_string()))?;
-    // An obstacle id that is not in the scenario is a warning: the analyses show it as
-    // recorded (a hand-edited file stays comparable).
-    let ids: BTreeSet<u32> = c.scenario.obstacles.iter().map(|o| o.id).collect();
-    let unknown_ids = std::cell::RefCell::new(Vec::new());
-    let known = |topic, index, field: &str, id: u32| -> Result<(), Problem> {
-        if !ids.contains(&id) {
-            unknown_ids.borrow_mut().push(problem(
+        .map_err(|e| cfg("scenario", e.to_string()))
+}
+
+/// The scenario's obstacle ids, and a warning for every recorded id that is not one of them:
+/// the analyses show such an id as recorded (a hand-edited file stays comparable).
+struct KnownIds {
+    ids: BTreeSet<u32>,
+    unknown: Vec<Problem>,
+}
+
+impl KnownIds {
+    fn of(c: &RunConfig) -> Self {
+        Self {
+            ids: c.scenario.obstacles.iter().map(|o| o.id).collect(),
+            unknown: Vec::new(),
+        }
+    }
+
+    fn check(&mut self, topic: &'static str, index: usize, field: &str, id: u32) {
+        if !self.ids.contains(&id) {
+            self.unknown.push(problem(
                 topic,
                 index,
                 field,
                 format!("obstacle {id} is not in the scenario"),
             ));
         }
+    }
+}
+
+/// A message time `t` that is not negative.
+fn not_negative(topic: &'static str, index: usize, t: f64) -> Result<(), Problem> {
+    if t >= 0.0 {
         Ok(())
-    };
-    let time = |topic, index, t: f64| {
-        if t >= 0.0 {
-            Ok(())
-        } else {
-            Err(problem(topic, index, "t", format!("negative time {t}")))
-        }
-    };
-    for (i, m) in r.obstacles.iter().enumerate() {
-        time(topics::OBSTACLES, i, m.t)?;
-        for (k, o) in m.obstacles.iter().enumerate() {
-            known(topics::OBSTACLES, i, &format!("obstacles[{k}].id"), o.id)?;
-            if o.radius.is_nan() || o.radius <= 0.0 {
-                return Err(problem(
-                    topics::OBSTACLES,
-                    i,
-                    &format!("obstacles[{k}].radius"),
-                    format!("{} must be positive", o.radius),
-                ));
-            }
+    } else {
+        Err(problem(topic, index, "t", format!("negative time {t}")))
+    }
+}
+
+/// One `/world/obstacles` message: its time, known ids, positive radii.
+fn check_obstacles(i: usize, m: &ObstaclesMsg, ids: &mut KnownIds) -> Result<(), Problem> {
+    not_negative(topics::OBSTACLES, i, m.t)?;
+    for (k, o) in m.obstacles.iter().enumerate() {
+        ids.check(topics::OBSTACLES, i, &format!("obstacles[{k}].id"), o.id);
+        if o.radius.is_nan() || o.radius <= 0.0 {
+            return Err(problem(
+                topics::OBSTACLES,
+                i,
+                &format!("obstacles[{k}].radius"),
+                format!("{} must be positive", o.radius),
+            ));
         }
     }
-    for (i, m) in r.states.iter().enumerate() {
-        time(topics::ROBOT_STATE, i, m.t)?;
+    Ok(())
+}
+
+/// One decision: its time, the obstacles it names, its velocity-obstacle search, its rules.
+fn check_decision(i: usize, d: &DecisionMsg, ids: &mut KnownIds) -> Result<(), Problem> {
+    let topic = topics::DECISION;
+    not_negative(topic, i, d.t)?;
+    if let Some(id) = d.critical {
+        ids.check(topic, i, "critical", id);
     }
-    for (i, d) in r.decisions.iter().enumerate() {
-        let topic = topics::DECISION;
-        time(topic, i, d.t)?;
-        if let Some(id) = d.critical {
-            known(topic, i, "critical", id)?;
-        }
-        for (k, c) in d.candidates.iter().enumerate() {
-            known(topic, i, &format!("candidates[{k}].id"), c.id)?;
-        }
-        for (k, id) in d.avoidance.checked.iter().enumerate() {
-            known(topic, i, &format!("avoidance.checked[{k}]"), *id)?;
-        }
-        for (k, id) in d.avoidance.conflicts.iter().enumerate() {
-            known(topic, i, &format!("avoidance.conflicts[{k}]"), *id)?;
-        }
-        for (k, b) in d.avoidance.blocked.iter().enumerate() {
-            for (j, id) in b.obstacles.iter().enumerate() {
-                known(
-                    topic,
-                    i,
-                    &format!("avoidance.blocked[{k}].obstacles[{j}]"),
-                    *id,
-                )?;
-            }
-        }
-        if let Some(v) = &d.velocity_obstacle {
-            if v.chosen >= v.candidates.len() || v.candidates.len() > v.candidate_count {
-                return Err(problem(
-                    topic,
-                    i,
-                    "velocity_obstacle.chosen",
-                    format!(
-                        "candidate {} of {} evaluated ({} in the set)",
-                        v.chosen,
-                        v.candidates.len(),
-                        v.candidate_count
-                    ),
-                ));
-            }
-            for (k, id) in v.considered.iter().enumerate() {
-                known(topic, i, &format!("velocity_obstacle.considered[{k}]"), *id)?;
-            }
-            for (k, c) in v.candidates.iter().enumerate() {
-                if let Some(x) = c.conflict {
-                    let field = format!("velocity_obstacle.candidates[{k}].conflict.obstacle");
-                    known(topic, i, &field, x.obstacle)?;
-                }
-            }
-        }
-        for (k, f) in d.fired_rules.iter().enumerate() {
-            if f.rule >= 20 {
-                return Err(problem(
-                    topic,
-                    i,
-                    &format!("fired_rules[{k}].rule"),
-                    format!("{} is not a rule of the 4 x 5 table (0-19)", f.rule),
-                ));
-            }
+    for (k, c) in d.candidates.iter().enumerate() {
+        ids.check(topic, i, &format!("candidates[{k}].id"), c.id);
+    }
+    for (k, id) in d.avoidance.checked.iter().enumerate() {
+        ids.check(topic, i, &format!("avoidance.checked[{k}]"), *id);
+    }
+    for (k, id) in d.avoidance.conflicts.iter().enumerate() {
+        ids.check(topic, i, &format!("avoidance.conflicts[{k}]"), *id);
+    }
+    for (k, b) in d.avoidance.blocked.iter().enumerate() {
+        for (j, id) in b.obstacles.iter().enumerate() {
+            let field = format!("avoidance.blocked[{k}].obstacles[{j}]");
+            ids.check(topic, i, &field, *id);
         }
     }
-    for (i, m) in r.constraints.iter().enumerate() {
-        time(topics::CONSTRAINTS, i, m.t)?;
+    if let Some(v) = &d.velocity_obstacle {
+        check_velocity_obstacle(i, v, ids)?;
     }
-    for (i, e) in r.events.iter().enumerate() {
-        time(topics::EVENTS, i, e.t)?;
-        if let Some(id) = e.obstacle {
-            known(topics::EVENTS, i, "obstacle", id)?;
+    for (k, f) in d.fired_rules.iter().enumerate() {
+        if f.rule >= 20 {
+            return Err(problem(
+                topic,
+                i,
+                &format!("fired_rules[{k}].rule"),
+                format!("{} is not a rule of the 4 x 5 table (0-19)", f.rule),
+            ));
         }
     }
-    let s = r.summary;
+    Ok(())
+}
+
+/// A decision's velocity-obstacle search: a chosen candidate among those evaluated, no more
+/// evaluated than the set holds, the obstacles it names.
+fn check_velocity_obstacle(i: usize, v: &VoTraceMsg, ids: &mut KnownIds) -> Result<(), Problem> {
+    let topic = topics::DECISION;
+    if v.chosen >= v.candidates.len() || v.candidates.len() > v.candidate_count {
+        return Err(problem(
+            topic,
+            i,
+            "velocity_obstacle.chosen",
+            format!(
+                "candidate {} of {} evaluated ({} in the set)",
+                v.chosen,
+                v.candidates.len(),
+                v.candidate_count
+            ),
+        ));
+    }
+    for (k, id) in v.considered.iter().enumerate() {
+        ids.check(topic, i, &format!("velocity_obstacle.considered[{k}]"), *id);
+    }
+    for (k, c) in v.candidates.iter().enumerate() {
+        if let Some(x) = c.conflict {
+            let field = format!("velocity_obstacle.candidates[{k}].conflict.obstacle");
+            ids.check(topic, i, &field, x.obstacle);
+        }
+    }
+    Ok(())
+}
+
+/// The summary: a travel time that is not negative, a collision with a known obstacle.
+fn check_summary(s: &SummaryMsg, ids: &mut KnownIds) -> Result<(), Problem> {
     if s.travel_time_s.is_nan() || s.travel_time_s < 0.0 {
         return Err(problem(
             topics::SUMMARY,
@@ -320,13 +365,9 @@ pub fn check(r: &Parts) -> Result<Vec<Problem>, Problem> {
         ));
     }
     if let Some(col) = &s.collision {
-        known(topics::SUMMARY, 0, "collision.obstacle", col.obstacle)?;
+        ids.check(topics::SUMMARY, 0, "collision.obstacle", col.obstacle);
     }
-    let mut w = unknown_ids.into_inner();
-    // One warning per kind is enough to say the file was edited.
-    w.truncate(3);
-    w.extend(warnings(r));
-    Ok(w)
+    Ok(())
 }
 
 /// Inconsistencies the analyses survive.

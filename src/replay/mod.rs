@@ -6,10 +6,11 @@
 
 mod blueprint;
 mod columns;
-pub use crate::record::path;
-mod plots;
+mod markdown;
+pub use crate::record::motion;
 pub mod rrd;
 mod scene;
+mod series;
 mod tree;
 mod viewer;
 
@@ -20,10 +21,9 @@ use rayon::prelude::*;
 use rerun::RecordingStream;
 
 pub use blueprint::layout;
-pub use path::{sample_path, segments, PoseSample, MAX_SAMPLE_SECS};
-pub use plots::{
-    decision_markdown, event_level, limit_ratio, plotted_checks, rule_entity, LOWER_BOUNDS,
-};
+pub use markdown::decision_markdown;
+pub use motion::{sample_path, segments, PoseSample, MAX_SAMPLE_SECS};
+pub use series::{event_level, limit_ratio, plotted_checks, rule_entity, LOWER_BOUNDS};
 pub use tree::{ScenarioGroup, Tree};
 pub use viewer::{check_viewer, parse_version, viewer_on_path};
 
@@ -222,7 +222,7 @@ pub fn log_recordings(
             .max_by(|a, b| a.1.total_cmp(&b.1));
         if let (Some(first), Some(last)) = (first, last) {
             stats.rows +=
-                plots::log_limit_line(rec, &blueprint::limit_entity(&g.path), first, last)?;
+                series::log_limit_line(rec, &blueprint::limit_entity(&g.path), first, last)?;
         }
     }
     // Runs are independent: convert them in parallel (each sends its own chunks; their
@@ -244,11 +244,11 @@ fn log_run(rec: &RecordingStream, run: &Run) -> Result<usize, ReplayError> {
         scene::log_robot(rec, run, &poses)?,
         scene::log_search(rec, run, &poses)?,
         scene::log_events(rec, run)?,
-        plots::log_speed(rec, run, &poses.stepped, stepped)?,
-        plots::log_speed(rec, run, &poses.timed, timed)?,
-        plots::log_decisions(rec, run)?,
-        plots::log_constraints(rec, run)?,
-        plots::log_events(rec, run)?,
+        series::log_speed(rec, run, &poses.stepped, stepped)?,
+        series::log_speed(rec, run, &poses.timed, timed)?,
+        series::log_decisions(rec, run)?,
+        series::log_constraints(rec, run)?,
+        series::log_events(rec, run)?,
     ];
     Ok(rows.iter().sum())
 }

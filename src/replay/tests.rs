@@ -210,7 +210,7 @@ fn path_follows_the_recorded_states() {
     assert!((last.pos - Vec2::new(r.summary.final_x, r.summary.final_y)).norm() < 1e-6);
     // Decision poses agree with the reconstructed motion.
     for d in &r.decisions {
-        let p = path::pose_at(&run.segments, d.t).expect("pose");
+        let p = motion::pose_at(&run.segments, d.t).expect("pose");
         assert!(
             (p.pos - Vec2::new(d.x, d.y)).norm() < 1e-6,
             "step {}",

@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use serde_json::Value;
 
 use super::types::*;
-use crate::analysis::messages::{brief, json_diff, states_diff, strip, to_value, topic_diff};
+use crate::analysis::compare::{brief, json_diff, states_diff, strip, to_value, topic_diff};
 use crate::analysis::words::diff::{aspect_words, constraints_words, events_words, explanation};
 use crate::analysis::AnalysisError;
 use crate::frame::*;
@@ -187,6 +187,47 @@ pub(super) fn step_fields(
 
 /// Compares two recordings.
 pub fn diff(a: &Recording, b: &Recording, opts: &DiffOptions) -> Result<DiffReport, AnalysisError> {
+    let scenario = comparable(a, b, opts)?;
+    let tol = opts.tolerance;
+    let mut ignore: Vec<&str> = BUILD_KEYS.to_vec();
+    if !opts.include_cpu {
+        ignore.extend(CPU_KEYS);
+    }
+    let config_differences = config_differences(a, b, &ignore, tol);
+    let steps = align_steps(a, b, opts);
+    let topics_diff = topic_diffs(a, b, &ignore, tol);
+    let same = steps.divergences.is_empty()
+        && steps.only_in_a.is_empty()
+        && steps.only_in_b.is_empty()
+        && topics_diff.iter().all(|t| t.differing == 0);
+    let consequences = consequences(a, b);
+    let mut report = DiffReport {
+        a: run_info(a),
+        b: run_info(b),
+        tolerance: tol,
+        same,
+        scenario_differences: scenario,
+        config_differences,
+        aligned_steps: steps.aligned,
+        first_divergence: steps.divergences.first().cloned(),
+        divergences: steps.divergences,
+        only_in_a: steps.only_in_a,
+        only_in_b: steps.only_in_b,
+        topics: topics_diff,
+        consequences,
+        explanation: String::new(),
+    };
+    report.explanation = explanation(a, b, &report);
+    Ok(report)
+}
+
+/// Whether the two recordings can be compared: formats that compare message by message and
+/// the same scenario (unless forced); the scenario differences (empty when the same).
+fn comparable(
+    a: &Recording,
+    b: &Recording,
+    opts: &DiffOptions,
+) -> Result<Vec<String>, AnalysisError> {
     // Format 3 only added the world (`model.world`), which format-2 recordings read back as
     // the default world they were made in: those two compare message by message.
     let (va, vb) = (a.config.format_version, b.config.format_version);
@@ -202,13 +243,14 @@ pub fn diff(a: &Recording, b: &Recording, opts: &DiffOptions) -> Result<DiffRepo
             differences: scenario,
         });
     }
-    let tol = opts.tolerance;
-    let mut ignore: Vec<&str> = BUILD_KEYS.to_vec();
-    if !opts.include_cpu {
-        ignore.extend(CPU_KEYS);
-    }
+    Ok(scenario)
+}
+
+/// Differences of the configurations apart from scenario, model and robot (and the keys
+/// in `ignore`).
+fn config_differences(a: &Recording, b: &Recording, ignore: &[&str], tol: f64) -> Vec<String> {
     let cfg = |r: &Recording| {
-        let mut v = strip(to_value(&r.config), &ignore);
+        let mut v = strip(to_value(&r.config), ignore);
         if let Value::Object(m) = &mut v {
             for k in ["scenario", "model", "robot"] {
                 m.remove(k);
@@ -216,9 +258,21 @@ pub fn diff(a: &Recording, b: &Recording, opts: &DiffOptions) -> Result<DiffRepo
         }
         v
     };
-    let config_differences = config_lines("", &cfg(a), &cfg(b), tol);
+    config_lines("", &cfg(a), &cfg(b), tol)
+}
 
-    // Decisions aligned by step.
+/// The decisions of two recordings aligned by step.
+struct StepAlignment {
+    /// Steps in both.
+    aligned: usize,
+    /// The aligned steps that differ, in step order.
+    divergences: Vec<StepDiff>,
+    only_in_a: Vec<u32>,
+    only_in_b: Vec<u32>,
+}
+
+/// Aligns the decisions by step and compares each pair with its constraints and events.
+fn align_steps(a: &Recording, b: &Recording, opts: &DiffOptions) -> StepAlignment {
     let cons = |r: &'_ Recording| -> BTreeMap<u32, usize> {
         r.constraints
             .iter()
@@ -271,18 +325,26 @@ pub fn diff(a: &Recording, b: &Recording, opts: &DiffOptions) -> Result<DiffRepo
             });
         }
     }
+    StepAlignment {
+        aligned,
+        divergences,
+        only_in_a,
+        only_in_b,
+    }
+}
 
-    // Every topic, message by message.
-    let mut ign_dec = ignore.clone();
-    ign_dec.push("cpu_time_ns");
-    let topics_diff = vec![
-        {
-            let (x, y) = (
-                strip(to_value(&a.config), &ignore),
-                strip(to_value(&b.config), &ignore),
-            );
-            topic_diff(topics::CONFIG, &[x], &[y], |_| 0.0, &[], tol)
-        },
+/// Every topic compared message by message (the keys in `ignore` left out).
+fn topic_diffs(a: &Recording, b: &Recording, ignore: &[&str], tol: f64) -> Vec<TopicDiff> {
+    let config = |r: &Recording| strip(to_value(&r.config), ignore);
+    vec![
+        topic_diff(
+            topics::CONFIG,
+            &[config(a)],
+            &[config(b)],
+            |_| 0.0,
+            &[],
+            tol,
+        ),
         topic_diff(
             topics::OBSTACLES,
             &a.obstacles,
@@ -297,7 +359,7 @@ pub fn diff(a: &Recording, b: &Recording, opts: &DiffOptions) -> Result<DiffRepo
             &a.decisions,
             &b.decisions,
             |m| m.t,
-            &ignore,
+            ignore,
             tol,
         ),
         topic_diff(
@@ -314,33 +376,10 @@ pub fn diff(a: &Recording, b: &Recording, opts: &DiffOptions) -> Result<DiffRepo
             std::slice::from_ref(&a.summary),
             std::slice::from_ref(&b.summary),
             |m| m.travel_time_s,
-            &ignore,
+            ignore,
             tol,
         ),
-    ];
-    let same = divergences.is_empty()
-        && only_in_a.is_empty()
-        && only_in_b.is_empty()
-        && topics_diff.iter().all(|t| t.differing == 0);
-    let consequences = consequences(a, b);
-    let mut report = DiffReport {
-        a: run_info(a),
-        b: run_info(b),
-        tolerance: tol,
-        same,
-        scenario_differences: scenario,
-        config_differences,
-        aligned_steps: aligned,
-        first_divergence: divergences.first().cloned(),
-        divergences,
-        only_in_a,
-        only_in_b,
-        topics: topics_diff,
-        consequences,
-        explanation: String::new(),
-    };
-    report.explanation = explanation(a, b, &report);
-    Ok(report)
+    ]
 }
 
 fn outcome_rank(f: &RunFigures) -> (u8, f64) {

@@ -1,14 +1,12 @@
 //! The analysis of `explain`: for each step the critical obstacle and why the others were
 //! not, the rules, outputs, avoidance and binding constraint; for the run its stalls,
-//! deadlocks and collision with their causes, from the recording alone. The words come from
-//! `words::explain`.
+//! deadlocks (their episodes are in `stall` and `deadlock`) and collision with their causes,
+//! from the recording alone. The words come from `words::explain`.
 
-use crate::math::norm;
 use std::collections::BTreeMap;
 
 use super::types::*;
 use crate::analysis::words::explain::*;
-use crate::analysis::words::*;
 use crate::analysis::AnalysisError;
 use crate::frame::*;
 use crate::record::Recording;
@@ -41,9 +39,9 @@ pub fn explain(r: &Recording, only: Option<u32>) -> Result<Explanation, Analysis
 }
 
 /// Lookups shared by the step and outcome accounts.
-struct Ctx<'a> {
-    r: &'a Recording,
-    constraints: BTreeMap<u32, &'a ConstraintsMsg>,
+pub(super) struct Ctx<'a> {
+    pub(super) r: &'a Recording,
+    pub(super) constraints: BTreeMap<u32, &'a ConstraintsMsg>,
     extended_m: f64,
 }
 
@@ -56,7 +54,7 @@ impl<'a> Ctx<'a> {
         }
     }
 
-    fn decision(&self, step: u32) -> Option<&'a DecisionMsg> {
+    pub(super) fn decision(&self, step: u32) -> Option<&'a DecisionMsg> {
         self.r.decisions.iter().find(|d| d.step == step)
     }
 
@@ -136,247 +134,6 @@ impl<'a> Ctx<'a> {
             kind: d.kind,
             binding_constraint: binding,
             events,
-            text,
-        }
-    }
-
-    fn stall_step(&self, d: &DecisionMsg) -> StallStep {
-        let m = &self.r.config.model;
-        let mut per: BTreeMap<u32, Vec<f64>> = BTreeMap::new();
-        let mut field = Vec::new();
-        let mut infeasible = Vec::new();
-        for b in &d.avoidance.blocked {
-            for &o in &b.obstacles {
-                per.entry(o).or_default().push(b.correction_deg);
-            }
-            if b.field {
-                field.push(b.correction_deg);
-            }
-            if b.infeasible {
-                infeasible.push(b.correction_deg);
-            }
-        }
-        let allowed = 2 * (m.avoidance_max_deg / m.avoidance_step_deg).floor() as usize + 1;
-        let violated: Vec<String> = self
-            .constraints
-            .get(&d.step)
-            .filter(|c| c.plan_rejected)
-            .map(|c| {
-                c.checks
-                    .iter()
-                    .filter(|k| !k.ok)
-                    .map(|k| format!("{} = {:.4} against {:.4}", k.name, k.value, k.limit))
-                    .collect()
-            })
-            .unwrap_or_default();
-        let blockers: Vec<Blocker> = per
-            .into_iter()
-            .map(|(obstacle, corrections_deg)| Blocker {
-                obstacle,
-                corrections_deg,
-            })
-            .collect();
-        let text = stall_step_text(d, m, &blockers, &field, &infeasible, &violated, allowed);
-        StallStep {
-            step: d.step,
-            kind: d.kind,
-            planned_deviation_deg: d.outputs.deviation_deg,
-            blockers,
-            field_blocked_deg: field,
-            infeasible_deg: infeasible,
-            tried: d.avoidance.blocked.len(),
-            allowed,
-            violated,
-            text,
-        }
-    }
-
-    fn stall_episodes(&self) -> Vec<StallAccount> {
-        let stalled: Vec<u32> = self
-            .r
-            .decisions
-            .iter()
-            .filter(|d| is_stall(d.kind))
-            .map(|d| d.step)
-            .collect();
-        runs(&stalled)
-            .into_iter()
-            .map(|(first, last)| {
-                let steps: Vec<StallStep> = (first..=last)
-                    .filter_map(|k| self.decision(k))
-                    .map(|d| self.stall_step(d))
-                    .collect();
-                let mut ids: Vec<u32> = steps
-                    .iter()
-                    .flat_map(|s| s.blockers.iter().map(|b| b.obstacle))
-                    .collect();
-                ids.sort_unstable();
-                ids.dedup();
-                let infeasible = steps.iter().any(|s| s.kind == StepKind::StallInfeasible);
-                let text = stall_episode_text(first, last, infeasible, &ids);
-                StallAccount {
-                    first_step: first,
-                    last_step: last,
-                    steps,
-                    text,
-                }
-            })
-            .collect()
-    }
-
-    /// Progress toward G made by step `k` (m).
-    fn progress(&self, k: u32) -> Option<f64> {
-        let d = self.decision(k)?;
-        let next = self
-            .decision(k + 1)
-            .map(|n| n.distance_to_goal_m)
-            .unwrap_or(self.r.summary.distance_to_goal_m);
-        Some(d.distance_to_goal_m - next)
-    }
-
-    fn deadlock(&self, e: &EventMsg) -> DeadlockAccount {
-        let m = &self.r.config.model;
-        let robot = &self.r.config.robot;
-        let last = e.step;
-        let first = last.saturating_sub(m.deadlock_steps.saturating_sub(1));
-        let window: Vec<&DecisionMsg> = (first..=last).filter_map(|k| self.decision(k)).collect();
-        let progress_m: Vec<f64> = (first..=last).filter_map(|k| self.progress(k)).collect();
-        let mut causes = Vec::new();
-        let mut count: BTreeMap<u32, usize> = BTreeMap::new();
-        // The same obstacle critical in successive steps.
-        let crit: Vec<(u32, u32)> = window
-            .iter()
-            .filter_map(|d| d.critical.map(|c| (d.step, c)))
-            .collect();
-        for &(_, c) in &crit {
-            *count.entry(c).or_default() += 1;
-        }
-        let mut same: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
-        for w in crit.windows(2) {
-            if w[0].1 == w[1].1 && w[0].0 + 1 == w[1].0 {
-                let s = same.entry(w[0].1).or_default();
-                for k in [w[0].0, w[1].0] {
-                    if !s.contains(&k) {
-                        s.push(k);
-                    }
-                }
-            }
-        }
-        for (obstacle, steps) in same {
-            causes.push(DeadlockCause::SameCritical { obstacle, steps });
-        }
-        // Forces cancelling (potential field).
-        for d in &window {
-            if let Some(p) = &d.potential {
-                let (att, rep, tot) = (norm(p.attractive), norm(p.repulsive), norm(p.total));
-                if att > 0.0 && tot < 0.5 * att {
-                    causes.push(DeadlockCause::ForcesCancel {
-                        step: d.step,
-                        attractive: att,
-                        repulsive: rep,
-                        total: tot,
-                    });
-                } else if rep > att {
-                    causes.push(DeadlockCause::RepulsionDominates {
-                        step: d.step,
-                        obstacle: d.critical,
-                        attractive: att,
-                        repulsive: rep,
-                        deviation_deg: d.outputs.deviation_deg,
-                    });
-                }
-            }
-        }
-        // Velocity obstacles covering every candidate (Approach 7).
-        let blocked: Vec<&&DecisionMsg> = window
-            .iter()
-            .filter(|d| {
-                d.velocity_obstacle
-                    .as_ref()
-                    .is_some_and(|v| v.no_free_candidate)
-            })
-            .collect();
-        if !blocked.is_empty() {
-            let mut obstacles: Vec<u32> = blocked
-                .iter()
-                .flat_map(|d| {
-                    d.velocity_obstacle
-                        .iter()
-                        .flat_map(|v| v.considered.clone())
-                })
-                .collect();
-            obstacles.sort_unstable();
-            obstacles.dedup();
-            causes.push(DeadlockCause::NoFreeVelocity {
-                steps: blocked.iter().map(|d| d.step).collect(),
-                obstacles,
-            });
-        }
-        // Stalls.
-        let stalls: Vec<&&DecisionMsg> = window.iter().filter(|d| is_stall(d.kind)).collect();
-        if !stalls.is_empty() {
-            let mut ids: Vec<u32> = stalls
-                .iter()
-                .flat_map(|d| d.avoidance.blocked.iter().flat_map(|b| b.obstacles.clone()))
-                .collect();
-            for &i in &ids {
-                *count.entry(i).or_default() += 1;
-            }
-            ids.sort_unstable();
-            ids.dedup();
-            let mut violated: Vec<String> = stalls
-                .iter()
-                .filter_map(|d| self.constraints.get(&d.step))
-                .filter(|c| c.plan_rejected)
-                .flat_map(|c| {
-                    c.checks
-                        .iter()
-                        .filter(|k| !k.ok)
-                        .map(|k| k.name.to_string())
-                })
-                .collect();
-            violated.sort();
-            violated.dedup();
-            causes.push(DeadlockCause::Stalls {
-                steps: stalls.iter().map(|d| d.step).collect(),
-                obstacles: ids,
-                violated,
-            });
-        }
-        // Turned away from G.
-        let away: Vec<&&DecisionMsg> = window
-            .iter()
-            .filter(|d| !is_stall(d.kind) && d.final_deviation_deg.abs() >= 60.0)
-            .collect();
-        if !away.is_empty() {
-            causes.push(DeadlockCause::TurnedAway {
-                steps: away.iter().map(|d| d.step).collect(),
-                deviations_deg: away.iter().map(|d| d.final_deviation_deg).collect(),
-            });
-        }
-        // Creeping at minimum acceleration.
-        let slow: Vec<&&DecisionMsg> = window
-            .iter()
-            .filter(|d| !is_stall(d.kind) && d.final_accel <= 2.0 * robot.accel_min_mps2)
-            .collect();
-        if !slow.is_empty() {
-            causes.push(DeadlockCause::Creeping {
-                steps: slow.iter().map(|d| d.step).collect(),
-                accel: slow.iter().map(|d| d.final_accel).collect(),
-            });
-        }
-        let obstacle = count
-            .iter()
-            .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
-            .map(|(id, _)| *id)
-            .or(e.obstacle);
-        let text = deadlock_text(first, last, &progress_m, obstacle, &causes);
-        DeadlockAccount {
-            first_step: first,
-            last_step: last,
-            progress_m,
-            obstacle,
-            causes,
             text,
         }
     }

@@ -3,8 +3,8 @@
 //! better.
 
 use super::*;
-use crate::analysis::diff::{Aspect, DiffReport, RunFigures};
-use crate::analysis::messages::{brief, PathDiff};
+use crate::analysis::compare::{brief, PathDiff};
+use crate::analysis::diff::{Aspect, Consequences, DiffReport, RunFigures, StepDiff};
 use crate::frame::*;
 use crate::math::norm;
 use crate::record::Recording;
@@ -34,6 +34,7 @@ pub(crate) fn aspect_words(
     b: &DecisionMsg,
     path: &PathDiff,
 ) -> String {
+    let vs = |f: fn(&DecisionMsg) -> String| format!("{} vs {}", f(a), f(b));
     match aspect {
         Aspect::Time => format!("t {:.3} s vs {:.3} s", a.t, b.t),
         Aspect::Position => format!(
@@ -51,28 +52,13 @@ pub(crate) fn aspect_words(
             opt_id(a.critical),
             opt_id(b.critical)
         ),
-        Aspect::Inputs => {
-            let f = |d: &DecisionMsg| {
-                d.inputs
-                    .map(|i| format!("distance {:.3} m, angle {:.2} deg", i.distance_m, i.angle_deg))
-                    .unwrap_or_else(|| "no inputs".into())
-            };
-            format!("{} vs {}", f(a), f(b))
-        }
-        Aspect::FiredRules => format!("{} vs {}", rules_words(a), rules_words(b)),
+        Aspect::Inputs => vs(inputs_words),
+        Aspect::FiredRules => vs(rules_words),
         Aspect::Outputs => format!(
             "deviation {:.2} deg, acceleration {:.4} ({}) vs deviation {:.2} deg, acceleration {:.4} ({})",
             a.outputs.deviation_deg, a.outputs.accel, a.source, b.outputs.deviation_deg, b.outputs.accel, b.source
         ),
-        Aspect::Avoidance => format!(
-            "correction {:+.0} deg{}, conflicts {:?} vs correction {:+.0} deg{}, conflicts {:?}",
-            a.avoidance.correction_deg,
-            if a.avoidance.no_free_direction { ", no free direction" } else { "" },
-            a.avoidance.conflicts,
-            b.avoidance.correction_deg,
-            if b.avoidance.no_free_direction { ", no free direction" } else { "" },
-            b.avoidance.conflicts
-        ),
+        Aspect::Avoidance => vs(avoidance_words),
         Aspect::Final => format!(
             "{:?} at deviation {:.2} deg, acceleration {:.4} vs {:?} at deviation {:.2} deg, acceleration {:.4}",
             a.kind, a.final_deviation_deg, a.final_accel, b.kind, b.final_deviation_deg, b.final_accel
@@ -82,53 +68,14 @@ pub(crate) fn aspect_words(
             if a.memberships.is_some() { "recorded" } else { "none" },
             if b.memberships.is_some() { "recorded" } else { "none" }
         ),
-        Aspect::Potential => {
-            let f = |d: &DecisionMsg| {
-                d.potential
-                    .map(|p| {
-                        format!(
-                            "attractive {:.3}, repulsive {:.3}, total {:.3}",
-                            norm(p.attractive),
-                            norm(p.repulsive),
-                            norm(p.total)
-                        )
-                    })
-                    .unwrap_or_else(|| "no forces".into())
-            };
-            format!("{} vs {}", f(a), f(b))
-        }
-        Aspect::VelocityObstacle => {
-            let f = |d: &DecisionMsg| {
-                d.velocity_obstacle
-                    .as_ref()
-                    .map(vo_words)
-                    .unwrap_or_else(|| "no velocity obstacles".into())
-            };
-            format!("{} vs {}", f(a), f(b))
-        }
-        Aspect::Candidates => {
-            // Name the obstacle of the first differing candidate.
-            let idx: Option<usize> = path
-                .path
-                .strip_prefix('[')
-                .and_then(|r| r.split(']').next())
-                .and_then(|i| i.parse().ok());
-            match idx.and_then(|i| Some((a.candidates.get(i)?, b.candidates.get(i)?))) {
-                Some((x, y)) => format!(
-                    "obstacle {}: {} (gap {:.3} m) vs {} (gap {:.3} m)",
-                    x.id,
-                    verdict(x),
-                    x.gap_m,
-                    verdict(y),
-                    y.gap_m
-                ),
-                None => format!(
-                    "{} candidates vs {}",
-                    a.candidates.len(),
-                    b.candidates.len()
-                ),
-            }
-        }
+        Aspect::Potential => vs(forces_words),
+        Aspect::VelocityObstacle => vs(|d| {
+            d.velocity_obstacle
+                .as_ref()
+                .map(vo_words)
+                .unwrap_or_else(|| "no velocity obstacles".into())
+        }),
+        Aspect::Candidates => candidates_words(a, b, path),
         // Both memberships recorded, and the aspects that have their own words elsewhere:
         // the first differing path and its two values.
         Aspect::Memberships | Aspect::Constraints | Aspect::Events | Aspect::Cpu => format!(
@@ -139,6 +86,70 @@ pub(crate) fn aspect_words(
             },
             brief(&path.a),
             brief(&path.b)
+        ),
+    }
+}
+
+/// A decision's planner inputs: `distance 1.234 m, angle -12.00 deg`.
+fn inputs_words(d: &DecisionMsg) -> String {
+    d.inputs
+        .map(|i| {
+            format!(
+                "distance {:.3} m, angle {:.2} deg",
+                i.distance_m, i.angle_deg
+            )
+        })
+        .unwrap_or_else(|| "no inputs".into())
+}
+
+/// A decision's avoidance: `correction +15 deg, conflicts [3]`.
+fn avoidance_words(d: &DecisionMsg) -> String {
+    format!(
+        "correction {:+.0} deg{}, conflicts {:?}",
+        d.avoidance.correction_deg,
+        if d.avoidance.no_free_direction {
+            ", no free direction"
+        } else {
+            ""
+        },
+        d.avoidance.conflicts
+    )
+}
+
+/// A decision's potential-field forces (their magnitudes).
+fn forces_words(d: &DecisionMsg) -> String {
+    d.potential
+        .map(|p| {
+            format!(
+                "attractive {:.3}, repulsive {:.3}, total {:.3}",
+                norm(p.attractive),
+                norm(p.repulsive),
+                norm(p.total)
+            )
+        })
+        .unwrap_or_else(|| "no forces".into())
+}
+
+/// The first differing candidate (at `path`) of two decisions, named by its obstacle.
+fn candidates_words(a: &DecisionMsg, b: &DecisionMsg, path: &PathDiff) -> String {
+    let idx: Option<usize> = path
+        .path
+        .strip_prefix('[')
+        .and_then(|r| r.split(']').next())
+        .and_then(|i| i.parse().ok());
+    match idx.and_then(|i| Some((a.candidates.get(i)?, b.candidates.get(i)?))) {
+        Some((x, y)) => format!(
+            "obstacle {}: {} (gap {:.3} m) vs {} (gap {:.3} m)",
+            x.id,
+            verdict(x),
+            x.gap_m,
+            verdict(y),
+            y.gap_m
+        ),
+        None => format!(
+            "{} candidates vs {}",
+            a.candidates.len(),
+            b.candidates.len()
         ),
     }
 }
@@ -314,38 +325,12 @@ pub(crate) fn explanation(a: &Recording, b: &Recording, rep: &DiffReport) -> Str
     } else {
         ("A".to_string(), "B".to_string())
     };
-    let mut s = String::new();
-    match &rep.first_divergence {
-        Some(first) => {
-            let k = first.step;
-            let da = a.decisions.iter().find(|d| d.step == k);
-            let db = b.decisions.iter().find(|d| d.step == k);
-            if let (Some(da), Some(db)) = (da, db) {
-                let seen = |d: &DecisionMsg| match d.critical {
-                    Some(c) => format!("obstacle {c} {}", situation_words(d).unwrap_or_default()),
-                    None => "no critical obstacle".into(),
-                };
-                let (sa, sb) = (seen(da), seen(db));
-                if sa == sb {
-                    s += &format!("at step {k} both saw {sa}; ");
-                } else {
-                    s += &format!("at step {k} {na} saw {sa} and {nb} saw {sb}; ");
-                }
-                let what: Vec<&str> = first.fields.iter().map(|f| f.field.name()).collect();
-                s += &format!(
-                    "{na} {}; {nb} {} (differing: {})",
-                    action_words(a, da),
-                    action_words(b, db),
-                    what.join(", ")
-                );
-            }
-        }
-        None if !rep.only_in_a.is_empty() || !rep.only_in_b.is_empty() => {
-            s += &format!(
-                "every common step agrees, but {} has more steps",
-                if rep.only_in_a.is_empty() { &nb } else { &na }
-            );
-        }
+    let mut s = match &rep.first_divergence {
+        Some(first) => divergence_words(a, b, first, (&na, &nb)),
+        None if !rep.only_in_a.is_empty() || !rep.only_in_b.is_empty() => format!(
+            "every common step agrees, but {} has more steps",
+            if rep.only_in_a.is_empty() { &nb } else { &na }
+        ),
         None => {
             let t: Vec<&str> = rep
                 .topics
@@ -353,37 +338,73 @@ pub(crate) fn explanation(a: &Recording, b: &Recording, rep: &DiffReport) -> Str
                 .filter(|t| t.differing > 0)
                 .map(|t| t.topic.as_str())
                 .collect();
-            s += &format!("the decisions agree; messages differ on {}", t.join(", "));
+            format!("the decisions agree; messages differ on {}", t.join(", "))
         }
-    }
+    };
     let c = &rep.consequences;
     s += &format!(
         ". In the end {na} {} and {nb} {}",
         fate_words(&c.a, a),
         fate_words(&c.b, b)
     );
-    match c.better.as_deref() {
-        Some(w) => {
-            let (win, lose, fw, fl) = if w == "a" {
-                (&na, &nb, &c.a, &c.b)
-            } else {
-                (&nb, &na, &c.b, &c.a)
-            };
-            s += &format!("; {win} did better");
-            if fw.outcome == Outcome::Reached && fl.outcome == Outcome::Reached {
-                s += &format!(
-                    " by {:.1} s ({} stalls vs {}, path {:.2} m vs {:.2} m)",
-                    fl.travel_time_s - fw.travel_time_s,
-                    fw.stalls,
-                    fl.stalls,
-                    fw.path_length_m,
-                    fl.path_length_m
-                );
-            } else {
-                s += &format!(" ({lose}: {})", fl.outcome);
-            }
-        }
-        None => s += "; neither did better",
+    s + &better_words(c, (&na, &nb))
+}
+
+/// What each run (named `na`, `nb`) saw and did at the first divergence.
+fn divergence_words(
+    a: &Recording,
+    b: &Recording,
+    first: &StepDiff,
+    (na, nb): (&str, &str),
+) -> String {
+    let k = first.step;
+    let da = a.decisions.iter().find(|d| d.step == k);
+    let db = b.decisions.iter().find(|d| d.step == k);
+    let (Some(da), Some(db)) = (da, db) else {
+        return String::new();
+    };
+    let seen = |d: &DecisionMsg| match d.critical {
+        Some(c) => format!("obstacle {c} {}", situation_words(d).unwrap_or_default()),
+        None => "no critical obstacle".into(),
+    };
+    let (sa, sb) = (seen(da), seen(db));
+    let mut s = if sa == sb {
+        format!("at step {k} both saw {sa}; ")
+    } else {
+        format!("at step {k} {na} saw {sa} and {nb} saw {sb}; ")
+    };
+    let what: Vec<&str> = first.fields.iter().map(|f| f.field.name()).collect();
+    s += &format!(
+        "{na} {}; {nb} {} (differing: {})",
+        action_words(a, da),
+        action_words(b, db),
+        what.join(", ")
+    );
+    s
+}
+
+/// Which run (named `na`, `nb`) did better and by how much: `; A did better by ...`.
+fn better_words(c: &Consequences, (na, nb): (&str, &str)) -> String {
+    let Some(w) = c.better.as_deref() else {
+        return "; neither did better".into();
+    };
+    let (win, lose, fw, fl) = if w == "a" {
+        (na, nb, &c.a, &c.b)
+    } else {
+        (nb, na, &c.b, &c.a)
+    };
+    let mut s = format!("; {win} did better");
+    if fw.outcome == Outcome::Reached && fl.outcome == Outcome::Reached {
+        s += &format!(
+            " by {:.1} s ({} stalls vs {}, path {:.2} m vs {:.2} m)",
+            fl.travel_time_s - fw.travel_time_s,
+            fw.stalls,
+            fl.stalls,
+            fw.path_length_m,
+            fl.path_length_m
+        );
+    } else {
+        s += &format!(" ({lose}: {})", fl.outcome);
     }
     s
 }

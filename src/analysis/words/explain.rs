@@ -38,6 +38,18 @@ pub(crate) fn step_text(
     binding: Option<&BindingConstraint>,
     events: &[String],
 ) -> Vec<String> {
+    let mut text = situation_lines(d, others);
+    text.extend(planner_lines(d));
+    text.extend(action_lines(d, binding));
+    for e in events {
+        text.push(format!("  event {e}"));
+    }
+    text
+}
+
+/// Where the robot was, its critical obstacle, the others by reason and why the near ones
+/// were not critical.
+fn situation_lines(d: &DecisionMsg, others: &[RejectedObstacle]) -> Vec<String> {
     let mut text = Vec::new();
     text.push(format!(
         "step {} t={:.1} s: at ({:.2}, {:.2}) heading {:.0} deg, {:.2} m from G",
@@ -79,6 +91,13 @@ pub(crate) fn step_text(
     }) {
         text.push(format!("    obstacle {}: {}", o.id, o.why));
     }
+    text
+}
+
+/// What the planner did: the fired rules (or none), the forces, the velocity obstacles,
+/// its outputs.
+fn planner_lines(d: &DecisionMsg) -> Vec<String> {
+    let mut text = Vec::new();
     if !d.fired_rules.is_empty() {
         text.push(format!("  fired: {}", rules_list(&d.fired_rules)));
     } else if d.no_rule_fired {
@@ -104,6 +123,12 @@ pub(crate) fn step_text(
         "  outputs ({}): deviation {:.2} deg, acceleration {:.4} m/s^2",
         d.source, d.outputs.deviation_deg, d.outputs.accel
     ));
+    text
+}
+
+/// What was executed: the avoidance's correction, the step, its binding constraint.
+fn action_lines(d: &DecisionMsg, binding: Option<&BindingConstraint>) -> Vec<String> {
+    let mut text = Vec::new();
     let a = &d.avoidance;
     if a.no_free_direction {
         text.push(format!(
@@ -137,9 +162,6 @@ pub(crate) fn step_text(
             b.margin,
             if b.ok { "" } else { ", violated" }
         ));
-    }
-    for e in events {
-        text.push(format!("  event {e}"));
     }
     text
 }

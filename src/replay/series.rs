@@ -1,15 +1,16 @@
 //! Time series and text of one recording under its root: planner inputs and outputs, the
 //! avoidance correction, every constraint as its ratio to its limit (the raw values are in
-//! the decision table), the fired rules with their strengths (a readable table per step and
-//! one series per rule), and the event log. Every entity is sent as columns.
+//! the decision table), the fired rules with their strengths (one series per rule), the
+//! readable decision table of each step (written by `markdown`), and the event log. Every
+//! entity is sent as columns.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 
 use rerun::components::{MediaType, Text};
 use rerun::{RecordingStream, Scalars, SeriesLines, TextDocument, TextLog, TextLogLevel};
 
 use super::columns::{both, send, Times};
+use super::markdown::decision_markdown;
 use super::{Palette, ReplayError, Run};
 use crate::frame::{ConstraintsMsg, DecisionMsg, EventKind, EventMsg, FiredRuleMsg};
 use crate::robot::ConstraintCheck;
@@ -98,32 +99,45 @@ fn names(run: &Run, what: &[&str]) -> Vec<String> {
 /// Inputs, outputs with the correction, rule strengths (0 for rules that fired at other
 /// steps) and the readable decision table of every decision of a run.
 pub fn log_decisions(rec: &RecordingStream, run: &Run) -> Result<usize, ReplayError> {
-    let decisions = &run.rec.decisions;
-    let (first, second) = (Palette::robot(run.index), Palette::second(run.index));
     let mut times = Times::stepped();
-    for d in decisions {
+    for d in &run.rec.decisions {
         times.push(d.step, d.t);
     }
+    Ok(log_inputs(rec, run)?
+        + log_outputs(rec, run, &times)?
+        + log_rule_strengths(rec, run, &times)?
+        + log_decision_tables(rec, run, &times)?)
+}
+
+/// The planner inputs (distance and angle) at the steps that had a critical obstacle.
+fn log_inputs(rec: &RecordingStream, run: &Run) -> Result<usize, ReplayError> {
     let mut with_inputs = Times::stepped();
     let mut inputs = Vec::new();
-    for d in decisions {
+    for d in &run.rec.decisions {
         if let Some(i) = &d.inputs {
             with_inputs.push(d.step, d.t);
             inputs.extend([i.distance_m, i.angle_deg]);
         }
     }
-    let mut rows = series(
+    series(
         rec,
         &run.ent("plots/inputs"),
         &with_inputs,
         inputs,
         &names(run, &["distance (m)", "angle (deg)"]),
-        &[first, second],
-    )?;
-    rows += series(
+        &[Palette::robot(run.index), Palette::second(run.index)],
+    )
+}
+
+/// The planned and final deviation with the avoidance's correction, and the planned and
+/// final acceleration, on the decision rows `times`.
+fn log_outputs(rec: &RecordingStream, run: &Run, times: &Times) -> Result<usize, ReplayError> {
+    let decisions = &run.rec.decisions;
+    let (first, second) = (Palette::robot(run.index), Palette::second(run.index));
+    let rows = series(
         rec,
         &run.ent("plots/outputs/deviation_deg"),
-        &times,
+        times,
         decisions
             .iter()
             .flat_map(|d| {
@@ -144,60 +158,80 @@ pub fn log_decisions(rec: &RecordingStream, run: &Run) -> Result<usize, ReplayEr
         ),
         &[first, second, 0x2CA02CFF],
     )?;
-    rows += series(
-        rec,
-        &run.ent("plots/outputs/accel_mps2"),
-        &times,
-        decisions
-            .iter()
-            .flat_map(|d| [d.outputs.accel, d.final_accel])
-            .collect(),
-        &names(run, &["planned accel (m/s^2)", "final accel (m/s^2)"]),
-        &[first, second],
-    )?;
-    // Rule strengths: one series per rule that fires in the run, in one entity.
-    let rules = rule_names(decisions);
-    if !rules.is_empty() {
-        let strengths = decisions
-            .iter()
-            .flat_map(|d| {
-                rules.keys().map(move |name| {
-                    d.fired_rules
-                        .iter()
-                        .filter(|r| &rule_entity(r) == name)
-                        .map(|r| r.strength)
-                        .fold(0.0, f64::max)
-                })
-            })
-            .collect();
-        let labels: Vec<&str> = rules.values().map(String::as_str).collect();
-        let colors: Vec<u32> = (0..labels.len()).map(Palette::rule).collect();
-        rows += series(
+    Ok(rows
+        + series(
             rec,
-            &run.ent("plots/rules"),
-            &times,
-            strengths,
-            &names(run, &labels),
-            &colors,
-        )?;
+            &run.ent("plots/outputs/accel_mps2"),
+            times,
+            decisions
+                .iter()
+                .flat_map(|d| [d.outputs.accel, d.final_accel])
+                .collect(),
+            &names(run, &["planned accel (m/s^2)", "final accel (m/s^2)"]),
+            &[first, second],
+        )?)
+}
+
+/// Rule strengths: one series per rule that fires in the run, in one entity (nothing when
+/// no rule fires).
+fn log_rule_strengths(
+    rec: &RecordingStream,
+    run: &Run,
+    times: &Times,
+) -> Result<usize, ReplayError> {
+    let decisions = &run.rec.decisions;
+    let rules = rule_names(decisions);
+    if rules.is_empty() {
+        return Ok(0);
     }
+    let strengths = decisions
+        .iter()
+        .flat_map(|d| {
+            rules.keys().map(move |name| {
+                d.fired_rules
+                    .iter()
+                    .filter(|r| &rule_entity(r) == name)
+                    .map(|r| r.strength)
+                    .fold(0.0, f64::max)
+            })
+        })
+        .collect();
+    let labels: Vec<&str> = rules.values().map(String::as_str).collect();
+    let colors: Vec<u32> = (0..labels.len()).map(Palette::rule).collect();
+    series(
+        rec,
+        &run.ent("plots/rules"),
+        times,
+        strengths,
+        &names(run, &labels),
+        &colors,
+    )
+}
+
+/// The readable decision table ([`decision_markdown`]) of every step.
+fn log_decision_tables(
+    rec: &RecordingStream,
+    run: &Run,
+    times: &Times,
+) -> Result<usize, ReplayError> {
     let constraints: BTreeMap<u32, &ConstraintsMsg> =
         run.rec.constraints.iter().map(|c| (c.step, c)).collect();
-    let texts: Vec<Text> = decisions
+    let texts: Vec<Text> = run
+        .rec
+        .decisions
         .iter()
         .map(|d| Text::from(decision_markdown(run, d, constraints.get(&d.step).copied())))
         .collect();
     let n = texts.len();
-    rows += send(
+    send(
         rec,
         &run.ent("decision"),
-        &times,
+        times,
         TextDocument::update_fields()
             .with_many_text(texts)
             .with_many_media_type(std::iter::repeat_n(MediaType::markdown(), n))
             .columns_of_unit_batches(),
-    )?;
-    Ok(rows)
+    )
 }
 
 /// Every constraint check of a run as its ratio to its limit ([`limit_ratio`]), one series
@@ -355,147 +389,4 @@ pub fn log_events(rec: &RecordingStream, run: &Run) -> Result<usize, ReplayError
             .with_many_level(events.iter().map(|e| event_level(e.kind)))
             .columns_of_unit_batches(),
     )
-}
-
-/// The decision of one step as markdown: critical obstacle, inputs, memberships, fired rules
-/// with strengths, outputs, avoidance, constraints.
-pub fn decision_markdown(run: &Run, d: &DecisionMsg, c: Option<&ConstraintsMsg>) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "### {}: step {}, t = {:.3} s\n\nrobot at ({:.3}, {:.3}), heading {:.1} deg, {:.3} m from G\n",
-        run.label,
-        d.step,
-        d.t,
-        d.x,
-        d.y,
-        d.heading.to_degrees(),
-        d.distance_to_goal_m
-    );
-    match (d.critical, &d.inputs) {
-        (Some(id), Some(i)) => {
-            let _ = writeln!(
-                s,
-                "critical obstacle **#{id}**: distance {:.3} m, angle {:+.2} deg\n",
-                i.distance_m, i.angle_deg
-            );
-        }
-        _ => {
-            let _ = writeln!(s, "no critical obstacle\n");
-        }
-    }
-    if let Some(m) = &d.memberships {
-        let fmt = |v: &[crate::frame::TermValue]| {
-            v.iter()
-                .filter(|t| t.value > 0.0)
-                .map(|t| format!("{} {:.3}", t.term, t.value))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let _ = writeln!(
-            s,
-            "memberships: distance {}; angle {}\n",
-            fmt(&m.distance),
-            fmt(&m.angle)
-        );
-    }
-    if let Some(v) = &d.velocity_obstacle {
-        vo_markdown(&mut s, v);
-    } else if d.fired_rules.is_empty() {
-        let _ = writeln!(s, "fired rules: none ({})\n", d.source);
-    } else {
-        let _ = writeln!(s, "| rule | strength | consequents |\n|---|---|---|");
-        for r in &d.fired_rules {
-            let cons = match (&r.consequents, &r.consequent_values) {
-                (Some(c), _) => format!("{}, {}", c[0], c[1]),
-                (None, Some(v)) => format!("{:+.2} deg, {:.4} m/s^2", v[0], v[1]),
-                _ => String::new(),
-            };
-            let _ = writeln!(s, "| {} | {:.4} | {cons} |", r.label, r.strength);
-        }
-        s.push('\n');
-    }
-    let _ = writeln!(
-        s,
-        "outputs ({}): deviation {:+.3} deg, acceleration {:.5} m/s^2\n",
-        d.source, d.outputs.deviation_deg, d.outputs.accel
-    );
-    let a = &d.avoidance;
-    let _ = writeln!(
-        s,
-        "avoidance: conflicts {:?}, correction {:+.0} deg{}; final deviation {:+.3} deg, acceleration {:.5} m/s^2, {:?}\n",
-        a.conflicts,
-        a.correction_deg,
-        if a.no_free_direction { ", no free direction" } else { "" },
-        d.final_deviation_deg,
-        d.final_accel,
-        d.kind
-    );
-    if let Some(c) = c {
-        let _ = writeln!(s, "| constraint | value | limit | ok |\n|---|---|---|---|");
-        for k in &c.checks {
-            let _ = writeln!(
-                s,
-                "| {} | {:.5} | {:.5} | {} |",
-                k.name,
-                k.value,
-                k.limit,
-                if k.ok { "yes" } else { "**no**" }
-            );
-        }
-        if c.plan_rejected {
-            let _ = writeln!(s, "\nplan rejected: the robot stood still");
-        }
-    }
-    s
-}
-
-/// The number of Approach 7's candidates the decision panel lists (with the chosen one).
-pub const VO_LISTED: usize = 6;
-
-/// Approach 7's decision as a table: the cheapest candidates it evaluated, and the chosen
-/// one if it is not among them.
-fn vo_markdown(s: &mut String, v: &crate::frame::VoTraceMsg) {
-    let _ = writeln!(
-        s,
-        "velocity obstacles of {:?} (within {:.1} m): {} of {} candidates evaluated{}\n",
-        v.considered,
-        v.range_m,
-        v.candidates.len(),
-        v.candidate_count,
-        if v.no_free_candidate {
-            ", **none free**: the latest conflict"
-        } else {
-            ""
-        }
-    );
-    let _ = writeln!(
-        s,
-        "| | deviation | speed | cost | verdict |\n|---|---|---|---|---|"
-    );
-    let listed =
-        (0..v.candidates.len().min(VO_LISTED)).chain((v.chosen >= VO_LISTED).then_some(v.chosen));
-    for k in listed {
-        let Some(c) = v.candidates.get(k) else {
-            continue;
-        };
-        let verdict = match (c.free, c.conflict, c.feasible, c.inside_field) {
-            (true, _, _, _) => "free".to_string(),
-            (_, _, false, _) => "infeasible".to_string(),
-            (_, _, _, false) => "leaves the field".to_string(),
-            (_, Some(k), _, _) => {
-                format!("obstacle #{} in {:.1} s", k.obstacle, k.time_to_conflict_s)
-            }
-            _ => "blocked".to_string(),
-        };
-        let _ = writeln!(
-            s,
-            "| {} | {:+.0} deg | {:.3} m/s | {:.3} | {verdict} |",
-            if k == v.chosen { "**chosen**" } else { "" },
-            c.deviation_deg,
-            c.speed_mps,
-            c.cost
-        );
-    }
-    s.push('\n');
 }
