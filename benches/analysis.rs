@@ -20,7 +20,7 @@ fn record(approach: Approach, seed: u64, path: &Path) {
         .expect("setup");
     setup.cpu_timing = false;
     let mut frames = Vec::new();
-    sim::run(&setup, None, &mut frames, true).expect("run");
+    sim::run(&setup, None, &mut frames, sim::RunMode::Recorded).expect("run");
     let mut sink = McapSink::create(path).expect("sink");
     for f in frames {
         sink.emit(f).expect("emit");

@@ -20,7 +20,7 @@ fn record(path: &Path, approach: Approach, n: usize, seed: u64) {
         .expect("setup");
     setup.cpu_timing = false;
     let mut sink = McapSink::create(path).expect("sink");
-    navrec::sim::run(&setup, None, &mut sink, true).expect("run");
+    navrec::sim::run(&setup, None, &mut sink, navrec::sim::RunMode::Recorded).expect("run");
     sink.finish().expect("finish");
 }
 

@@ -26,7 +26,8 @@ fn bench(c: &mut Criterion) {
     c.bench_function("run_n16_recorded_to_mcap", |b| {
         b.iter(|| {
             let mut sink = McapSink::create(&path).expect("sink");
-            let r = navrec::sim::run(&setup, None, &mut sink, true).expect("run");
+            let r = navrec::sim::run(&setup, None, &mut sink, navrec::sim::RunMode::Recorded)
+                .expect("run");
             sink.finish().expect("finish");
             black_box(r.summary.travel_time_s)
         })
@@ -34,10 +35,15 @@ fn bench(c: &mut Criterion) {
     c.bench_function("run_n16_not_recorded", |b| {
         b.iter(|| {
             black_box(
-                navrec::sim::run(&setup, None, &mut NullSink, false)
-                    .expect("run")
-                    .summary
-                    .travel_time_s,
+                navrec::sim::run(
+                    &setup,
+                    None,
+                    &mut NullSink,
+                    navrec::sim::RunMode::Unrecorded,
+                )
+                .expect("run")
+                .summary
+                .travel_time_s,
             )
         })
     });
@@ -45,10 +51,15 @@ fn bench(c: &mut Criterion) {
     c.bench_function("run_n16_not_recorded_shared_trajectory", |b| {
         b.iter(|| {
             black_box(
-                navrec::sim::run(&setup, Some(&traj), &mut NullSink, false)
-                    .expect("run")
-                    .summary
-                    .travel_time_s,
+                navrec::sim::run(
+                    &setup,
+                    Some(&traj),
+                    &mut NullSink,
+                    navrec::sim::RunMode::Unrecorded,
+                )
+                .expect("run")
+                .summary
+                .travel_time_s,
             )
         })
     });

@@ -142,7 +142,7 @@ fn decisions(out: &mut Vec<Figure>) -> Result<(), BenchError> {
         for i in 0..scenarios {
             let s = setup(approach, n, i)?;
             let mut frames: Vec<Frame> = Vec::new();
-            let Ok(_) = sim::run(&s, None, &mut frames, true);
+            let Ok(_) = sim::run(&s, None, &mut frames, sim::RunMode::Recorded);
             cpu.extend(frames.iter().filter_map(|f| match f {
                 Frame::Decision(d) => Some(d.cpu_time_ns),
                 _ => None,
@@ -168,7 +168,7 @@ fn runs(out: &mut Vec<Figure>, dir: &Path) -> Result<(), BenchError> {
     let traj = s.trajectory();
     let reps = 200;
     let ns = per_call_ns(reps, |_| {
-        let Ok(r) = sim::run(&s, Some(&traj), &mut NullSink, false);
+        let Ok(r) = sim::run(&s, Some(&traj), &mut NullSink, sim::RunMode::Unrecorded);
         black_box(r.summary.travel_time_s);
     });
     out.push(figure(
@@ -182,7 +182,7 @@ fn runs(out: &mut Vec<Figure>, dir: &Path) -> Result<(), BenchError> {
     let t = Instant::now();
     for _ in 0..reps {
         let mut sink = McapSink::create(&path)?;
-        let r = sim::run(&s, None, &mut sink, true)?;
+        let r = sim::run(&s, None, &mut sink, sim::RunMode::Recorded)?;
         sink.finish()?;
         black_box(r.summary.travel_time_s);
     }
@@ -234,7 +234,7 @@ fn replay(out: &mut Vec<Figure>, dir: &Path) -> Result<(), BenchError> {
                 s.cpu_timing = false;
                 let path = dir.join(format!("bench-{k}-{n}-{i}.mcap"));
                 let mut sink = McapSink::create(&path)?;
-                sim::run(&s, None, &mut sink, true)?;
+                sim::run(&s, None, &mut sink, sim::RunMode::Recorded)?;
                 sink.finish()?;
                 files.push(path);
             }

@@ -17,7 +17,7 @@ fn run_frames(approach: Approach, n: usize, seed: u64) -> Vec<Frame> {
             .unwrap();
     setup.cpu_timing = false;
     let mut frames = Vec::new();
-    navrec::sim::run(&setup, None, &mut frames, true).unwrap();
+    navrec::sim::run(&setup, None, &mut frames, navrec::sim::RunMode::Recorded).unwrap();
     frames
 }
 

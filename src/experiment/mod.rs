@@ -173,7 +173,7 @@ pub fn execute(
                     let traj = shared.as_ref().map(|(_, traj)| traj);
                     let path = dir.join(&r.file);
                     let mut sink = McapSink::create(&path)?;
-                    crate::sim::run(&setup, traj, &mut sink, true)?;
+                    crate::sim::run(&setup, traj, &mut sink, crate::sim::RunMode::Recorded)?;
                     sink.finish()?;
                     progress(r);
                     Ok(Some(path))

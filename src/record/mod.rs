@@ -77,7 +77,7 @@ pub fn record_run(
     path: &std::path::Path,
 ) -> Result<crate::frame::SummaryMsg, RecordingError> {
     let mut sink = McapSink::create(path)?;
-    let result = crate::sim::run(setup, None, &mut sink, true)?;
+    let result = crate::sim::run(setup, None, &mut sink, crate::sim::RunMode::Recorded)?;
     sink.finish()?;
     Ok(result.summary)
 }

@@ -18,7 +18,7 @@ fn record(dir: &Path, approach: Approach, n: usize, seed: u64, name: &str) -> Re
     setup.cpu_timing = false;
     let path = dir.join(name);
     let mut sink = McapSink::create(&path).expect("sink");
-    crate::sim::run(&setup, None, &mut sink, true).expect("run");
+    crate::sim::run(&setup, None, &mut sink, crate::sim::RunMode::Recorded).expect("run");
     sink.finish().expect("finish");
     Recording::read(&path).expect("read back")
 }

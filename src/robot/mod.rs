@@ -3,10 +3,12 @@
 //! kinematic and dynamic constraint checks of every planned step.
 
 mod checks;
+mod field;
 mod segment;
 mod step;
 
 pub use checks::{ConstraintCheck, FIELD_CHECK};
+pub use field::FieldClearance;
 pub use segment::{Phase, RobotState, Segment};
 pub use step::{plan_step, plan_step_with, StepRequest};
 

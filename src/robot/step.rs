@@ -2,7 +2,8 @@
 //! acceleration (alignment aside), with the turn, the speed change, the cruise and the final
 //! approach that stops at G, and the checks of SPEC 4.
 
-use super::{Checks, ConstraintCheck, Phase, RobotState, Segment, Segments, StepPlan, FIELD_CHECK};
+use super::field::{push_field_check, FieldClearance};
+use super::{Checks, ConstraintCheck, Phase, RobotState, Segment, Segments, StepPlan};
 use crate::math::{bearing, unit, wrap_pi, Vec2};
 use crate::params::{ModelParams, RobotParams};
 
@@ -24,20 +25,17 @@ pub fn plan_step(
     robot: &RobotParams,
     model: &ModelParams,
 ) -> StepPlan {
-    plan_step_with(state, req, robot, model, true)
+    plan_step_with(state, req, robot, model, FieldClearance::Exact)
 }
 
-/// [`plan_step`], with `exact_field` false for a plan whose checks are read only for whether
-/// they hold (an unrecorded run): when a bound proves the robot inside the field over the
-/// whole step, the field check's value is that bound (a lower bound on the clearance, above
-/// 0) instead of the clearance itself. Every check holds or fails as in [`plan_step`], and
-/// every other value is the same.
+/// [`plan_step`], with the field check's value as `field` says. Every check holds or fails
+/// as in [`plan_step`], and every other value is the same.
 pub fn plan_step_with(
     state: &RobotState,
     req: &StepRequest,
     robot: &RobotParams,
     model: &ModelParams,
-    exact_field: bool,
+    field: FieldClearance,
 ) -> StepPlan {
     // The plan is built where it will be returned (its segments and checks are a
     // kilobyte: they are not moved about).
@@ -54,7 +52,7 @@ pub fn plan_step_with(
         let f = |h: f64, plan: &mut StepPlan| {
             plan.segments.clear();
             plan.checks.clear();
-            let turn = build(state, req, h, robot, model, plan);
+            let turn = plan_turn(state, req, h, robot, model, plan);
             (wrap_pi(bearing(goal - turn.end.0) - h), turn)
         };
         let mut h0 = bearing(goal - state.pos);
@@ -76,9 +74,9 @@ pub fn plan_step_with(
         }
         turn
     } else {
-        build(state, req, req.heading_rad, robot, model, &mut plan)
+        plan_turn(state, req, req.heading_rad, robot, model, &mut plan)
     };
-    finish(&mut plan, turn, req, robot, model, exact_field);
+    plan_straight(&mut plan, turn, req, robot, model, field);
     plan
 }
 
@@ -89,34 +87,64 @@ struct Turn {
     elapsed: f64,
 }
 
-fn push(
-    segs: &mut Segments,
-    t: &mut f64,
-    phase: Phase,
-    duration: f64,
-    from: (Vec2, f64, f64),
-    accel: f64,
-    rate: f64,
-) -> (Vec2, f64, f64) {
-    let s = Segment {
-        phase,
-        t0: *t,
-        duration,
-        p0: from.0,
-        heading0_rad: from.1,
-        dir0: unit(from.1),
-        v0_mps: from.2,
-        accel_mps2: accel,
-        turn_rate_rps: rate,
-    };
-    *t += duration;
-    segs.push(s);
-    s.end()
+/// A position, heading (rad) and speed (m/s): where a segment starts or ends.
+type Pose = (Vec2, f64, f64);
+
+/// The segments of a step as they are appended one after the other, and the time at which
+/// the next one starts.
+struct Timeline<'p> {
+    segments: &'p mut Segments,
+    t: f64,
+}
+
+impl Timeline<'_> {
+    /// Appends a segment of `duration` from `from` and returns where it ends.
+    #[inline]
+    fn push(&mut self, phase: Phase, duration: f64, from: Pose, accel: f64, rate: f64) -> Pose {
+        let s = Segment {
+            phase,
+            t0: self.t,
+            duration,
+            p0: from.0,
+            heading0_rad: from.1,
+            dir0: unit(from.1),
+            v0_mps: from.2,
+            accel_mps2: accel,
+            turn_rate_rps: rate,
+        };
+        self.t += duration;
+        self.segments.push(s);
+        s.end()
+    }
+}
+
+/// What the turn part of a step asks of the robot, as its checks read it.
+struct TurnDemand {
+    /// Steering rate, rad/s.
+    steer_rps: f64,
+    /// Speed the turn's curvature needs (Eq. 7: rho_min phi_dot), m/s.
+    curvature_needed_mps: f64,
+    /// Speed on the arc, m/s (infinite: no arc).
+    turn_speed_mps: f64,
+    /// Lateral acceleration on the arc, m/s^2.
+    lateral_mps2: f64,
+}
+
+impl TurnDemand {
+    /// No turn, or a rotation at `steer_rps` from rest (no arc).
+    fn without_arc(steer_rps: f64) -> Self {
+        Self {
+            steer_rps,
+            curvature_needed_mps: 0.0,
+            turn_speed_mps: f64::INFINITY,
+            lateral_mps2: 0.0,
+        }
+    }
 }
 
 /// The turn part of a step (deceleration + arc, or rotation from rest), with its checks,
 /// into `plan` (empty).
-fn build(
+fn plan_turn(
     state: &RobotState,
     req: &StepRequest,
     heading: f64,
@@ -124,228 +152,227 @@ fn build(
     model: &ModelParams,
     plan: &mut StepPlan,
 ) -> Turn {
-    let dt = robot.dt_secs;
-    let (segs, checks) = (&mut plan.segments, &mut plan.checks);
-    let mut t = req.t0;
-    let mut cur = (state.pos, state.heading_rad, state.speed_mps);
+    let mut timeline = Timeline {
+        segments: &mut plan.segments,
+        t: req.t0,
+    };
+    let cur = (state.pos, state.heading_rad, state.speed_mps);
     let dtheta = wrap_pi(heading - state.heading_rad);
-    let max_rate = robot.steer_rate_max_dps.to_radians();
-    let mut steer = 0.0f64;
-    let mut curvature_needed = 0.0f64;
-    let mut turn_speed = f64::INFINITY;
-    let mut lateral = 0.0f64;
-    if dtheta.abs() > model.turn_threshold_deg.to_radians() {
+    let (end, demand) = if dtheta.abs() > model.turn_threshold_deg.to_radians() {
         if state.speed_mps < robot.speed_min_mps {
-            // At rest: rotate in place like the alignment, at most at the steering-rate limit.
-            let dur = (dt / 4.0).max(dtheta.abs() / max_rate);
-            steer = dtheta.abs() / dur;
-            cur = push(
-                segs,
-                &mut t,
-                Phase::Rotation,
-                dur,
-                (cur.0, cur.1, 0.0),
-                0.0,
-                dtheta / dur,
-            );
+            rotate_in_place(&mut timeline, cur, dtheta, robot)
         } else {
-            let v_turn = state.speed_mps / 2.0;
-            let decel = -(state.speed_mps - v_turn) / (dt / 8.0);
-            cur = push(segs, &mut t, Phase::Deceleration, dt / 8.0, cur, decel, 0.0);
-            let rate = dtheta / (dt / 4.0);
-            steer = rate.abs();
-            cur = push(
-                segs,
-                &mut t,
-                Phase::Turn,
-                dt / 4.0,
-                (cur.0, cur.1, v_turn),
-                0.0,
-                rate,
-            );
-            curvature_needed = robot.rho_min_m * rate.abs();
-            turn_speed = v_turn;
-            lateral = v_turn * rate.abs();
+            brake_and_arc(&mut timeline, cur, dtheta, robot)
         }
-    }
+    } else {
+        (cur, TurnDemand::without_arc(0.0))
+    };
+    let elapsed = timeline.t - req.t0;
+    push_turn_checks(&mut plan.checks, &demand, robot);
+    Turn { end, elapsed }
+}
+
+/// At rest: rotate in place by `dtheta` like the alignment, at most at the steering-rate
+/// limit.
+fn rotate_in_place(
+    timeline: &mut Timeline,
+    cur: Pose,
+    dtheta: f64,
+    robot: &RobotParams,
+) -> (Pose, TurnDemand) {
+    let max_rate = robot.steer_rate_max_dps.to_radians();
+    let dur = (robot.dt_secs / 4.0).max(dtheta.abs() / max_rate);
+    let end = timeline.push(Phase::Rotation, dur, (cur.0, cur.1, 0.0), 0.0, dtheta / dur);
+    (end, TurnDemand::without_arc(dtheta.abs() / dur))
+}
+
+/// Moving: brake to half the speed over dT/8, then turn by `dtheta` on an arc over dT/4.
+fn brake_and_arc(
+    timeline: &mut Timeline,
+    cur: Pose,
+    dtheta: f64,
+    robot: &RobotParams,
+) -> (Pose, TurnDemand) {
+    let dt = robot.dt_secs;
+    let v_turn = cur.2 / 2.0;
+    let decel = -(cur.2 - v_turn) / (dt / 8.0);
+    let cur = timeline.push(Phase::Deceleration, dt / 8.0, cur, decel, 0.0);
+    let rate = dtheta / (dt / 4.0);
+    let end = timeline.push(Phase::Turn, dt / 4.0, (cur.0, cur.1, v_turn), 0.0, rate);
+    let demand = TurnDemand {
+        steer_rps: rate.abs(),
+        curvature_needed_mps: robot.rho_min_m * rate.abs(),
+        turn_speed_mps: v_turn,
+        lateral_mps2: v_turn * rate.abs(),
+    };
+    (end, demand)
+}
+
+/// The checks of the turn part: steering rate, curvature and turn speed (on an arc), sliding.
+fn push_turn_checks(checks: &mut Checks, demand: &TurnDemand, robot: &RobotParams) {
     checks.push(ConstraintCheck::upper(
         "steering_rate_dps",
-        steer.to_degrees(),
+        demand.steer_rps.to_degrees(),
         robot.steer_rate_max_dps,
     ));
-    if turn_speed.is_finite() {
+    if demand.turn_speed_mps.is_finite() {
         // Eq. 7: v >= rho_min phi_dot (equivalently rho = v / phi_dot >= rho_min).
         checks.push(ConstraintCheck::lower(
             "curvature_speed_mps",
-            turn_speed,
-            curvature_needed,
+            demand.turn_speed_mps,
+            demand.curvature_needed_mps,
         ));
         checks.push(ConstraintCheck::lower(
             "turn_speed_mps",
-            turn_speed,
+            demand.turn_speed_mps,
             robot.speed_min_mps,
         ));
     }
     // Eq. 3 during the turn (tangential accel 0 on the arc): sqrt(a^2 + (v^2/rho)^2).
     checks.push(ConstraintCheck::upper(
         "sliding_mps2",
-        lateral,
+        demand.lateral_mps2,
         robot.sliding_limit(),
     ));
-    Turn {
-        end: cur,
-        elapsed: t - req.t0,
-    }
 }
 
-/// Appends the straight part and the remaining checks.
-fn finish(
+/// Appends the straight part (the final approach, or the speed change and cruise) and the
+/// remaining checks.
+fn plan_straight(
     plan: &mut StepPlan,
     turn: Turn,
     req: &StepRequest,
     robot: &RobotParams,
     model: &ModelParams,
-    exact_field: bool,
+    field: FieldClearance,
 ) {
-    let dt = robot.dt_secs;
     let a = req.accel_mps2;
     let v_k = robot.cruise_speed(a);
-    let Turn {
-        end: turn_end,
-        elapsed,
-    } = turn;
-    let (segments, checks) = (&mut plan.segments, &mut plan.checks);
-    let mut t = req.t0 + elapsed;
-    let mut cur = turn_end;
-    let remaining = (dt - elapsed).max(0.0);
     let a_pos = a.max(1e-9);
-    let mut brake_needed = 0.0f64;
-    if let Some(goal) = req.stop_at {
-        if segments.is_empty() {
-            // No turn: the heading is within the turn threshold (0.5 deg) of G's bearing.
-            // The final approach absorbs that residue (a steering of at most 0.5 deg, far
-            // inside every limit) so that the robot stops at G, not up to ~3 cm beside it.
-            cur.1 = bearing(goal - cur.0);
+    let mut timeline = Timeline {
+        segments: &mut plan.segments,
+        t: req.t0 + turn.elapsed,
+    };
+    let brake_needed = match req.stop_at {
+        Some(goal) => approach_goal(&mut timeline, turn.end, goal, v_k, a_pos),
+        None => {
+            let remaining = (robot.dt_secs - turn.elapsed).max(0.0);
+            change_speed_and_cruise(&mut timeline, turn.end, remaining, v_k, a_pos);
+            0.0
         }
-        let length = (goal - cur.0).dot(&unit(cur.1)).max(0.0);
-        let u = cur.2;
-        if u * u / (2.0 * a_pos) > length + 1e-12 {
-            // Too fast to stop at a: brake harder, straight away (checked below).
-            let b = if length > 0.0 {
-                u * u / (2.0 * length)
-            } else {
-                0.0
-            };
-            brake_needed = b;
-            if b > 0.0 {
-                push(segments, &mut t, Phase::FinalApproach, u / b, cur, -b, 0.0);
-            }
-        } else {
-            let d_brake_k = v_k * v_k / (2.0 * a_pos);
-            let d_change = (v_k * v_k - u * u).abs() / (2.0 * a_pos);
-            if u <= v_k && d_change + d_brake_k > length {
-                // Triangular profile: accelerate to v_p, then brake at a.
-                let vp = ((2.0 * a_pos * length + u * u) / 2.0).sqrt();
-                cur = push(
-                    segments,
-                    &mut t,
-                    Phase::Acceleration,
-                    (vp - u) / a_pos,
-                    cur,
-                    a_pos,
-                    0.0,
-                );
-                push(
-                    segments,
-                    &mut t,
-                    Phase::FinalApproach,
-                    vp / a_pos,
-                    cur,
-                    -a_pos,
-                    0.0,
-                );
-            } else {
-                let (phase, sign) = if u <= v_k {
-                    (Phase::Acceleration, 1.0)
-                } else {
-                    (Phase::Deceleration, -1.0)
-                };
-                let d_cruise = length - d_change - d_brake_k;
-                if (v_k - u).abs() > 1e-12 {
-                    cur = push(
-                        segments,
-                        &mut t,
-                        phase,
-                        (v_k - u).abs() / a_pos,
-                        cur,
-                        sign * a_pos,
-                        0.0,
-                    );
-                }
-                if d_cruise > 0.0 && v_k > 0.0 {
-                    cur = push(
-                        segments,
-                        &mut t,
-                        Phase::Cruise,
-                        d_cruise / v_k,
-                        (cur.0, cur.1, v_k),
-                        0.0,
-                        0.0,
-                    );
-                }
-                push(
-                    segments,
-                    &mut t,
-                    Phase::FinalApproach,
-                    v_k / a_pos,
-                    (cur.0, cur.1, v_k),
-                    -a_pos,
-                    0.0,
-                );
-            }
-        }
-    } else {
-        let u = cur.2;
-        if u < v_k {
-            let d = ((v_k - u) / a_pos).min(remaining);
-            cur = push(segments, &mut t, Phase::Acceleration, d, cur, a_pos, 0.0);
-            if remaining - d > 0.0 {
-                push(
-                    segments,
-                    &mut t,
-                    Phase::Cruise,
-                    remaining - d,
-                    (cur.0, cur.1, v_k),
-                    0.0,
-                    0.0,
-                );
-            }
-        } else if u > v_k {
-            let rate = a_pos.max((u - v_k) / remaining.max(1e-9));
-            let d = ((u - v_k) / rate).min(remaining);
-            cur = push(segments, &mut t, Phase::Deceleration, d, cur, -rate, 0.0);
-            if remaining - d > 0.0 {
-                push(
-                    segments,
-                    &mut t,
-                    Phase::Cruise,
-                    remaining - d,
-                    (cur.0, cur.1, v_k),
-                    0.0,
-                    0.0,
-                );
-            }
-        } else if remaining > 0.0 {
-            push(segments, &mut t, Phase::Cruise, remaining, cur, 0.0, 0.0);
-        }
+    };
+    push_speed_checks(plan, a, v_k, brake_needed, robot);
+    push_field_check(plan, robot, model, field);
+}
+
+/// The final approach from `cur` to a stop at `goal` (at `a_pos`, or braking harder when the
+/// robot is too fast for that). Returns the braking it needs beyond the segments' own (0 if
+/// none), for the brake check.
+fn approach_goal(timeline: &mut Timeline, cur: Pose, goal: Vec2, v_k: f64, a_pos: f64) -> f64 {
+    let mut cur = cur;
+    if timeline.segments.is_empty() {
+        // No turn: the heading is within the turn threshold (0.5 deg) of G's bearing.
+        // The final approach absorbs that residue (a steering of at most 0.5 deg, far
+        // inside every limit) so that the robot stops at G, not up to ~3 cm beside it.
+        cur.1 = bearing(goal - cur.0);
     }
-    let plan_accel_ok_min = ConstraintCheck::lower("accel_min_mps2", a, robot.accel_min_mps2);
-    checks.push(plan_accel_ok_min);
+    let length = (goal - cur.0).dot(&unit(cur.1)).max(0.0);
+    let u = cur.2;
+    if u * u / (2.0 * a_pos) > length + 1e-12 {
+        // Too fast to stop at a: brake harder, straight away (checked below).
+        let b = if length > 0.0 {
+            u * u / (2.0 * length)
+        } else {
+            0.0
+        };
+        if b > 0.0 {
+            timeline.push(Phase::FinalApproach, u / b, cur, -b, 0.0);
+        }
+        return b;
+    }
+    let d_brake_k = v_k * v_k / (2.0 * a_pos);
+    let d_change = (v_k * v_k - u * u).abs() / (2.0 * a_pos);
+    if u <= v_k && d_change + d_brake_k > length {
+        // Triangular profile: accelerate to v_p, then brake at a.
+        let vp = ((2.0 * a_pos * length + u * u) / 2.0).sqrt();
+        let cur = timeline.push(Phase::Acceleration, (vp - u) / a_pos, cur, a_pos, 0.0);
+        timeline.push(Phase::FinalApproach, vp / a_pos, cur, -a_pos, 0.0);
+    } else {
+        let (phase, sign) = if u <= v_k {
+            (Phase::Acceleration, 1.0)
+        } else {
+            (Phase::Deceleration, -1.0)
+        };
+        let d_cruise = length - d_change - d_brake_k;
+        if (v_k - u).abs() > 1e-12 {
+            let duration = (v_k - u).abs() / a_pos;
+            cur = timeline.push(phase, duration, cur, sign * a_pos, 0.0);
+        }
+        if d_cruise > 0.0 && v_k > 0.0 {
+            cur = timeline.push(Phase::Cruise, d_cruise / v_k, (cur.0, cur.1, v_k), 0.0, 0.0);
+        }
+        let from = (cur.0, cur.1, v_k);
+        timeline.push(Phase::FinalApproach, v_k / a_pos, from, -a_pos, 0.0);
+    }
+    0.0
+}
+
+/// A normal step's straight part over the `remaining` time: accelerate (at `a_pos`) or
+/// decelerate to the cruise speed `v_k`, then cruise.
+fn change_speed_and_cruise(
+    timeline: &mut Timeline,
+    cur: Pose,
+    remaining: f64,
+    v_k: f64,
+    a_pos: f64,
+) {
+    let u = cur.2;
+    let (phase, d, rate) = if u < v_k {
+        (
+            Phase::Acceleration,
+            ((v_k - u) / a_pos).min(remaining),
+            a_pos,
+        )
+    } else if u > v_k {
+        let rate = a_pos.max((u - v_k) / remaining.max(1e-9));
+        (
+            Phase::Deceleration,
+            ((u - v_k) / rate).min(remaining),
+            -rate,
+        )
+    } else {
+        if remaining > 0.0 {
+            timeline.push(Phase::Cruise, remaining, cur, 0.0, 0.0);
+        }
+        return;
+    };
+    let cur = timeline.push(phase, d, cur, rate, 0.0);
+    if remaining - d > 0.0 {
+        timeline.push(Phase::Cruise, remaining - d, (cur.0, cur.1, v_k), 0.0, 0.0);
+    }
+}
+
+/// The checks of the planned acceleration `a` and of the motion's accelerations and speeds
+/// (`brake_needed`: braking the final approach needs beyond its segments').
+fn push_speed_checks(
+    plan: &mut StepPlan,
+    a: f64,
+    v_k: f64,
+    brake_needed: f64,
+    robot: &RobotParams,
+) {
+    let checks = &mut plan.checks;
+    checks.push(ConstraintCheck::lower(
+        "accel_min_mps2",
+        a,
+        robot.accel_min_mps2,
+    ));
     checks.push(ConstraintCheck::upper(
         "accel_max_mps2",
         a,
         robot.accel_max_mps2,
     ));
+    let segments = &plan.segments;
     let max_push = segments.iter().map(|s| s.accel_mps2).fold(0.0, f64::max);
     // Eq. 6 as an upper bound on what the motors can deliver.
     checks.push(ConstraintCheck::upper(
@@ -379,76 +406,7 @@ fn finish(
         0.0,
         1e-9,
     ));
-    let lo = model.field_margin_m + robot.radius_m;
-    let hi = model.field_m - model.field_margin_m - robot.radius_m;
-    // Every point of the motion lies within its length of the start, and the wall term is
-    // 1-Lipschitz: the clearance is at least this.
-    let bound = wall_distance(
-        plan.segments.first().map_or(Vec2::zeros(), |s| s.p0),
-        lo,
-        hi,
-    ) - plan.length()
-        - FIELD_BOUND_SLACK_M;
-    let clearance = if !exact_field && bound > 0.0 {
-        bound
-    } else {
-        field_clearance(plan, 0.5, lo, hi)
-    };
-    plan.checks
-        .push(ConstraintCheck::lower(FIELD_CHECK, clearance, 0.0));
 }
-
-/// The smallest distance to the walls `lo`, `hi` (on both axes) over the points of
-/// [`StepPlan::samples`]`(max_dt)`, bit for bit, reading on a straight segment whose speed
-/// stays non-negative only its first and last sample: there the distance along the line
-/// grows from one sample to the next (by about 0.1 mm at least, far above round-off),
-/// each coordinate is a monotone function of it in floating point too (a product and a
-/// sum with fixed operands), and so is each wall term, whose extremes are then at the ends.
-fn field_clearance(plan: &StepPlan, max_dt: f64, lo: f64, hi: f64) -> f64 {
-    let wall = |p: Vec2| wall_distance(p, lo, hi);
-    let monotone = |s: &Segment| {
-        s.turn_rate_rps == 0.0 && s.v0_mps >= 0.0 && s.v0_mps + s.accel_mps2 * s.duration >= 0.0
-    };
-    // The minimum does not depend on the order: the straight segments and the end first, so
-    // that it is low when the others come.
-    let mut best = plan
-        .segments
-        .last()
-        .map_or(f64::INFINITY, |s| wall(s.end().0));
-    for pass_monotone in [true, false] {
-        for s in plan
-            .segments
-            .iter()
-            .filter(|s| monotone(s) == pass_monotone)
-        {
-            let n = s.sample_count(max_dt);
-            let at = |i: usize| wall(s.sample(i, n).1);
-            if pass_monotone {
-                best = best.min(at(0)).min(at(n - 1));
-            } else if s.turn_rate_rps == 0.0
-                || wall(s.p0) - s.length() - FIELD_BOUND_SLACK_M <= best
-            {
-                // Otherwise (an arc, or a rotation in place) none of its samples can lower
-                // the minimum: each lies within the arc's length of its start, and the wall
-                // term is 1-Lipschitz.
-                for i in 0..n {
-                    best = best.min(at(i));
-                }
-            }
-        }
-    }
-    best
-}
-
-/// Distance from `p` to the nearest of the walls `lo`, `hi` (on both axes; negative
-/// outside).
-fn wall_distance(p: Vec2, lo: f64, hi: f64) -> f64 {
-    (p.x - lo).min(hi - p.x).min(p.y - lo).min(hi - p.y)
-}
-
-/// Slack of the bounds in [`field_clearance`] and [`plan_step_with`], m: far above the
-/// round-off of a sample's position (O(1e-14) m).
-const FIELD_BOUND_SLACK_M: f64 = 1e-9;
 
 /// `count` plans of every kind over the field: from rest and moving, turning or not, some
 /// final approaches (a deterministic spread for tests).
@@ -486,6 +444,7 @@ fn spread_of_requests(count: usize) -> Vec<(RobotState, StepRequest)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::robot::FIELD_CHECK;
 
     #[test]
     fn an_inexact_field_check_holds_exactly_when_the_exact_one_does() {
@@ -493,7 +452,7 @@ mod tests {
         let (mut bounded, mut exact) = (0, 0);
         for (state, req) in spread_of_requests(600) {
             let a = plan_step(&state, &req, &r, &m);
-            let b = plan_step_with(&state, &req, &r, &m, false);
+            let b = plan_step_with(&state, &req, &r, &m, FieldClearance::LowerBound);
             assert_eq!(a.segments, b.segments);
             assert_eq!(a.checks.len(), b.checks.len());
             for (x, y) in a.checks.iter().zip(&b.checks) {
@@ -515,22 +474,5 @@ mod tests {
             bounded > 100 && exact > 50,
             "{bounded} bounded, {exact} exact"
         );
-    }
-
-    #[test]
-    fn field_clearance_is_the_minimum_over_every_sample() {
-        let (lo, hi) = (0.075, 19.925);
-        let mut n = 0;
-        for (k, plan) in spread_of_plans(400).into_iter().enumerate() {
-            let full = plan
-                .samples(0.5)
-                .iter()
-                .map(|(_, p)| (p.x - lo).min(hi - p.x).min(p.y - lo).min(hi - p.y))
-                .fold(f64::INFINITY, f64::min);
-            let fast = field_clearance(&plan, 0.5, lo, hi);
-            assert_eq!(fast.to_bits(), full.to_bits(), "plan {k}: {fast} vs {full}");
-            n += plan.segments.len();
-        }
-        assert!(n > 1000);
     }
 }

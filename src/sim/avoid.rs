@@ -13,15 +13,14 @@ use crate::robot::{Samples, StepPlan};
 pub use crate::world::predict::{
     clearance_lower_bound, predicted_clearance, predicted_within, Predictor, BOUND_SLACK_M,
 };
-use crate::world::predict::{piece_within, Pieces};
 use crate::world::ObstacleSnapshot;
 
-use super::proof::{motion_clears, segment_accel_bound, PROOF_SLACK_M};
+use super::clearance::{
+    passes_clear, prediction_clears, robot_sweep, sweeps_clear, within_at_closest, Sweep,
+};
 
 /// One point a segment of a plan, e.g. its end (inline, as its segments).
 type PerSegment = SmallVec<[Vec2; 6]>;
-/// A plan's [`robot_sweep`] (inline, one piece a segment).
-type Sweep = SmallVec<[(Vec2, Vec2, f64); 6]>;
 /// Indices of conflicting obstacles (inline: no allocation for up to 16).
 pub type Conflicts = SmallVec<[usize; 16]>;
 
@@ -50,92 +49,151 @@ pub fn conflicts_of(
     model: &ModelParams,
     need_min: bool,
 ) -> (Conflicts, f64) {
-    let margin = model.avoidance_clearance_m;
-    let mut conflicts = Conflicts::new();
-    let mut min_clear = f64::INFINITY;
-    let (reach, horizon) = (plan.length(), plan.duration());
-    let bound = |i: usize| {
-        clearance_lower_bound(start, reach, horizon, &snapshot[i], robot_radius) - BOUND_SLACK_M
+    let mut check = ConflictCheck {
+        plan,
+        start,
+        snapshot,
+        robot_radius,
+        margin: model.avoidance_clearance_m,
+        reach: plan.length(),
+        horizon: plan.duration(),
+        t_end: plan.t_end(),
+        pred: Predictor::new(model, plan.t0),
+        sample_secs: model.prediction_sample_secs,
+        samples: Samples::new(),
+        sweep: None,
     };
-    let pred = Predictor::new(model, plan.t0);
-    let sample_secs = model.prediction_sample_secs;
-    // The plan's samples, made when an obstacle first needs them.
-    let mut samples = Samples::new();
-    let proven = |i: usize, threshold: f64| {
+    if need_min {
+        check.conflicts_and_min(checked)
+    } else {
+        (check.conflicts(checked), f64::INFINITY)
+    }
+}
+
+/// One direction's plan checked against the sensed obstacles, with the proofs of clearance
+/// it tries before the samples, and what it makes only when an obstacle first needs it.
+struct ConflictCheck<'a> {
+    plan: &'a StepPlan,
+    start: Vec2,
+    snapshot: &'a [ObstacleSnapshot],
+    robot_radius: f64,
+    /// The avoidance's margin, m.
+    margin: f64,
+    /// The plan's path length, m, duration, s, and end time.
+    reach: f64,
+    horizon: f64,
+    t_end: f64,
+    pred: Predictor,
+    sample_secs: f64,
+    /// The plan's samples (empty: not made yet).
+    samples: Samples,
+    sweep: Option<Sweep>,
+}
+
+impl ConflictCheck<'_> {
+    /// A lower bound on obstacle `i`'s predicted clearance.
+    #[inline]
+    fn bound(&self, i: usize) -> f64 {
+        let o = &self.snapshot[i];
+        clearance_lower_bound(self.start, self.reach, self.horizon, o, self.robot_radius)
+            - BOUND_SLACK_M
+    }
+
+    /// Whether the proof of [`prediction_clears`] puts obstacle `i` above `threshold`.
+    #[inline]
+    fn proven(&self, i: usize, threshold: f64) -> bool {
         prediction_clears(
-            plan,
-            &pred,
-            &snapshot[i],
-            robot_radius,
-            sample_secs,
+            self.plan,
+            &self.pred,
+            &self.snapshot[i],
+            self.robot_radius,
+            self.sample_secs,
             threshold,
         )
-    };
-    let t_end = plan.t_end();
-    let mut sweep: Option<Sweep> = None;
-    let mut swept_clear = |i: usize, threshold: f64| {
-        let o = &snapshot[i];
-        if passes_clear(start, reach, &pred, o, t_end, threshold + robot_radius) {
+    }
+
+    /// Whether obstacle `i`'s predicted path stays above `threshold` from everywhere the
+    /// robot can be ([`passes_clear`], then [`sweeps_clear`]).
+    #[inline]
+    fn swept_clear(&mut self, i: usize, threshold: f64) -> bool {
+        let o = &self.snapshot[i];
+        let need = threshold + self.robot_radius;
+        if passes_clear(self.start, self.reach, &self.pred, o, self.t_end, need) {
             return true;
         }
-        let sweep = sweep.get_or_insert_with(|| robot_sweep(plan));
-        sweeps_clear(sweep, &pred, o, t_end, threshold + robot_radius)
-    };
-    if !need_min {
+        let plan = self.plan;
+        let sweep = self.sweep.get_or_insert_with(|| robot_sweep(plan));
+        sweeps_clear(sweep, &self.pred, o, self.t_end, need)
+    }
+
+    /// The conflicts alone, in the order of `checked`.
+    fn conflicts(&mut self, checked: &[usize]) -> Conflicts {
+        let (plan, margin, sample_secs) = (self.plan, self.margin, self.sample_secs);
+        let mut conflicts = Conflicts::new();
         let mut ends = PerSegment::new();
         for &i in checked {
-            if bound(i) >= margin || swept_clear(i, margin) {
+            if self.bound(i) >= margin || self.swept_clear(i, margin) {
                 continue;
             }
             // Nearly every obstacle that gets here conflicts: the quick look first, then
             // the proof of clearance, then every sample.
-            let o = &snapshot[i];
+            let o = &self.snapshot[i];
             if ends.is_empty() {
                 ends.extend(plan.segments.iter().map(|s| s.end().0));
             }
-            if within_at_closest(plan, &ends, &pred, o, robot_radius, margin, sample_secs)
-                || !proven(i, margin)
+            let rr = self.robot_radius;
+            if within_at_closest(plan, &ends, &self.pred, o, rr, margin, sample_secs)
+                || !self.proven(i, margin)
                     && predicted_within(
-                        &pred,
-                        sampled(&mut samples, plan, sample_secs),
+                        &self.pred,
+                        sampled(&mut self.samples, plan, sample_secs),
                         o,
-                        robot_radius,
+                        rr,
                         margin,
                     )
             {
                 conflicts.push(i);
             }
         }
-        return (conflicts, min_clear);
+        conflicts
     }
-    // Exact clearances only where they can matter: an obstacle whose lower bound exceeds
-    // both the margin and the running minimum can neither conflict nor lower the minimum, so
-    // skipping it leaves every result bit-identical. The obstacle of the smallest bound goes
-    // first to set the minimum early.
-    // In order of increasing bound, so that the minimum falls early and more obstacles are
-    // skipped; the minimum does not depend on the order, and the conflicts are reported in
-    // the order of `checked`.
-    let mut order: SmallVec<[(f64, usize); 64]> = checked.iter().map(|&i| (bound(i), i)).collect();
-    order.sort_by(|a, b| a.0.total_cmp(&b.0));
-    for (b, i) in order {
-        if b > min_clear && b >= margin {
-            // Every later obstacle has a larger bound: none can conflict or lower the minimum.
-            break;
+
+    /// The conflicts (in the order of `checked`) and the smallest clearance.
+    fn conflicts_and_min(&mut self, checked: &[usize]) -> (Conflicts, f64) {
+        let margin = self.margin;
+        let mut conflicts = Conflicts::new();
+        let mut min_clear = f64::INFINITY;
+        // Exact clearances only where they can matter: an obstacle whose lower bound exceeds
+        // both the margin and the running minimum can neither conflict nor lower the minimum,
+        // so skipping it leaves every result bit-identical. The obstacle of the smallest
+        // bound goes first to set the minimum early.
+        // In order of increasing bound, so that the minimum falls early and more obstacles
+        // are skipped; the minimum does not depend on the order, and the conflicts are
+        // reported in the order of `checked`.
+        let mut order: SmallVec<[(f64, usize); 64]> =
+            checked.iter().map(|&i| (self.bound(i), i)).collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (b, i) in order {
+            if b > min_clear && b >= margin {
+                // Every later obstacle has a larger bound: none can conflict or lower the
+                // minimum.
+                break;
+            }
+            let threshold = margin.max(min_clear);
+            if self.swept_clear(i, threshold) || self.proven(i, threshold) {
+                // Neither a conflict nor below the minimum so far.
+                continue;
+            }
+            let list = sampled(&mut self.samples, self.plan, self.sample_secs);
+            let c = predicted_clearance(&self.pred, list, &self.snapshot[i], self.robot_radius);
+            min_clear = min_clear.min(c);
+            if c < margin {
+                conflicts.push(i);
+            }
         }
-        let threshold = margin.max(min_clear);
-        if swept_clear(i, threshold) || proven(i, threshold) {
-            // Neither a conflict nor below the minimum so far.
-            continue;
-        }
-        let list = sampled(&mut samples, plan, sample_secs);
-        let c = predicted_clearance(&pred, list, &snapshot[i], robot_radius);
-        min_clear = min_clear.min(c);
-        if c < margin {
-            conflicts.push(i);
-        }
+        conflicts.sort_by_key(|&i| checked.iter().position(|&j| j == i));
+        (conflicts, min_clear)
     }
-    conflicts.sort_by_key(|&i| checked.iter().position(|&j| j == i));
-    (conflicts, min_clear)
 }
 
 /// `plan`'s samples every `sample_secs` in `buf`, made there the first time (empty: not yet).
@@ -144,145 +202,6 @@ fn sampled<'s>(buf: &'s mut Samples, plan: &StepPlan, sample_secs: f64) -> &'s S
         plan.samples_into(sample_secs, buf);
     }
     buf
-}
-
-/// Whether one sample interval, the one about the time the robot's segment chords come
-/// closest to obstacle `o`, is already inside the margin: then [`predicted_within`] holds
-/// (it asks whether any interval is), without the other samples. Nearly every obstacle that
-/// gets this far conflicts. Only for an obstacle predicted straight over the whole step,
-/// whose predicted position on an interval is then read exactly as `predicted_within` reads
-/// it; false (not known) otherwise. `ends` are the segments' end positions.
-fn within_at_closest(
-    plan: &StepPlan,
-    ends: &[Vec2],
-    pred: &Predictor,
-    o: &ObstacleSnapshot,
-    robot_radius: f64,
-    margin: f64,
-    sample_secs: f64,
-) -> bool {
-    let Some(last) = plan.segments.last() else {
-        return false;
-    };
-    // The time of the last sample, as `predicted_within` takes the end of the prediction.
-    if pred.bounces_before(o, last.t0 + last.duration) {
-        return false;
-    }
-    let at = |t: f64| o.pos + o.vel * (t - pred.t0);
-    let mut best = (f64::INFINITY, plan.t0);
-    for (s, &end) in plan.segments.iter().zip(ends) {
-        let t1 = s.t0 + s.duration;
-        let d0 = s.p0 - at(s.t0);
-        let dd = (end - s.p0) - (at(t1) - at(s.t0));
-        let denom = dd.norm_squared();
-        let u = if denom < 1e-18 {
-            0.0
-        } else {
-            (-d0.dot(&dd) / denom).clamp(0.0, 1.0)
-        };
-        let d = (d0 + dd * u).norm_squared();
-        if d < best.0 {
-            best = (d, s.t0 + u * s.duration);
-        }
-    }
-    let Some([(ta, pa), (tb, pb)]) = plan.sample_window(sample_secs, best.1) else {
-        return false;
-    };
-    piece_within(pa, pb, at(ta), at(tb), (robot_radius, o.radius), margin)
-}
-
-/// Where the robot can be during `plan`, as pieces `(a, b, r)`: every point of the motion,
-/// and of the polyline through its samples, lies within `r` of the segment `a`-`b`. A
-/// straight segment is its own line (`r` = 0); an arc or a rotation in place lies within
-/// its path length of its start.
-fn robot_sweep(plan: &StepPlan) -> Sweep {
-    plan.segments
-        .iter()
-        .map(|s| {
-            if s.turn_rate_rps == 0.0 {
-                (s.p0, s.p0 + s.dir0 * s.length(), 0.0)
-            } else {
-                (s.p0, s.p0, s.length())
-            }
-        })
-        .collect()
-}
-
-/// Whether every point of the robot's `sweep` stays farther than `threshold` (+ the
-/// obstacle's radius and [`BOUND_SLACK_M`]) from every point of the obstacle's predicted
-/// path up to `t_end`, whatever the times: then no pair of simultaneous positions, sampled
-/// or exact, comes that close, and [`predicted_clearance`] exceeds `threshold` less the
-/// robot's radius (the caller adds it to `threshold`).
-fn sweeps_clear(
-    sweep: &[(Vec2, Vec2, f64)],
-    pred: &Predictor,
-    o: &ObstacleSnapshot,
-    t_end: f64,
-    threshold: f64,
-) -> bool {
-    let need = threshold + o.radius + BOUND_SLACK_M;
-    let clears = |q0: Vec2, q1: Vec2| {
-        sweep
-            .iter()
-            .all(|&(a, b, r)| segment_distance(a, b, q0, q1) - r > need)
-    };
-    if !pred.bounces_before(o, t_end) {
-        return clears(o.pos, o.pos + o.vel * (t_end - pred.t0));
-    }
-    let mut pieces = Pieces::new();
-    pred.pieces(o, t_end, &mut pieces);
-    pieces.iter().enumerate().all(|(k, q)| {
-        let end = pieces
-            .get(k + 1)
-            .map_or_else(|| q.p + q.v * (t_end - q.t), |n| n.p);
-        clears(q.p, end)
-    })
-}
-
-/// The cheap form of [`sweeps_clear`] for an obstacle predicted straight up to `t_end`: the
-/// robot stays within `reach` (its path length) of `start`, so it stays farther than
-/// `threshold` (+ the obstacle's radius and [`BOUND_SLACK_M`]) from the obstacle's predicted
-/// segment when `start` is that much farther than `reach` from it. One point-segment
-/// distance instead of one segment distance a robot segment; false (not known) otherwise.
-fn passes_clear(
-    start: Vec2,
-    reach: f64,
-    pred: &Predictor,
-    o: &ObstacleSnapshot,
-    t_end: f64,
-    threshold: f64,
-) -> bool {
-    if pred.bounces_before(o, t_end) {
-        return false;
-    }
-    let (q0, q1) = (o.pos, o.pos + o.vel * (t_end - pred.t0));
-    point_segment_distance(start, q0, q1) - reach > threshold + o.radius + BOUND_SLACK_M
-}
-
-/// Distance from `x` to the segment `a`-`b`.
-fn point_segment_distance(x: Vec2, a: Vec2, b: Vec2) -> f64 {
-    let ab = b - a;
-    let l2 = ab.norm_squared();
-    let s = if l2 > 0.0 {
-        ((x - a).dot(&ab) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (x - (a + ab * s)).norm()
-}
-
-/// Smallest distance between the segments `p0`-`p1` and `q0`-`q1` (0 when they cross).
-fn segment_distance(p0: Vec2, p1: Vec2, q0: Vec2, q1: Vec2) -> f64 {
-    let cross = |a: Vec2, b: Vec2, c: Vec2| (b - a).perp(&(c - a));
-    let (d1, d2) = (cross(q0, q1, p0), cross(q0, q1, p1));
-    let (d3, d4) = (cross(p0, p1, q0), cross(p0, p1, q1));
-    if d1 * d2 <= 0.0 && d3 * d4 <= 0.0 {
-        return 0.0;
-    }
-    point_segment_distance(p0, q0, q1)
-        .min(point_segment_distance(p1, q0, q1))
-        .min(point_segment_distance(q0, p0, p1))
-        .min(point_segment_distance(q1, p0, p1))
 }
 
 /// The avoidance search: the smallest correction (in `avoidance_step_deg` steps, either
@@ -303,19 +222,17 @@ pub fn search<'p>(
     record: bool,
     msg: &mut AvoidanceMsg,
 ) -> (Option<Choice<'p>>, Conflicts) {
-    let conflicts = |plan: &StepPlan, need_min: bool| {
-        conflicts_of(
-            plan,
-            start,
-            snapshot,
-            checked,
-            robot_radius,
-            model,
-            need_min,
-        )
+    let search = Search {
+        plan_for,
+        start,
+        snapshot,
+        checked,
+        robot_radius,
+        model,
+        record,
     };
-    let plan0 = plan_for(0.0);
-    let (conflicts0, clear0) = conflicts(&plan0, record);
+    let plan0 = (search.plan_for)(0.0);
+    let (conflicts0, clear0) = search.conflicts(&plan0, record);
     if conflicts0.is_empty() && plan0.inside_field() {
         return (
             Some(Choice {
@@ -338,107 +255,136 @@ pub fn search<'p>(
     let n = (model.avoidance_max_deg / model.avoidance_step_deg).floor() as usize;
     for k in 1..=n {
         let mag = k as f64 * model.avoidance_step_deg;
-        let ok = |p: &StepPlan, cf: &[usize]| {
-            cf.is_empty() && p.inside_field() && p.kinematically_feasible()
-        };
-        let side = |c: f64| {
-            let p = plan_for(c);
-            // Unrecorded, the conflicts of a direction that is out anyway are never read.
-            let (cf, mc) = if record || ok(&p, &[]) {
-                conflicts(&p, record)
-            } else {
-                (Conflicts::new(), f64::INFINITY)
-            };
-            (c, p, cf, mc)
-        };
-        let mut pair = [side(-mag), side(mag)];
-        if !record && pair.iter().all(|(_, p, cf, _)| ok(p, cf)) {
-            // Both sides free: the larger clearance decides, so compute it.
-            for e in pair.iter_mut() {
-                e.3 = conflicts(&e.1, true).1;
-            }
-        }
-        // At equal magnitude, prefer the side with the larger predicted clearance (the
-        // order a stable sort of the pair would give; the plans stay where they are).
-        let before = |a: &(f64, Cow<StepPlan>, Conflicts, f64),
-                      b: &(f64, Cow<StepPlan>, Conflicts, f64)| {
-            b.3.partial_cmp(&a.3)
-                .unwrap_or(std::cmp::Ordering::Equal)
-                .then(a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal))
-                .is_lt()
-        };
-        let order = if before(&pair[1], &pair[0]) {
-            [1, 0]
-        } else {
-            [0, 1]
-        };
-        for j in order {
-            let (c, p, cf, _) = &pair[j];
-            if ok(p, cf) {
-                let [a, b] = pair;
-                let (c, p, _, mc) = if j == 0 { a } else { b };
-                return (
-                    Some(Choice {
-                        correction_deg: c,
-                        plan: p,
-                        min_clearance: mc,
-                    }),
-                    conflicts0,
-                );
-            }
-            if record {
-                msg.blocked.push(BlockedDirection {
-                    correction_deg: *c,
-                    obstacles: cf.iter().map(|&i| snapshot[i].id).collect(),
-                    field: !p.inside_field(),
-                    infeasible: !p.kinematically_feasible(),
-                });
-            }
+        if let Some(choice) = search.at_magnitude(mag, msg) {
+            return (Some(choice), conflicts0);
         }
     }
     (None, conflicts0)
 }
 
-/// Whether [`predicted_clearance`] of obstacle `o` against `plan`'s samples every
-/// `sample_secs` provably exceeds `threshold` (by [`PROOF_SLACK_M`]): the samples' polyline
-/// is within `A hs^2 / 8` of the exact motion on a segment whose samples are `hs` apart, so
-/// the proof of [`motion_clears`] against the predicted motion, with that as its extra
-/// margin, bounds the clearance from below.
-fn prediction_clears(
-    plan: &StepPlan,
-    pred: &Predictor,
-    o: &ObstacleSnapshot,
+/// The avoidance search's inputs ([`search`]).
+struct Search<'a, F> {
+    plan_for: F,
+    start: Vec2,
+    snapshot: &'a [ObstacleSnapshot],
+    checked: &'a [usize],
     robot_radius: f64,
-    sample_secs: f64,
-    threshold: f64,
-) -> bool {
-    let Some(t_end) = plan.segments.last().map(|s| s.t0 + s.duration) else {
-        return false;
-    };
-    let extra = |s: &crate::robot::Segment| {
-        let hs = s.duration / s.sample_count(sample_secs) as f64;
-        segment_accel_bound(s) * hs * hs / 8.0
-    };
-    let threshold = threshold + robot_radius + o.radius + PROOF_SLACK_M;
-    if !pred.bounces_before(o, t_end) {
-        let at = |t: f64| o.pos + o.vel * (t - pred.t0);
-        return motion_clears(plan, at, |_, _, _, _| 0.0, extra, threshold);
+    model: &'a ModelParams,
+    record: bool,
+}
+
+/// One tried direction: its correction, plan, conflicts and smallest clearance.
+struct Side<'p> {
+    correction_deg: f64,
+    plan: Cow<'p, StepPlan>,
+    conflicts: Conflicts,
+    min_clearance: f64,
+}
+
+impl Side<'_> {
+    /// Free of conflicts, in the field and feasible.
+    #[inline]
+    fn is_free(&self) -> bool {
+        self.conflicts.is_empty() && runs(&self.plan)
     }
-    let mut pieces = Pieces::new();
-    pred.pieces(o, t_end, &mut pieces);
-    let at = |t: f64| {
-        let k = pieces.iter().rposition(|q| q.t <= t).unwrap_or(0);
-        let q = pieces[k];
-        q.p + q.v * (t - q.t)
-    };
-    let bend_error = |ta: f64, tb: f64, oa: Vec2, ob: Vec2| {
-        pieces
-            .iter()
-            .filter(|q| q.t > ta && q.t < tb)
-            .map(|q| (at(q.t) - (oa + (ob - oa) * ((q.t - ta) / (tb - ta)))).norm())
-            .fold(0.0, f64::max)
-    };
-    motion_clears(plan, at, bend_error, extra, threshold)
+
+    /// Whether this side goes before `other` at equal magnitude: the larger predicted
+    /// clearance first, then the left (the order a stable sort of the pair would give).
+    #[inline]
+    fn before(&self, other: &Side) -> bool {
+        other
+            .min_clearance
+            .partial_cmp(&self.min_clearance)
+            .unwrap_or(std::cmp::Ordering::Equal)
+            .then(
+                self.correction_deg
+                    .partial_cmp(&other.correction_deg)
+                    .unwrap_or(std::cmp::Ordering::Equal),
+            )
+            .is_lt()
+    }
+}
+
+/// A plan that keeps the robot in the field and is feasible.
+#[inline]
+fn runs(plan: &StepPlan) -> bool {
+    plan.inside_field() && plan.kinematically_feasible()
+}
+
+impl<'p, F: Fn(f64) -> Cow<'p, StepPlan>> Search<'_, F> {
+    #[inline]
+    fn conflicts(&self, plan: &StepPlan, need_min: bool) -> (Conflicts, f64) {
+        conflicts_of(
+            plan,
+            self.start,
+            self.snapshot,
+            self.checked,
+            self.robot_radius,
+            self.model,
+            need_min,
+        )
+    }
+
+    /// The direction of correction `c`, deg.
+    #[inline]
+    fn side(&self, c: f64) -> Side<'p> {
+        let plan = (self.plan_for)(c);
+        // Unrecorded, the conflicts of a direction that is out anyway are never read.
+        let (conflicts, min_clearance) = if self.record || runs(&plan) {
+            self.conflicts(&plan, self.record)
+        } else {
+            (Conflicts::new(), f64::INFINITY)
+        };
+        Side {
+            correction_deg: c,
+            plan,
+            conflicts,
+            min_clearance,
+        }
+    }
+
+    /// Both sides of correction magnitude `mag`, deg: the free one (the one with the larger
+    /// clearance if both are), or None, the rejected ones listed in `msg` when recording.
+    fn at_magnitude(&self, mag: f64, msg: &mut AvoidanceMsg) -> Option<Choice<'p>> {
+        let mut pair = [self.side(-mag), self.side(mag)];
+        if !self.record && pair.iter().all(Side::is_free) {
+            // Both sides free: the larger clearance decides, so compute it.
+            for e in pair.iter_mut() {
+                e.min_clearance = self.conflicts(&e.plan, true).1;
+            }
+        }
+        // The plans stay where they are: the pair is read in order.
+        let order = if pair[1].before(&pair[0]) {
+            [1, 0]
+        } else {
+            [0, 1]
+        };
+        for j in order {
+            let side = &pair[j];
+            if side.is_free() {
+                let [a, b] = pair;
+                let side = if j == 0 { a } else { b };
+                return Some(Choice {
+                    correction_deg: side.correction_deg,
+                    plan: side.plan,
+                    min_clearance: side.min_clearance,
+                });
+            }
+            if self.record {
+                msg.blocked.push(BlockedDirection {
+                    correction_deg: side.correction_deg,
+                    obstacles: side
+                        .conflicts
+                        .iter()
+                        .map(|&i| self.snapshot[i].id)
+                        .collect(),
+                    field: !side.plan.inside_field(),
+                    infeasible: !side.plan.kinematically_feasible(),
+                });
+            }
+        }
+        None
+    }
 }
 
 #[cfg(test)]
@@ -446,7 +392,7 @@ mod tests {
     use super::*;
     use crate::params::{ModelParams, RobotParams};
     use crate::robot::{plan_step, RobotState, StepRequest};
-    use crate::sim::fixtures::{one_obstacle, turning_step};
+    use crate::sim::fixtures::one_obstacle;
     use crate::world::ObstacleTrajectory;
 
     #[test]
@@ -526,205 +472,5 @@ mod tests {
             (cw - brute).abs() < 0.02,
             "walls {cw} vs brute force {brute}"
         );
-    }
-
-    #[test]
-    fn prediction_clears_only_above_the_predicted_clearance() {
-        let r = RobotParams::default();
-        let m = ModelParams::default();
-        let plan = turning_step(Vec2::new(15.0, 10.0), 3.0, -0.7, 0.04);
-        let samples = plan.samples(m.prediction_sample_secs);
-        let mut proven = 0;
-        for k in 0..200 {
-            let f = k as f64;
-            // Around the path, some heading into the wall at x = 20 (a predicted bounce).
-            let o = ObstacleSnapshot {
-                id: 0,
-                pos: Vec2::new(14.0 + (f * 0.37) % 5.5, 6.0 + (f * 0.53) % 5.0),
-                vel: Vec2::new(0.2 * ((f * 0.7).cos()), 0.2 * ((f * 0.7).sin())),
-                radius: 0.25 + (f * 0.11) % 0.5,
-            };
-            for field in [Some(20.0), None] {
-                let pred = Predictor { t0: 3.0, field };
-                let exact = predicted_clearance(&pred, &samples, &o, r.radius_m);
-                for thr in [0.05, 0.3, exact - 0.01] {
-                    let p = prediction_clears(
-                        &plan,
-                        &pred,
-                        &o,
-                        r.radius_m,
-                        m.prediction_sample_secs,
-                        thr,
-                    );
-                    assert!(
-                        !p || exact > thr,
-                        "obstacle {k}: proven above {thr}, is {exact}"
-                    );
-                    proven += usize::from(p);
-                }
-            }
-        }
-        assert!(proven > 100, "{proven}");
-    }
-
-    #[test]
-    fn the_closest_interval_finds_only_real_conflicts() {
-        let r = RobotParams::default();
-        let m = ModelParams::default();
-        let (mut quick, mut conflicts) = (0, 0);
-        for (start, t0, heading, accel) in [
-            (Vec2::new(15.0, 10.0), 3.0, -0.7, 0.04),
-            (Vec2::new(5.0, 5.0), 8.0, 0.3, 0.01),
-            (Vec2::new(10.0, 14.0), 20.0, 1.4, 0.05),
-        ] {
-            let plan = turning_step(start, t0, heading, accel);
-            let samples = plan.samples(m.prediction_sample_secs);
-            let ends: Vec<Vec2> = plan.segments.iter().map(|s| s.end().0).collect();
-            for k in 0..300 {
-                let f = k as f64;
-                let o = ObstacleSnapshot {
-                    id: 0,
-                    pos: start + Vec2::new((f * 0.37) % 6.0 - 1.0, (f * 0.53) % 6.0 - 3.0),
-                    vel: Vec2::new(0.2 * (f * 0.7).cos(), 0.2 * (f * 0.7).sin()),
-                    radius: 0.1 + (f * 0.11) % 0.4,
-                };
-                for field in [Some(20.0), None] {
-                    let pred = Predictor { t0, field };
-                    for margin in [0.05, 0.5] {
-                        let q =
-                            within_at_closest(&plan, &ends, &pred, &o, r.radius_m, margin, 0.25);
-                        let full = predicted_within(&pred, &samples, &o, r.radius_m, margin);
-                        assert!(!q || full, "obstacle {k}: a quick conflict that is none");
-                        assert_eq!(
-                            full,
-                            predicted_clearance(&pred, &samples, &o, r.radius_m) < margin
-                        );
-                        quick += usize::from(q);
-                        conflicts += usize::from(full);
-                    }
-                }
-            }
-        }
-        // The quick look answers most conflicts.
-        assert!(
-            conflicts > 300 && quick * 10 > conflicts * 7,
-            "{quick} of {conflicts}"
-        );
-    }
-
-    #[test]
-    fn segment_distance_matches_a_dense_scan() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        let mut crossing = 0;
-        for _ in 0..300 {
-            let mut p = || Vec2::new(rng.random_range(0.0..4.0), rng.random_range(0.0..4.0));
-            let (p0, p1, q0, q1) = (p(), p(), p(), p());
-            let d = segment_distance(p0, p1, q0, q1);
-            let n = 400;
-            let mut best = f64::INFINITY;
-            for a in 0..=n {
-                let x = p0 + (p1 - p0) * (a as f64 / n as f64);
-                for b in 0..=n {
-                    let y = q0 + (q1 - q0) * (b as f64 / n as f64);
-                    best = best.min((x - y).norm());
-                }
-            }
-            crossing += usize::from(d == 0.0);
-            // Never above the true distance, and close to it.
-            assert!(d <= best + 1e-12, "{d} > {best}");
-            assert!(best - d < 0.02, "{d} vs {best}");
-        }
-        assert!(crossing > 10 && crossing < 290, "{crossing}");
-    }
-
-    /// 40 turning steps from `pos` (heading +x at 0.2 m/s) to headings from -1.2 rad up.
-    fn fan_of_turns(pos: Vec2) -> impl Iterator<Item = (usize, StepPlan)> {
-        (0..40).map(move |k| (k, turning_step(pos, 0.0, -1.2 + 0.06 * k as f64, 0.05)))
-    }
-
-    #[test]
-    fn a_clear_pass_is_never_closer_than_the_sampled_clearance() {
-        // Turning and straight steps against obstacles passing by at many distances:
-        // whenever the start's distance to an obstacle's predicted path, less the step's
-        // length, proves a threshold, the sampled clearance is above it.
-        let model = ModelParams::default();
-        let (mut proven, mut tried) = (0, 0);
-        for (k, plan) in fan_of_turns(Vec2::new(10.0, 10.0)) {
-            let (start, reach) = (plan.segments[0].p0, plan.length());
-            let samples = plan.samples(model.prediction_sample_secs);
-            let pred = Predictor::new(&model, plan.t0);
-            for j in 0..60 {
-                let a = 0.105 * j as f64;
-                let o = ObstacleSnapshot {
-                    id: 0,
-                    pos: start + crate::math::unit(a) * (1.5 + 0.15 * (j % 30) as f64),
-                    vel: crate::math::unit(a + 1.3 + 0.05 * k as f64) * 0.15,
-                    radius: 0.3,
-                };
-                let clear = predicted_clearance(&pred, &samples, &o, 0.05);
-                for threshold in [0.05, 0.5, 1.0] {
-                    tried += 1;
-                    if passes_clear(start, reach, &pred, &o, plan.t_end(), threshold + 0.05) {
-                        proven += 1;
-                        assert!(clear > threshold, "{clear} <= {threshold} (k {k}, j {j})");
-                    }
-                }
-            }
-        }
-        assert!(proven > 300 && proven < tried, "{proven} of {tried}");
-    }
-
-    #[test]
-    fn a_swept_clearance_never_exceeds_the_sampled_one() {
-        // Turning steps against obstacles around them, straight and wall-bouncing: whenever
-        // the sweep proves a threshold, the sampled clearance is above it.
-        let model = ModelParams::default();
-        let (mut proven, mut tried) = (0, 0);
-        for (k, plan) in fan_of_turns(Vec2::new(16.5, 10.0)) {
-            let sweep = robot_sweep(&plan);
-            let samples = plan.samples(model.prediction_sample_secs);
-            let pred = Predictor::new(&model, plan.t0);
-            for j in 0..30 {
-                let pos = Vec2::new(14.0 + 0.18 * j as f64, 9.0 + 0.1 * j as f64);
-                let o = ObstacleSnapshot {
-                    id: 0,
-                    pos,
-                    vel: Vec2::new(0.15, 0.08 - 0.006 * j as f64),
-                    radius: 0.3,
-                };
-                let clear = predicted_clearance(&pred, &samples, &o, 0.05);
-                for threshold in [0.05, 0.5, 1.0] {
-                    tried += 1;
-                    if sweeps_clear(&sweep, &pred, &o, plan.t_end(), threshold + 0.05) {
-                        proven += 1;
-                        assert!(clear > threshold, "{clear} <= {threshold} (k {k}, j {j})");
-                    }
-                }
-            }
-            // Resting obstacles just outside the margin of the middle of the turn, on every
-            // side.
-            let arc = plan.segments.iter().find(|s| s.turn_rate_rps != 0.0);
-            let Some(mid) = arc.map(|s| s.at(0.5 * s.duration).0) else {
-                continue;
-            };
-            for j in 0..24 {
-                let o = ObstacleSnapshot {
-                    id: 1,
-                    pos: mid + crate::math::unit(j as f64 * 0.2618) * (0.05 + 0.05 + 0.02),
-                    vel: Vec2::zeros(),
-                    radius: 0.05,
-                };
-                let clear = predicted_clearance(&pred, &samples, &o, 0.05);
-                for threshold in [0.01, 0.05] {
-                    tried += 1;
-                    if sweeps_clear(&sweep, &pred, &o, plan.t_end(), threshold + 0.05) {
-                        proven += 1;
-                        assert!(clear > threshold, "{clear} <= {threshold} (k {k}, j {j})");
-                    }
-                }
-            }
-        }
-        assert!(proven > 200 && proven < tried, "{proven} of {tried}");
     }
 }

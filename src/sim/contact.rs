@@ -21,15 +21,51 @@ pub fn first_contact(
     ignored: &mut Vec<(f64, usize)>,
 ) -> Option<(f64, usize)> {
     let t_end = plan.t_end();
-    let robot_speed = plan.max_speed();
-    let mut hit: Option<(f64, usize)> = None;
-    // An obstacle farther than the robot's path plus its own largest travel cannot touch
-    // the robot during the plan: skipping it changes nothing (the advancement below would
-    // only find positive gaps).
     let (start, _, _) = plan.at(plan.t0);
-    let (length, duration) = (plan.length(), t_end - plan.t0);
-    // `plan.at`, the position alone.
-    let robot_at = |t: f64| -> Vec2 {
+    let check = ContactCheck {
+        plan,
+        traj,
+        t_end,
+        robot_speed: plan.max_speed(),
+        start,
+        length: plan.length(),
+        duration: t_end - plan.t0,
+        provable: t_end <= traj.horizon(),
+    };
+    let mut hit: Option<(f64, usize)> = None;
+    for (i, at_t0) in traj.positions(plan.t0).enumerate() {
+        let r = robot_radius + traj.radius(i);
+        if check.proven_apart(i, at_t0, r) {
+            continue;
+        }
+        if let Some(h) = check.advance(i, r, hit, &counts, ignored) {
+            hit = Some(h);
+        }
+    }
+    hit
+}
+
+/// One plan's contact check against the obstacles, one at a time.
+struct ContactCheck<'a> {
+    plan: &'a StepPlan,
+    traj: &'a ObstacleTrajectory,
+    t_end: f64,
+    /// The robot's top speed over the plan, m/s.
+    robot_speed: f64,
+    /// Where the robot starts.
+    start: Vec2,
+    /// The plan's path length, m, and duration, s.
+    length: f64,
+    duration: f64,
+    /// The plan ends within the trajectory's horizon (where its bends are known).
+    provable: bool,
+}
+
+impl ContactCheck<'_> {
+    /// `plan.at`, the position alone.
+    #[inline]
+    fn robot_at(&self, t: f64) -> Vec2 {
+        let plan = self.plan;
         for s in &plan.segments {
             if t <= s.t0 + s.duration {
                 return s.pos_at(t - s.t0);
@@ -39,28 +75,44 @@ pub fn first_contact(
             .last()
             .map(|s| s.end().0)
             .unwrap_or_else(Vec2::zeros)
-    };
-    let provable = t_end <= traj.horizon();
-    for (i, at_t0) in traj.positions(plan.t0).enumerate() {
-        let r = robot_radius + traj.radius(i);
-        let reach = length + traj.path_speed(i) * duration;
+    }
+
+    /// Whether obstacle `i` (at `at_t0` at the plan's start; `r` the sum of both radii)
+    /// provably stays apart from the robot over the whole plan: skipping it changes nothing
+    /// (the advancement would only find positive gaps).
+    #[inline]
+    fn proven_apart(&self, i: usize, at_t0: Vec2, r: f64) -> bool {
+        let (traj, start, length) = (self.traj, self.start, self.length);
+        // An obstacle farther than the robot's path plus its own largest travel cannot touch
+        // the robot during the plan.
+        let reach = length + traj.path_speed(i) * self.duration;
         if (start - at_t0).norm() - r - reach > BOUND_SLACK_M {
-            continue;
+            return true;
         }
         // A robot that stays where it is (standing, or rotating in place) is as close to the
         // obstacle as its path's distance: the proof below cannot do better than that.
-        if provable
-            && (path_distance(start, traj, i, (plan.t0, at_t0), t_end) - r - length > PROOF_SLACK_M
-                || length > 0.0 && stays_clear(plan, traj, i, r))
-        {
-            // The gap is positive over the whole motion: the advancement below would only
-            // find positive gaps.
-            continue;
-        }
+        self.provable
+            && (path_distance(start, traj, i, (self.plan.t0, at_t0), self.t_end) - r - length
+                > PROOF_SLACK_M
+                || length > 0.0 && stays_clear(self.plan, traj, i, r))
+    }
+
+    /// The conservative advancement against obstacle `i` (`r` the sum of both radii): its
+    /// first contact that counts, if it comes before `hit` (the first so far among the
+    /// other obstacles); the contacts that do not count go to `ignored`.
+    fn advance(
+        &self,
+        i: usize,
+        r: f64,
+        hit: Option<(f64, usize)>,
+        counts: &impl Fn(f64, usize) -> bool,
+        ignored: &mut Vec<(f64, usize)>,
+    ) -> Option<(f64, usize)> {
+        let (traj, t_end) = (self.traj, self.t_end);
         // The gap to this obstacle shrinks no faster than the robot's and its own top speeds.
-        let v_rel = robot_speed + traj.path_speed(i);
-        let gap_at = |t: f64| (robot_at(t) - traj.position(i, t)).norm() - r;
-        let mut t = plan.t0;
+        let v_rel = self.robot_speed + traj.path_speed(i);
+        let gap_at = |t: f64| (self.robot_at(t) - traj.position(i, t)).norm() - r;
+        let mut t = self.plan.t0;
         let mut inside = false;
         // The last look that saw the circles apart, if any.
         let mut apart_at: Option<f64> = None;
@@ -73,11 +125,11 @@ pub fn first_contact(
             // apart or touching from before it (a look after `th` that follows an apart one
             // before it can still find an earlier contact in between).
             if hit.is_some_and(|(th, _)| t >= th && (inside || apart_at.is_none_or(|a| a >= th))) {
-                break;
+                return None;
             }
             if inside && t < overlap_until {
                 if t >= t_end {
-                    break;
+                    return None;
                 }
                 t = next_look(t, 0.0, true, v_rel, t_end);
                 continue;
@@ -90,11 +142,10 @@ pub fn first_contact(
                         gap = gap_at(t);
                     }
                     if hit.is_some_and(|(th, _)| t >= th) {
-                        break;
+                        return None;
                     }
                     if counts(t, i) {
-                        hit = Some((t, i));
-                        break;
+                        return Some((t, i));
                     }
                     ignored.push((t, i));
                     inside = true;
@@ -107,12 +158,11 @@ pub fn first_contact(
                 overlap_until = t + (-gap - OVERLAP_SLACK_M) / v_rel;
             }
             if t >= t_end {
-                break;
+                return None;
             }
             t = next_look(t, gap, inside, v_rel, t_end);
         }
     }
-    hit
 }
 
 /// Resolution of a contact's time, s (2^-20 s, about 1 us: the robot and an obstacle move

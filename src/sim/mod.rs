@@ -1,26 +1,27 @@
 //! One run of one approach on one scenario: the decision loop of the paper's Fig. 8, one
 //! time step a pipeline of named stages (`stages`: sense -> plan -> avoid -> execute ->
-//! verify -> emit), the ground-truth collision check, events (as data, put into words by
+//! verify -> emit; `step`: the move, the goal and deadlock checks and the run's end), the
+//! ground-truth collision check, events (as data, put into words by
 //! `crate::words`) and the outcome. Emits every frame into a [`FrameSink`].
 
 pub mod avoid;
+mod clearance;
 pub mod contact;
 pub mod critical;
 #[cfg(test)]
 mod fixtures;
 mod proof;
 pub mod stages;
+mod step;
 pub mod tangent;
-
-use std::time::Instant;
 
 use crate::control::{Approach, Controller, Observation};
 use crate::frame::*;
 use crate::math::Vec2;
 use crate::params::{ModelParams, RobotParams};
-use crate::robot::{alignment, Phase, RobotState, StepPlan};
-use crate::world::{ObstacleSnapshot, ObstacleTrajectory, Scenario};
-use stages::{Avoided, Contacts, Executed, Planned, Sensed};
+use crate::robot::RobotState;
+use crate::world::{ObstacleTrajectory, Scenario};
+use stages::{Avoided, Executed, Planned, Sensed};
 
 /// Everything that defines a run.
 #[derive(Debug, Clone)]
@@ -132,13 +133,26 @@ pub struct RunResult {
     pub steps: Vec<StepStat>,
 }
 
-/// Runs the simulation, emitting frames into `sink`. `traj` may be a precomputed trajectory
-/// of the same scenario (training reuses one per scenario).
+/// Whether a run is recorded: its frames emitted, with the planner's trace and every value
+/// exact (as a recording shows them), or only simulated (training), where the sink sees
+/// nothing and values that are only ever recorded are not computed. The outcome and every
+/// decision are the same either way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunMode {
+    /// Emit every frame, with the full trace.
+    Recorded,
+    /// Emit nothing (the decisions and the result are those of [`RunMode::Recorded`]).
+    Unrecorded,
+}
+
+/// Runs the simulation, emitting frames into `sink` when `mode` is [`RunMode::Recorded`].
+/// `traj` may be a precomputed trajectory of the same scenario (training reuses one per
+/// scenario).
 pub fn run<S: FrameSink>(
     setup: &RunSetup,
     traj: Option<&ObstacleTrajectory>,
     sink: &mut S,
-    record: bool,
+    mode: RunMode,
 ) -> Result<RunResult, S::Error> {
     let owned;
     let traj = match traj {
@@ -148,7 +162,7 @@ pub fn run<S: FrameSink>(
             &owned
         }
     };
-    Sim::new(setup, traj, record).run(sink, None, &mut |_| {})
+    Sim::new(setup, traj, mode).run(sink, None, &mut |_| {})
 }
 
 /// A run paused at the start of a step, before its sensing: everything a run carries from
@@ -194,7 +208,7 @@ pub fn run_unrecorded_with(
     let mut hook = |st: &RunState| at_consultation(Paused(st));
     let sim = Sim {
         controller,
-        ..Sim::new(setup, traj, false)
+        ..Sim::new(setup, traj, RunMode::Unrecorded)
     };
     match sim.run(&mut NullSink, from.map(|c| c.0.clone()), &mut hook) {
         Ok(r) => r,
@@ -209,6 +223,7 @@ pub(crate) struct Sim<'a> {
     /// candidates are not copied into a setup of their own for every run).
     controller: &'a Controller,
     traj: &'a ObstacleTrajectory,
+    /// The run is recorded ([`RunMode::Recorded`]).
     record: bool,
     goal: Vec2,
     search: critical::SearchParams,
@@ -282,13 +297,13 @@ struct Decision<'d> {
 }
 
 impl<'a> Sim<'a> {
-    fn new(setup: &'a RunSetup, traj: &'a ObstacleTrajectory, record: bool) -> Self {
+    fn new(setup: &'a RunSetup, traj: &'a ObstacleTrajectory, mode: RunMode) -> Self {
         let (robot, model) = (&setup.robot, &setup.model);
         Self {
             setup,
             controller: &setup.controller,
             traj,
-            record,
+            record: mode == RunMode::Recorded,
             goal: Vec2::new(model.goal[0], model.goal[1]),
             search: critical::SearchParams {
                 extended_radius_m: model.extended_radius(robot),
@@ -320,362 +335,6 @@ impl<'a> Sim<'a> {
             self.step(sink, &mut st, at_consultation)?;
         }
         self.finish(sink, st)
-    }
-
-    /// The alignment: rotate in place toward G.
-    fn align<S: FrameSink>(&self, sink: &mut S) -> Result<RunState, S::Error> {
-        let model = &self.setup.model;
-        let start = RobotState {
-            pos: Vec2::new(model.start[0], model.start[1]),
-            heading_rad: model.initial_heading_rad,
-            speed_mps: 0.0,
-        };
-        let align = alignment(&start, self.goal, &self.setup.robot);
-        let mut st = RunState {
-            robot: align.end_state(),
-            t: align.t_end(),
-            step: 0,
-            stats: Vec::new(),
-            cpu: Vec::new(),
-            path: 0.0,
-            stalls: 0,
-            deadlocks: 0,
-            low_progress: Vec::new(),
-            outcome: None,
-            collision: None,
-            steps_done: 0,
-            ignored_contacts: 0,
-        };
-        let contacts = self.verify(&align);
-        self.emit_motion(sink, &mut st, &align, 0, &contacts)?;
-        if let Some(c) = contacts.hit {
-            st.t = c.t;
-            st.collision = Some(c);
-            st.outcome = Some(Outcome::Collision);
-        }
-        Ok(st)
-    }
-
-    /// The decision of a step (sense -> plan -> avoid -> execute) from the robot's state at
-    /// `t`, handed to `then` where it was made: the stages' outputs (kilobytes of plans) are
-    /// not moved about.
-    fn decide<R>(
-        &self,
-        step: u32,
-        t: f64,
-        robot: &RobotState,
-        then: impl FnOnce(Decision<'_>) -> R,
-    ) -> R {
-        let sensed = self.sense(step, t, robot);
-        let planned = self.plan(&sensed);
-        let base = self.base_plan(&sensed, &planned);
-        let avoided = self.avoid(&sensed, &planned, &base);
-        let executed = self.execute(&sensed, &planned, &avoided);
-        then(Decision {
-            sensed: &sensed,
-            planned: &planned,
-            avoided: &avoided,
-            executed: &executed,
-        })
-    }
-
-    /// One time step: sense -> plan -> avoid -> execute -> emit -> verify -> move.
-    fn step<S: FrameSink>(
-        &self,
-        sink: &mut S,
-        st: &mut RunState,
-        at_consultation: &mut impl FnMut(&RunState),
-    ) -> Result<(), S::Error> {
-        let (step, t, robot) = (st.step, st.t, st.robot);
-        // The decision's CPU time: sensing with the critical-obstacle search, the planner,
-        // the avoidance and the step's plan with its checks, as the robot makes it. A
-        // recorded run times the unrecorded decision (the same, bit for bit) and then makes
-        // it again with its trace, so that the recorder's bookkeeping is not counted.
-        if !self.setup.cpu_timing {
-            return self.decide(step, t, &robot, |d| {
-                self.after_decision(sink, st, at_consultation, d, 0)
-            });
-        }
-        let started = Instant::now();
-        let elapsed = || started.elapsed().as_nanos() as u64;
-        if self.record {
-            let quiet = Sim {
-                record: false,
-                ..*self
-            };
-            let cpu_ns = quiet.decide(step, t, &robot, |_| elapsed());
-            self.decide(step, t, &robot, |d| {
-                self.after_decision(sink, st, at_consultation, d, cpu_ns)
-            })
-        } else {
-            self.decide(step, t, &robot, |d| {
-                let cpu_ns = elapsed();
-                self.after_decision(sink, st, at_consultation, d, cpu_ns)
-            })
-        }
-    }
-
-    /// The rest of a step once decided: emit -> verify -> move.
-    fn after_decision<S: FrameSink>(
-        &self,
-        sink: &mut S,
-        st: &mut RunState,
-        at_consultation: &mut impl FnMut(&RunState),
-        decision: Decision<'_>,
-        cpu_ns: u64,
-    ) -> Result<(), S::Error> {
-        let model = &self.setup.model;
-        let step = st.step;
-        let Decision {
-            sensed,
-            planned,
-            avoided,
-            executed,
-        } = decision;
-        if sensed.observation.is_some() {
-            // Deciding changes nothing: `st` is still the state before the step.
-            at_consultation(st);
-        }
-        if self.record {
-            sink.emit(Frame::Obstacles(obstacles_msg(
-                step,
-                st.t,
-                &sensed.snapshot,
-            )))?;
-        }
-        st.cpu.push(cpu_ns);
-        st.stats.push(StepStat {
-            step,
-            observation: sensed.observation,
-            outputs: (planned.source == DecisionSource::Planner)
-                .then_some((planned.deviation_deg, planned.accel_mps2)),
-            infeasible: executed.kind == StepKind::StallInfeasible,
-            conflict_with_critical: avoided.conflict_with_critical,
-            stalled: executed.stalled(),
-        });
-        st.stalls += u32::from(executed.stalled());
-        self.emit(sink, sensed, planned, avoided, executed, cpu_ns)?;
-        // Move.
-        st.steps_done = step + 1;
-        let plan = &executed.plan;
-        let contacts = self.verify(plan);
-        self.emit_motion(sink, st, plan, step, &contacts)?;
-        if let Some(c) = contacts.hit {
-            let (pos, heading_rad, speed_mps) = plan.at(c.t);
-            st.path += plan
-                .segments
-                .iter()
-                .filter(|s| s.t0 < c.t)
-                .map(|s| {
-                    let mut s2 = *s;
-                    s2.duration = (c.t - s.t0).min(s.duration);
-                    s2.length()
-                })
-                .sum::<f64>();
-            // The state at contact, so that the final `/robot/state` is the robot's there.
-            st.robot = RobotState {
-                pos,
-                heading_rad,
-                speed_mps,
-            };
-            st.t = c.t;
-            st.collision = Some(c);
-            st.outcome = Some(Outcome::Collision);
-            return Ok(());
-        }
-        st.path += plan.length();
-        let next = plan.end_state();
-        let progress = sensed.distance_to_goal_m - (self.goal - next.pos).norm();
-        st.robot = next;
-        st.t = plan.t_end();
-        if plan.final_approach
-            && (self.goal - st.robot.pos).norm() <= model.goal_tolerance_m
-            && st.robot.speed_mps < 1e-6
-        {
-            let e = Event {
-                step,
-                t: st.t,
-                pos: st.robot.pos,
-                obstacle: None,
-                data: EventData::GoalReached {
-                    t: st.t,
-                    steps: step + 1,
-                },
-            };
-            self.emit_event(sink, &e)?;
-            st.outcome = Some(Outcome::Reached);
-            return Ok(());
-        }
-        self.track_progress(sink, st, progress, sensed.critical_id())?;
-        st.step += 1;
-        Ok(())
-    }
-
-    /// Deadlock detection: `deadlock_steps` consecutive steps with too little progress.
-    fn track_progress<S: FrameSink>(
-        &self,
-        sink: &mut S,
-        st: &mut RunState,
-        progress: f64,
-        critical: Option<u32>,
-    ) -> Result<(), S::Error> {
-        let model = &self.setup.model;
-        if progress >= model.deadlock_progress_m {
-            st.low_progress.clear();
-            return Ok(());
-        }
-        st.low_progress.push((st.step, critical));
-        if st.low_progress.len() == model.deadlock_steps as usize {
-            st.deadlocks += 1;
-            let crits: Vec<Option<u32>> = st.low_progress.iter().map(|l| l.1).collect();
-            let e = Event {
-                step: st.step,
-                t: st.t,
-                pos: st.robot.pos,
-                obstacle: crits.iter().flatten().next().copied(),
-                data: EventData::Deadlock {
-                    steps: model.deadlock_steps,
-                    first_step: st.low_progress[0].0,
-                    last_step: st.step,
-                    progress_m: model.deadlock_progress_m,
-                    critical: crits,
-                },
-            };
-            self.emit_event(sink, &e)?;
-        }
-        Ok(())
-    }
-
-    /// The end of the run: the timeout event, the final state and the summary.
-    fn finish<S: FrameSink>(&self, sink: &mut S, st: RunState) -> Result<RunResult, S::Error> {
-        let model = &self.setup.model;
-        let outcome = st.outcome.unwrap_or(Outcome::Timeout);
-        let remaining_m = (self.goal - st.robot.pos).norm();
-        if outcome == Outcome::Timeout {
-            let e = Event {
-                step: st.steps_done.saturating_sub(1),
-                t: st.t,
-                pos: st.robot.pos,
-                obstacle: None,
-                data: EventData::Timeout {
-                    max_steps: model.max_steps,
-                    remaining_m,
-                },
-            };
-            self.emit_event(sink, &e)?;
-        }
-        if self.record {
-            sink.emit(Frame::RobotState(RobotStateMsg {
-                step: st.steps_done.saturating_sub(1),
-                t: st.t,
-                x: st.robot.pos.x,
-                y: st.robot.pos.y,
-                theta: st.robot.heading_rad,
-                speed: if outcome == Outcome::Reached {
-                    0.0
-                } else {
-                    st.robot.speed_mps
-                },
-                accel: 0.0,
-                turn_rate: 0.0,
-                phase: Phase::Stopped,
-            }))?;
-        }
-        let cpu = &st.cpu;
-        let summary = SummaryMsg {
-            outcome,
-            travel_time_s: st.t,
-            steps: st.steps_done,
-            stalls: st.stalls,
-            deadlocks: st.deadlocks,
-            collisions: u32::from(st.collision.is_some()),
-            ignored_contacts: st.ignored_contacts,
-            collision: st.collision,
-            path_length_m: st.path,
-            final_x: st.robot.pos.x,
-            final_y: st.robot.pos.y,
-            distance_to_goal_m: remaining_m,
-            cpu_time_ns_mean: if cpu.is_empty() {
-                0.0
-            } else {
-                cpu.iter().sum::<u64>() as f64 / cpu.len() as f64
-            },
-            cpu_time_ns_max: cpu.iter().copied().max().unwrap_or(0),
-        };
-        if self.record {
-            sink.emit(Frame::Summary(summary.clone()))?;
-        }
-        Ok(RunResult {
-            summary,
-            steps: st.stats,
-        })
-    }
-
-    fn emit_event<S: FrameSink>(&self, sink: &mut S, e: &Event) -> Result<(), S::Error> {
-        if self.record {
-            sink.emit(Frame::Event(e.to_msg()))?;
-        }
-        Ok(())
-    }
-
-    /// Emits a motion: the state at the start of every segment (that starts before the
-    /// contact that ends the run, if any), the ignored contacts and the collision.
-    fn emit_motion<S: FrameSink>(
-        &self,
-        sink: &mut S,
-        st: &mut RunState,
-        plan: &StepPlan,
-        step: u32,
-        contacts: &Contacts,
-    ) -> Result<(), S::Error> {
-        st.ignored_contacts += contacts.ignored.len() as u32;
-        if !self.record {
-            return Ok(());
-        }
-        let until = contacts.hit.as_ref().map(|h| h.t);
-        for s in plan
-            .segments
-            .iter()
-            .filter(|s| until.is_none_or(|u| s.t0 < u))
-        {
-            sink.emit(Frame::RobotState(RobotStateMsg {
-                step,
-                t: s.t0,
-                x: s.p0.x,
-                y: s.p0.y,
-                theta: s.heading0_rad,
-                speed: s.v0_mps,
-                accel: s.accel_mps2,
-                turn_rate: s.turn_rate_rps,
-                phase: s.phase,
-            }))?;
-        }
-        for c in &contacts.ignored {
-            self.emit_event(sink, &Event::contact(step, c, true))?;
-        }
-        if let Some(c) = &contacts.hit {
-            self.emit_event(sink, &Event::contact(step, c, false))?;
-        }
-        Ok(())
-    }
-}
-
-/// The `/world/obstacles` message of a snapshot.
-fn obstacles_msg(step: u32, t: f64, snapshot: &[ObstacleSnapshot]) -> ObstaclesMsg {
-    ObstaclesMsg {
-        step,
-        t,
-        obstacles: snapshot
-            .iter()
-            .map(|o| ObstacleState {
-                id: o.id,
-                x: o.pos.x,
-                y: o.pos.y,
-                vx: o.vel.x,
-                vy: o.vel.y,
-                radius: o.radius,
-            })
-            .collect(),
     }
 }
 

@@ -1,5 +1,6 @@
 use super::*;
 use crate::control::ManualFlc;
+use crate::robot::Phase;
 use crate::world::Obstacle;
 
 fn setup(approach: Approach, scenario: Scenario) -> RunSetup {
@@ -26,7 +27,13 @@ fn empty() -> Scenario {
 #[test]
 fn straight_unobstructed_run_takes_135_28_s() {
     let mut frames = Vec::new();
-    let r = run(&setup(Approach::Default, empty()), None, &mut frames, true).unwrap();
+    let r = run(
+        &setup(Approach::Default, empty()),
+        None,
+        &mut frames,
+        RunMode::Recorded,
+    )
+    .unwrap();
     assert_eq!(r.summary.outcome, Outcome::Reached);
     // Alignment 4 s + first step 16 s (2.8 m) + 22.656 m at 0.2 m/s + 2 s of braking.
     let expect = 4.0 + 16.0 + (25.4558441227 - 2.8) / 0.2 + 2.0;
@@ -46,14 +53,14 @@ fn velocity_obstacle_without_obstacles_runs_the_straight_run() {
         &setup(Approach::VelocityObstacle, empty()),
         None,
         &mut frames,
-        true,
+        RunMode::Recorded,
     )
     .unwrap();
     let straight = run(
         &setup(Approach::Default, empty()),
         None,
         &mut Vec::new(),
-        true,
+        RunMode::Recorded,
     )
     .unwrap();
     assert_eq!(vo.summary.outcome, Outcome::Reached);
@@ -94,7 +101,13 @@ fn obstacle_parked_on_the_diagonal_forces_a_correction_or_stall() {
         }],
     };
     let mut frames = Vec::new();
-    let r = run(&setup(Approach::Default, sc), None, &mut frames, true).unwrap();
+    let r = run(
+        &setup(Approach::Default, sc),
+        None,
+        &mut frames,
+        RunMode::Recorded,
+    )
+    .unwrap();
     let decisions: Vec<&DecisionMsg> = frames
         .iter()
         .filter_map(|f| {
@@ -130,8 +143,14 @@ fn runs_are_deterministic() {
     let sc = Scenario::generate(12, 5, &m).unwrap();
     let mut a = Vec::new();
     let mut b = Vec::new();
-    run(&setup(Approach::Flc, sc.clone()), None, &mut a, true).unwrap();
-    run(&setup(Approach::Flc, sc), None, &mut b, true).unwrap();
+    run(
+        &setup(Approach::Flc, sc.clone()),
+        None,
+        &mut a,
+        RunMode::Recorded,
+    )
+    .unwrap();
+    run(&setup(Approach::Flc, sc), None, &mut b, RunMode::Recorded).unwrap();
     assert_eq!(a, b);
 }
 
@@ -150,8 +169,9 @@ fn recording_off_gives_the_same_outcome() {
                     s.model.avoidance = avoidance;
                     s.model.prediction = prediction;
                     let mut a = Vec::new();
-                    let ra = run(&s, None, &mut a, true).unwrap();
-                    let rb = run(&s, None, &mut crate::frame::NullSink, false).unwrap();
+                    let ra = run(&s, None, &mut a, RunMode::Recorded).unwrap();
+                    let rb =
+                        run(&s, None, &mut crate::frame::NullSink, RunMode::Unrecorded).unwrap();
                     assert_eq!(ra, rb, "{approach} {avoidance} {prediction} seed {seed}");
                 }
             }
@@ -170,7 +190,7 @@ fn no_undetected_collision_on_many_scenarios() {
         s.model.contacts = crate::params::ContactPolicy::All;
         let traj = s.trajectory();
         let mut frames = Vec::new();
-        let r = run(&s, Some(&traj), &mut frames, true).unwrap();
+        let r = run(&s, Some(&traj), &mut frames, RunMode::Recorded).unwrap();
         let end = r
             .summary
             .collision
@@ -227,13 +247,13 @@ fn paper_contact_policy_ignores_an_obstacle_hitting_a_stationary_robot() {
     };
     let mut all = setup(Approach::Default, sc.clone());
     all.model.contacts = crate::params::ContactPolicy::All;
-    let ra = run(&all, None, &mut crate::frame::NullSink, false).unwrap();
+    let ra = run(&all, None, &mut crate::frame::NullSink, RunMode::Unrecorded).unwrap();
     let c = ra.summary.collision.expect("hit while stalled");
     assert!(!c.robot_moving);
     let mut paper = setup(Approach::Default, sc);
     paper.model.contacts = crate::params::ContactPolicy::Paper;
     let mut frames = Vec::new();
-    let rp = run(&paper, None, &mut frames, true).unwrap();
+    let rp = run(&paper, None, &mut frames, RunMode::Recorded).unwrap();
     assert_ne!(rp.summary.outcome, Outcome::Collision);
     assert!(rp.summary.ignored_contacts >= 1);
     assert!(frames
@@ -253,7 +273,7 @@ fn the_robot_stops_at_g_within_a_millimetre() {
                 &setup(approach, sc.clone()),
                 None,
                 &mut crate::frame::NullSink,
-                false,
+                RunMode::Unrecorded,
             )
             .unwrap();
             if r.summary.outcome == Outcome::Reached {
@@ -279,7 +299,7 @@ fn after_a_collision_the_last_state_is_the_state_at_contact() {
         let mut s = setup(Approach::Default, sc);
         s.model.contacts = crate::params::ContactPolicy::All;
         let mut frames = Vec::new();
-        let r = run(&s, None, &mut frames, true).unwrap();
+        let r = run(&s, None, &mut frames, RunMode::Recorded).unwrap();
         let Some(c) = r.summary.collision else {
             continue;
         };
@@ -312,7 +332,13 @@ fn a_no_free_direction_stall_records_its_plan_as_rejected() {
     for seed in 0..30 {
         let sc = Scenario::generate(16, seed, &m).unwrap();
         let mut frames = Vec::new();
-        run(&setup(Approach::Default, sc), None, &mut frames, true).unwrap();
+        run(
+            &setup(Approach::Default, sc),
+            None,
+            &mut frames,
+            RunMode::Recorded,
+        )
+        .unwrap();
         let mut kinds = std::collections::BTreeMap::new();
         for f in &frames {
             match f {
@@ -352,7 +378,9 @@ fn tangent_corrects_a_constructed_crossing_once_and_passes_behind() {
         let mut s = setup(Approach::Default, sc.clone());
         s.model.avoidance = AvoidanceMode::Tangent;
         let mut frames = Vec::new();
-        let summary = run(&s, None, &mut frames, true).unwrap().summary;
+        let summary = run(&s, None, &mut frames, RunMode::Recorded)
+            .unwrap()
+            .summary;
         assert_eq!(summary.collisions, 0, "k {k}: {summary:?}");
         let Some(d) = frames.iter().find_map(|f| match f {
             Frame::Decision(d) if d.avoidance.correction_applied => Some(d.clone()),
@@ -409,7 +437,7 @@ fn tangent_corrects_a_constructed_crossing_once_and_passes_behind() {
         let mut s1 = setup(Approach::Default, sc);
         s1.model.avoidance = AvoidanceMode::Single;
         let mut f1 = Vec::new();
-        run(&s1, None, &mut f1, true).unwrap();
+        run(&s1, None, &mut f1, RunMode::Recorded).unwrap();
         let searched = f1.iter().find_map(|f| match f {
             Frame::Decision(d) if d.avoidance.correction_applied => {
                 Some(d.avoidance.correction_deg)

@@ -128,7 +128,7 @@ impl TrainingSet {
             &setup,
             Some(&self.scenarios[i].trajectory),
             &mut NullSink,
-            false,
+            sim::RunMode::Unrecorded,
         ) {
             Ok(r) => r,
             Err(never) => match never {},

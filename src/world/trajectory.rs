@@ -271,28 +271,73 @@ fn advance(
     next_check: &mut [f64],
     rel_bound: f64,
 ) {
-    let n = bodies.len();
     let mut remaining = dt;
     let mut now = t0;
     for _ in 0..MAX_EVENTS_PER_SUBSTEP {
-        let mut best: Option<(f64, Event)> = None;
-        let mut consider = |t: f64, e: Event| {
-            if t <= remaining && best.is_none_or(|(bt, _)| t < bt) {
-                best = Some((t, e));
-            }
+        let mut next = NextEvent {
+            remaining,
+            best: None,
         };
+        next.walls(bodies, field);
+        next.pairs(bodies, now, next_check, rel_bound);
+        let Some((t, event)) = next.best else {
+            for b in bodies.iter_mut() {
+                b.p += b.v * remaining;
+            }
+            return;
+        };
+        for b in bodies.iter_mut() {
+            b.p += b.v * t;
+        }
+        remaining -= t;
+        now += t;
+        resolve(bodies, event, field);
+    }
+    // Pathological cluster: move on without further events (never seen in practice).
+    for b in bodies.iter_mut() {
+        b.p += b.v * remaining;
+    }
+}
+
+/// The search for the earliest event within the `remaining` time of a sub-step: the first
+/// one seen wins a tie (the walls before the pairs, in body order).
+struct NextEvent {
+    remaining: f64,
+    best: Option<(f64, Event)>,
+}
+
+impl NextEvent {
+    #[inline]
+    fn consider(&mut self, t: f64, e: Event) {
+        if t <= self.remaining && self.best.is_none_or(|(bt, _)| t < bt) {
+            self.best = Some((t, e));
+        }
+    }
+
+    /// Every body's next contact with a wall.
+    #[inline]
+    fn walls(&mut self, bodies: &[Body], field: f64) {
         for (i, b) in bodies.iter().enumerate() {
             for axis in 0..2 {
                 let (p, v) = (b.p[axis], b.v[axis]);
                 // Skip the division when the wall is clearly out of reach this sub-step.
-                let reach = p + v * remaining;
+                let reach = p + v * self.remaining;
                 if v > 0.0 && reach >= field - b.r - 1e-9 {
-                    consider(((field - b.r - p) / v).max(0.0), Event::Wall(i, axis));
+                    self.consider(((field - b.r - p) / v).max(0.0), Event::Wall(i, axis));
                 } else if v < 0.0 && reach <= b.r + 1e-9 {
-                    consider(((b.r - p) / v).max(0.0), Event::Wall(i, axis));
+                    self.consider(((b.r - p) / v).max(0.0), Event::Wall(i, axis));
                 }
             }
         }
+    }
+
+    /// Every pair's next contact, skipping the pairs that cannot touch before their
+    /// `next_check` time (and setting it for those found far apart, `rel_bound` the bound on
+    /// any relative speed).
+    #[inline]
+    fn pairs(&mut self, bodies: &[Body], now: f64, next_check: &mut [f64], rel_bound: f64) {
+        let n = bodies.len();
+        let remaining = self.remaining;
         let mut pair = 0;
         for i in 0..n {
             for j in (i + 1)..n {
@@ -310,59 +355,55 @@ fn advance(
                     next_check[idx] = now + gap / rel_bound;
                     continue;
                 }
-                let b = dp.dot(&dv);
-                if b >= 0.0 {
-                    continue; // separating
-                }
-                let a = dv.norm_squared();
-                let c = dp.norm_squared() - rsum * rsum;
-                if c <= 0.0 {
-                    consider(0.0, Event::Pair(i, j));
-                    continue;
-                }
-                let disc = b * b - a * c;
-                if disc < 0.0 {
-                    continue;
-                }
-                let t = (-b - disc.sqrt()) / a;
-                consider(t.max(0.0), Event::Pair(i, j));
-            }
-        }
-        match best {
-            None => {
-                for b in bodies.iter_mut() {
-                    b.p += b.v * remaining;
-                }
-                return;
-            }
-            Some((t, event)) => {
-                for b in bodies.iter_mut() {
-                    b.p += b.v * t;
-                }
-                remaining -= t;
-                now += t;
-                match event {
-                    Event::Wall(i, axis) => {
-                        let b = &mut bodies[i];
-                        b.v[axis] = -b.v[axis];
-                        // Remove round-off penetration.
-                        b.p[axis] = b.p[axis].clamp(b.r, field - b.r);
-                    }
-                    Event::Pair(i, j) => {
-                        let normal = (bodies[j].p - bodies[i].p).normalize();
-                        let vi = bodies[i].v.dot(&normal);
-                        let vj = bodies[j].v.dot(&normal);
-                        // Equal masses: exchange the normal components.
-                        bodies[i].v += normal * (vj - vi);
-                        bodies[j].v += normal * (vi - vj);
-                    }
+                if let Some(t) = pair_contact_time(dp, dv, rsum) {
+                    self.consider(t, Event::Pair(i, j));
                 }
             }
         }
     }
-    // Pathological cluster: move on without further events (never seen in practice).
-    for b in bodies.iter_mut() {
-        b.p += b.v * remaining;
+}
+
+/// When two circles at relative position `dp` and velocity `dv` (radii summing to `rsum`)
+/// touch, from now (0 when they already overlap and approach); None when they separate or
+/// miss.
+#[inline]
+fn pair_contact_time(dp: Vec2, dv: Vec2, rsum: f64) -> Option<f64> {
+    let b = dp.dot(&dv);
+    if b >= 0.0 {
+        return None; // separating
+    }
+    let a = dv.norm_squared();
+    let c = dp.norm_squared() - rsum * rsum;
+    if c <= 0.0 {
+        return Some(0.0);
+    }
+    let disc = b * b - a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    let t = (-b - disc.sqrt()) / a;
+    Some(t.max(0.0))
+}
+
+/// The bounce of an event: a wall reflects one velocity component, a pair of equal masses
+/// exchanges the normal components.
+#[inline]
+fn resolve(bodies: &mut [Body], event: Event, field: f64) {
+    match event {
+        Event::Wall(i, axis) => {
+            let b = &mut bodies[i];
+            b.v[axis] = -b.v[axis];
+            // Remove round-off penetration.
+            b.p[axis] = b.p[axis].clamp(b.r, field - b.r);
+        }
+        Event::Pair(i, j) => {
+            let normal = (bodies[j].p - bodies[i].p).normalize();
+            let vi = bodies[i].v.dot(&normal);
+            let vj = bodies[j].v.dot(&normal);
+            // Equal masses: exchange the normal components.
+            bodies[i].v += normal * (vj - vi);
+            bodies[j].v += normal * (vi - vj);
+        }
     }
 }
 

@@ -26,7 +26,7 @@ pub fn setup(approach: Approach, n: usize, seed: u64) -> RunSetup {
 /// Every frame of a run.
 pub fn frames_of(setup: &RunSetup) -> Vec<Frame> {
     let mut frames = Vec::new();
-    sim::run(setup, None, &mut frames, true).expect("run");
+    sim::run(setup, None, &mut frames, sim::RunMode::Recorded).expect("run");
     frames
 }
 
