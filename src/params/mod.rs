@@ -1,0 +1,191 @@
+//! Robot and model parameters (SPEC sections 2-6), with the paper's values as defaults: the
+//! robot's (`robot`), the model's here, with its closed choices (`modes`), the world's
+//! (`world`) and Approach 7's (`velocity_obstacle`).
+
+mod modes;
+mod robot;
+mod velocity_obstacle;
+mod world;
+
+pub use modes::*;
+pub use robot::*;
+pub use velocity_obstacle::*;
+pub use world::*;
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// Model parameters the paper leaves open (documented in docs/MODEL.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ModelParams {
+    /// Field side in m (default: 20).
+    pub field_m: f64,
+    /// Margin of the hypothetical field on each side in m (default: 0.025, a 19.95 m field).
+    pub field_margin_m: f64,
+    /// Start position (default: (1, 1)).
+    pub start: [f64; 2],
+    /// Goal position (default: (19, 19)).
+    pub goal: [f64; 2],
+    /// Initial heading in rad (default: 0, along +x).
+    pub initial_heading_rad: f64,
+    /// Obstacle integration sub-step in s (default: 0.05).
+    pub substep_secs: f64,
+    /// Maximum number of time steps before a timeout (default: 20).
+    pub max_steps: u32,
+    /// Goal tolerance in m (default: 0.05).
+    pub goal_tolerance_m: f64,
+    /// Half-angle of the critical-obstacle search cone in deg (default: 60).
+    pub cone_half_angle_deg: f64,
+    /// Extra clearance of the avoidance check in m (default: 0.05).
+    pub avoidance_clearance_m: f64,
+    /// Correction increment of the avoidance scheme in deg (default: 5).
+    pub avoidance_step_deg: f64,
+    /// Largest avoidance correction in deg (default: 90).
+    pub avoidance_max_deg: f64,
+    /// The avoidance scheme (default: single, the paper's).
+    pub avoidance: AvoidanceMode,
+    /// How the avoidance predicts obstacles (default: walls; recordings of format 1, which
+    /// lack the field, ran `straight`).
+    #[serde(default = "Prediction::revision1")]
+    pub prediction: Prediction,
+    /// Anchoring of the FLC's acceleration terms when W2 is tuned (default: top; format 1
+    /// recordings, which lack the field, ran `bottom`).
+    #[serde(default = "AccelAnchor::revision1")]
+    pub accel_anchor: AccelAnchor,
+    /// Heading change above which a step turns, in deg (default: 0.5).
+    pub turn_threshold_deg: f64,
+    /// Progress toward G below which a step counts toward a deadlock, in m (default: 0.05).
+    pub deadlock_progress_m: f64,
+    /// Consecutive low-progress steps that make a deadlock (default: 3).
+    pub deadlock_steps: u32,
+    /// Sampling interval of the avoidance prediction in s (default: 0.25).
+    pub prediction_sample_secs: f64,
+    /// Potential field: attractive gain xi_att (default: 1.0).
+    pub pf_xi_att: f64,
+    /// Potential field: repulsive gain xi_rep (default: 5.0).
+    pub pf_xi_rep: f64,
+    /// Potential field: acceleration per unit force k (default: 0.002).
+    pub pf_accel_gain: f64,
+    /// Which contacts end a run (default: paper).
+    pub contacts: ContactPolicy,
+    /// Approach 7, the velocity-obstacle planner (not in the paper; missing in recordings
+    /// made before it existed, which read with its defaults).
+    #[serde(default, skip_serializing_if = "learned_context")]
+    pub velocity_obstacle: VoParams,
+    /// The world the scenarios are drawn from: the obstacle generator's parameters (SPEC 2;
+    /// missing in recordings of formats 1 and 2 and in older knowledge bases, which were all
+    /// made in the default world).
+    #[serde(default, skip_serializing_if = "default_world_in_learned_context")]
+    pub world: WorldParams,
+}
+
+thread_local! {
+    /// Set while a knowledge base's training model is written ([`serialize_learned`]).
+    static LEARNED_CONTEXT: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn learned_context<T>(_: &T) -> bool {
+    LEARNED_CONTEXT.with(|c| c.get())
+}
+
+fn default_world_in_learned_context(w: &WorldParams) -> bool {
+    learned_context(w) && *w == WorldParams::default()
+}
+
+/// Writes the model options a learned approach depends on: without Approach 7's options,
+/// which no learned approach uses, and without the world when it is the default one (which
+/// is what a reader fills in), so that a knowledge base written today has the bytes of one
+/// written before those options existed. The field order is the struct's, as everywhere.
+pub fn serialize_learned<S: serde::Serializer>(m: &ModelParams, s: S) -> Result<S::Ok, S::Error> {
+    struct Reset(bool);
+    impl Drop for Reset {
+        fn drop(&mut self) {
+            LEARNED_CONTEXT.with(|c| c.set(self.0));
+        }
+    }
+    let _reset = Reset(LEARNED_CONTEXT.with(|c| c.replace(true)));
+    m.serialize(s)
+}
+
+impl Default for ModelParams {
+    fn default() -> Self {
+        Self {
+            field_m: 20.0,
+            field_margin_m: 0.025,
+            start: [1.0, 1.0],
+            goal: [19.0, 19.0],
+            initial_heading_rad: 0.0,
+            substep_secs: 0.05,
+            max_steps: 20,
+            goal_tolerance_m: 0.05,
+            cone_half_angle_deg: 60.0,
+            avoidance_clearance_m: 0.05,
+            avoidance_step_deg: 5.0,
+            avoidance_max_deg: 90.0,
+            avoidance: AvoidanceMode::Single,
+            prediction: Prediction::Walls,
+            accel_anchor: AccelAnchor::Top,
+            turn_threshold_deg: 0.5,
+            deadlock_progress_m: 0.05,
+            deadlock_steps: 3,
+            prediction_sample_secs: 0.25,
+            pf_xi_att: 1.0,
+            pf_xi_rep: 5.0,
+            pf_accel_gain: 0.002,
+            contacts: ContactPolicy::Paper,
+            velocity_obstacle: VoParams::default(),
+            world: WorldParams::default(),
+        }
+    }
+}
+
+impl ModelParams {
+    /// Revision 1's model (every default before the second issue round): avoidance `all`,
+    /// prediction `straight`, contacts `all`, acceleration terms anchored at the bottom.
+    pub fn revision1() -> Self {
+        Self {
+            avoidance: AvoidanceMode::All,
+            prediction: Prediction::Straight,
+            accel_anchor: AccelAnchor::Bottom,
+            contacts: ContactPolicy::All,
+            ..Self::default()
+        }
+    }
+
+    /// Approach 7's sensing range, m (its `range_m`, or R_ext).
+    pub fn vo_range(&self, robot: &RobotParams) -> f64 {
+        self.velocity_obstacle
+            .range_m
+            .unwrap_or_else(|| self.extended_radius(robot))
+    }
+
+    /// Extended-circle radius R_ext: distance covered in one step at maximum acceleration
+    /// from rest to cruise, a_max dT^2 / 4 = 3.2 m (SPEC 6).
+    pub fn extended_radius(&self, robot: &RobotParams) -> f64 {
+        robot.cruise_speed(robot.accel_max_mps2) * robot.dt_secs
+    }
+
+    /// Time limit of a run: the alignment plus `max_steps` steps (324 s by default).
+    pub fn time_limit(&self, robot: &RobotParams) -> f64 {
+        robot.dt_secs / 4.0 + self.max_steps as f64 * robot.dt_secs
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn motor_limit_matches_spec() {
+        let p = RobotParams::default();
+        assert!(
+            (p.motor_accel_limit() - 0.0748).abs() < 5e-5,
+            "{}",
+            p.motor_accel_limit()
+        );
+        assert!((p.radius_m - 0.0501).abs() < 1e-4);
+        let m = ModelParams::default();
+        assert!((m.extended_radius(&p) - 3.2).abs() < 1e-12);
+    }
+}

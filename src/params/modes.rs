@@ -1,0 +1,134 @@
+//! The model's closed choices between the paper's revisions: the avoidance scheme, the
+//! prediction, the anchoring of the acceleration terms and the contact policy.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// The collision-avoidance scheme (SPEC 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum AvoidanceMode {
+    /// The paper's scheme (default, revision 2): one correction against the critical
+    /// obstacle, then the result checked against every sensed obstacle; a remaining
+    /// conflict (or an infeasible plan) stops the robot for the step.
+    #[default]
+    Single,
+    /// The correction against the critical obstacle only, no check of the others.
+    Critical,
+    /// The smallest correction that clears every obstacle (revision 1's default).
+    All,
+    /// The paper's one correction computed, not searched (revision 3, SPEC 16): the smallest
+    /// rotation that makes the robot's path tangent to the critical obstacle's predicted
+    /// circle (enlarged by the robot's radius and the margin) on the side behind the
+    /// obstacle's motion, checked against every sensed obstacle; a conflict stops the robot.
+    Tangent,
+}
+
+impl AvoidanceMode {
+    /// Every value, in the order of the CLI's choices.
+    pub const ALL: [AvoidanceMode; 4] = [
+        AvoidanceMode::Single,
+        AvoidanceMode::Critical,
+        AvoidanceMode::All,
+        AvoidanceMode::Tangent,
+    ];
+
+    /// The recorded name.
+    pub fn name(self) -> &'static str {
+        match self {
+            AvoidanceMode::Single => "single",
+            AvoidanceMode::Critical => "critical",
+            AvoidanceMode::All => "all",
+            AvoidanceMode::Tangent => "tangent",
+        }
+    }
+}
+
+impl std::fmt::Display for AvoidanceMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// How the avoidance predicts an obstacle's motion over the step (SPEC 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Prediction {
+    /// Straight at the sensed velocity, reflected off the field walls (default, revision 2).
+    #[default]
+    Walls,
+    /// Straight at the sensed velocity, walls ignored (revision 1).
+    Straight,
+}
+
+impl Prediction {
+    /// The prediction of recordings made before revision 2 (the field is missing).
+    pub fn revision1() -> Self {
+        Prediction::Straight
+    }
+
+    /// The recorded name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Prediction::Walls => "walls",
+            Prediction::Straight => "straight",
+        }
+    }
+}
+
+impl std::fmt::Display for Prediction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Where the acceleration terms are anchored when W2 changes (SPEC 7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum AccelAnchor {
+    /// Revision 2 (default): VH at a_max, the others a_max - m W2 below it, so tuning W2
+    /// never moves VH past a_max; outputs clamped to [a_min, a_max].
+    #[default]
+    Top,
+    /// Revision 1: VL at a_min, the others a_min + m W2 above it (a W2 above nominal puts
+    /// VH above a_max, an infeasible plan).
+    Bottom,
+}
+
+impl AccelAnchor {
+    /// The anchoring of knowledge bases written before revision 2 (the field is missing).
+    pub fn revision1() -> Self {
+        AccelAnchor::Bottom
+    }
+}
+
+impl std::fmt::Display for AccelAnchor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            AccelAnchor::Top => "top",
+            AccelAnchor::Bottom => "bottom",
+        })
+    }
+}
+
+/// Which contacts between robot and obstacles end a run (SPEC 13).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactPolicy {
+    /// The paper's view (default, revision 2): only the robot running into an obstacle
+    /// counts; an obstacle hitting a stationary robot or hitting it from behind is
+    /// recorded and ignored.
+    #[default]
+    Paper,
+    /// Every contact is a collision and ends the run (revision 1's default).
+    All,
+}
+
+impl std::fmt::Display for ContactPolicy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ContactPolicy::All => "all",
+            ContactPolicy::Paper => "paper",
+        })
+    }
+}
