@@ -6,6 +6,7 @@
 use std::path::Path;
 
 use crate::control::{Approach, BuiltinError, Controller};
+use crate::frame::KbIdentity;
 use crate::params::{ModelParams, RobotParams};
 use crate::sim::RunSetup;
 use crate::world::Scenario;
@@ -106,11 +107,8 @@ pub fn load_kb(
 pub struct ApproachTemplate {
     pub approach: Approach,
     pub controller: Controller,
-    pub kb_id: Option<String>,
-    pub kb_digest: Option<String>,
-    /// The run's model options that differ from the knowledge base's training.
-    pub kb_mismatch: Vec<String>,
-    pub kb_fitness: Option<String>,
+    /// The knowledge base of a learned approach.
+    pub kb: Option<KbIdentity>,
 }
 
 impl ApproachTemplate {
@@ -130,33 +128,31 @@ impl ApproachTemplate {
             Ok(Self {
                 approach,
                 controller: l.controller,
-                kb_id: Some(l.id),
-                kb_digest: Some(l.digest),
-                kb_mismatch: kb_mismatch(&l.model, model),
-                kb_fitness: Some(l.fitness.to_string()),
+                kb: Some(KbIdentity {
+                    id: l.id,
+                    digest: l.digest,
+                    fitness: l.fitness.to_string(),
+                    mismatch: kb_mismatch(&l.model, model),
+                }),
             })
         } else {
             Ok(Self {
                 approach,
                 controller: Controller::builtin(approach, robot, model)?,
-                kb_id: None,
-                kb_digest: None,
-                kb_mismatch: Vec::new(),
-                kb_fitness: None,
+                kb: None,
             })
         }
     }
 
     /// The warning to print when the run's options differ from the knowledge base's.
     pub fn mismatch_warning(&self) -> Option<String> {
-        (!self.kb_mismatch.is_empty()).then(|| {
-            format!(
-                "warning: {} knowledge base {} was trained under other options than this run ({}); recorded in /run/config as kb_mismatch",
-                self.approach,
-                self.kb_id.as_deref().unwrap_or("?"),
-                self.kb_mismatch.join("; ")
-            )
-        })
+        let kb = self.kb.as_ref().filter(|k| !k.mismatch.is_empty())?;
+        Some(format!(
+            "warning: {} knowledge base {} was trained under other options than this run ({}); recorded in /run/config as kb_mismatch",
+            self.approach,
+            kb.id,
+            kb.mismatch.join("; ")
+        ))
     }
 
     /// The setup of one run of this template.
@@ -164,10 +160,7 @@ impl ApproachTemplate {
         let mut s = RunSetup::new(self.approach, self.controller.clone(), scenario);
         s.robot = robot.clone();
         s.model = model.clone();
-        s.kb_id = self.kb_id.clone();
-        s.kb_digest = self.kb_digest.clone();
-        s.kb_mismatch = self.kb_mismatch.clone();
-        s.kb_fitness = self.kb_fitness.clone();
+        s.kb = self.kb.clone();
         s
     }
 }

@@ -7,6 +7,20 @@ use serde::{Deserialize, Serialize};
 use crate::params::{AvoidanceMode, ModelParams, RobotParams};
 use crate::world::Scenario;
 
+/// The knowledge base a learned approach's controller comes from: what `/run/config`
+/// records of it (as its four `kb_*` fields, the recorded format).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct KbIdentity {
+    /// The knowledge base's id, e.g. `ga-flc-n8-s1-p60g90`.
+    pub id: String,
+    /// SHA-256 of the knowledge-base file.
+    pub digest: String,
+    /// The fitness it was trained on (`eq20`, `travel-time`).
+    pub fitness: String,
+    /// The run's model options that differ from its training's (empty when they agree).
+    pub mismatch: Vec<String>,
+}
+
 /// `/run/config`: everything needed to re-run the recording.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]

@@ -2,6 +2,7 @@
 //! every size bounded by the file, the producer (profile) and the format version, then typed
 //! messages and their semantic checks.
 
+use crate::control::Approach;
 use std::path::{Path, PathBuf};
 
 use super::validate::{Parts, Problem};
@@ -101,6 +102,9 @@ fn read_messages_keeping(
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
     pub path: PathBuf,
+    /// The approach, parsed once from `config.approach` (a recording of an unknown
+    /// approach is not read).
+    pub approach: Approach,
     pub config: RunConfig,
     pub obstacles: Vec<ObstaclesMsg>,
     pub states: Vec<RobotStateMsg>,
@@ -160,7 +164,7 @@ impl Recording {
             path: p(),
             topic: topics::SUMMARY.into(),
         })?;
-        let warnings = super::validate::check(&Parts {
+        let (approach, warnings) = super::validate::check(&Parts {
             config: &config,
             obstacles: &obstacles,
             states: &states,
@@ -172,6 +176,7 @@ impl Recording {
         .map_err(|problem| RecordingError::Invalid { path: p(), problem })?;
         Ok(Self {
             path: p(),
+            approach,
             config,
             obstacles,
             states,

@@ -153,9 +153,10 @@ pub struct Parts<'a> {
     pub summary: &'a SummaryMsg,
 }
 
-/// Checks a decoded recording: `Err` with the first fatal problem, else the warnings.
-pub fn check(r: &Parts) -> Result<Vec<Problem>, Problem> {
-    check_config(r.config)?;
+/// Checks a decoded recording: `Err` with the first fatal problem, else its approach and
+/// the warnings.
+pub fn check(r: &Parts) -> Result<(Approach, Vec<Problem>), Problem> {
+    let approach = check_config(r.config)?;
     let mut ids = KnownIds::of(r.config);
     for (i, m) in r.obstacles.iter().enumerate() {
         check_obstacles(i, m, &mut ids)?;
@@ -180,12 +181,13 @@ pub fn check(r: &Parts) -> Result<Vec<Problem>, Problem> {
     // One warning per kind is enough to say the file was edited.
     w.truncate(3);
     w.extend(warnings(r));
-    Ok(w)
+    Ok((approach, w))
 }
 
 /// The run's configuration: a known approach with its number, as many obstacles as the
-/// scenario has, positive step, size, speed, field and substep, a valid scenario.
-fn check_config(c: &RunConfig) -> Result<(), Problem> {
+/// scenario has, positive step, size, speed, field and substep, a valid scenario. Returns
+/// the approach.
+fn check_config(c: &RunConfig) -> Result<Approach, Problem> {
     let cfg = |field: &str, detail: String| problem(topics::CONFIG, 0, field, detail);
     let approach = Approach::ALL
         .iter()
@@ -231,7 +233,8 @@ fn check_config(c: &RunConfig) -> Result<(), Problem> {
     }
     c.scenario
         .validate(&c.model, c.robot.radius_m)
-        .map_err(|e| cfg("scenario", e.to_string()))
+        .map_err(|e| cfg("scenario", e.to_string()))?;
+    Ok(approach)
 }
 
 /// The scenario's obstacle ids, and a warning for every recorded id that is not one of them:

@@ -28,12 +28,8 @@ use stages::{Avoided, Executed, Planned, Sensed};
 pub struct RunSetup {
     pub approach: Approach,
     pub controller: Controller,
-    pub kb_id: Option<String>,
-    pub kb_digest: Option<String>,
-    /// Options of the knowledge base's training this run differs from.
-    pub kb_mismatch: Vec<String>,
-    /// The knowledge base's fitness.
-    pub kb_fitness: Option<String>,
+    /// The knowledge base of a learned approach's controller.
+    pub kb: Option<KbIdentity>,
     pub scenario: Scenario,
     pub robot: RobotParams,
     pub model: ModelParams,
@@ -47,10 +43,7 @@ impl RunSetup {
         Self {
             approach,
             controller,
-            kb_id: None,
-            kb_digest: None,
-            kb_mismatch: Vec::new(),
-            kb_fitness: None,
+            kb: None,
             scenario,
             robot: RobotParams::default(),
             model: ModelParams::default(),
@@ -93,10 +86,14 @@ impl RunSetup {
             navrec_version: env!("CARGO_PKG_VERSION").to_string(),
             approach: self.approach.name().to_string(),
             approach_number: self.approach.number(),
-            kb_id: self.kb_id.clone(),
-            kb_digest: self.kb_digest.clone(),
-            kb_mismatch: self.kb_mismatch.clone(),
-            kb_fitness: self.kb_fitness.clone(),
+            kb_id: self.kb.as_ref().map(|k| k.id.clone()),
+            kb_digest: self.kb.as_ref().map(|k| k.digest.clone()),
+            kb_mismatch: self
+                .kb
+                .as_ref()
+                .map(|k| k.mismatch.clone())
+                .unwrap_or_default(),
+            kb_fitness: self.kb.as_ref().map(|k| k.fitness.clone()),
             seed: self.scenario.seed,
             obstacles: self.scenario.obstacles.len(),
             avoidance: self.model.avoidance,

@@ -22,7 +22,7 @@ fn training_rows(trainings: &[TrainingRecording], recs: &[Recording]) -> Vec<Tra
         let Some(digest) = r.config.kb_digest.as_deref() else {
             continue;
         };
-        let approach = approach_of(r);
+        let approach = r.approach;
         if !seen.insert((r.config.obstacles, approach, digest.to_string())) {
             continue;
         }
@@ -55,11 +55,6 @@ fn training_rows(trainings: &[TrainingRecording], recs: &[Recording]) -> Vec<Tra
     rows.sort_by_key(|r| (r.obstacles, r.approach.name()));
     rows
 }
-/// The approach of a recording as read (the reader refuses an unknown one).
-fn approach_of(r: &Recording) -> Approach {
-    Approach::parse(&r.config.approach).unwrap_or(Approach::Default)
-}
-
 /// How a recorded run failed, if it did.
 fn failure_of(r: &Recording) -> Option<Failure> {
     match (r.summary.outcome, &r.summary.collision) {
@@ -85,7 +80,7 @@ pub fn run_row(r: &Recording, time_limit_s: f64) -> RunRow {
             time_limit_s
         }
     };
-    let approach = approach_of(r);
+    let approach = r.approach;
     RunRow {
         file: file_name(&r.path),
         approach,

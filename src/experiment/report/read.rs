@@ -7,6 +7,7 @@ use anyhow::{bail, Context};
 use rayon::prelude::*;
 
 use super::Skipped;
+use crate::control::Approach;
 use crate::record::Recording;
 
 pub(super) fn file_name(p: &Path) -> String {
@@ -49,7 +50,7 @@ pub fn read_readable<T: Send>(
 pub(super) fn read_all(files: &[PathBuf]) -> anyhow::Result<(Vec<Recording>, Vec<Skipped>)> {
     let (read, mut skipped) = read_readable(files, file_name, |r| r);
     let mut recs: Vec<Recording> = Vec::with_capacity(read.len());
-    let mut seen: BTreeMap<(String, String), String> = BTreeMap::new();
+    let mut seen: BTreeMap<(Approach, String), String> = BTreeMap::new();
     for r in read {
         let f = &r.path;
         let skip = |reason: String| Skipped {
@@ -79,13 +80,13 @@ pub(super) fn read_all(files: &[PathBuf]) -> anyhow::Result<(Vec<Recording>, Vec
         }
         // One run counts once, whatever its file is called.
         let key = (
-            r.config.approach.clone(),
+            r.approach,
             serde_json::to_string(&r.config.scenario).unwrap_or_default(),
         );
         if let Some(other) = seen.get(&key) {
             skipped.push(skip(format!(
                 "the same run ({} on the same scenario) as {other}",
-                r.config.approach
+                r.approach
             )));
             continue;
         }

@@ -116,7 +116,7 @@ pub fn write_all(dir: &Path, report: &Report, recs: &[Recording]) -> anyhow::Res
             // The knowledge base the runs used; without runs of the approach, the shipped one.
             let digest = recs
                 .iter()
-                .filter(|r| r.config.approach == a.name() && r.config.obstacles == n)
+                .filter(|r| r.approach == a && r.config.obstacles == n)
                 .find_map(|r| r.config.kb_digest.clone())
                 .or_else(|| {
                     let kb = crate::train::kb::find_shipped(a, n).ok()?;

@@ -4,7 +4,6 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{color, draw_legend, err, legend_line, Chart, PResult};
-use crate::control::Approach;
 use crate::record::Recording;
 
 /// Robot path of a recording, sampled along its exact segments (the replay's sampling).
@@ -107,10 +106,9 @@ fn draw_robot_path<'a, DB: DrawingBackend + 'a>(
     r: &Recording,
 ) -> PResult {
     let c = color(r.config.approach_number);
-    let approach = Approach::parse(&r.config.approach).unwrap_or(Approach::Default);
     let label = format!(
         "{} ({}, {:.1} s)",
-        super::super::approach_label(approach),
+        super::super::approach_label(r.approach),
         r.summary.outcome,
         r.summary.travel_time_s
     );
