@@ -18,7 +18,10 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let result = crate::bench::run_all(&dir)
         .map_err(anyhow::Error::from)
         .and_then(|mut f| {
-            f.extend(super::sweep::bench(&dir.join("sweep"))?);
+            f.extend(crate::bench::sweep::figures(
+                &dir.join("sweep"),
+                &super::sweep::CliRunner,
+            )?);
             Ok(f)
         });
     let _ = std::fs::remove_dir_all(&dir);

@@ -10,7 +10,8 @@ use std::process::Command;
 use anyhow::{bail, Context};
 use serde::{Deserialize, Serialize};
 
-use super::{ArrayBlock, Job, Manifest, OptValue};
+use super::{ArrayBlock, Job, JobRunner, Manifest, OptValue};
+use crate::control::Approach;
 
 /// The arrays of `tasks` tasks: consecutive blocks of at most `max` tasks.
 pub fn blocks(tasks: usize, max: usize) -> Vec<ArrayBlock> {
@@ -51,18 +52,20 @@ pub fn estimated_runs(job: Job, options: &std::collections::BTreeMap<String, Opt
     };
     let flag = |k: &str| matches!(options.get(k), Some(OptValue::Flag(true)));
     // Paper budgets: ga-flc 60 x 90, ga-anfis 180 x 190, nn-flc 50 epochs; 100 scenarios.
-    let training = |approach: &str, scenarios: f64| -> f64 {
+    let training = |approach: Option<Approach>, scenarios: f64| -> f64 {
         match approach {
-            "ga-flc" | "a4" => num("population", 60.0) * num("generations", 90.0) * scenarios,
-            "ga-anfis" | "a5" => num("population", 180.0) * num("generations", 190.0) * scenarios,
+            Some(Approach::GaFlc) => num("population", 60.0) * num("generations", 90.0) * scenarios,
+            Some(Approach::GaAnfis) => {
+                num("population", 180.0) * num("generations", 190.0) * scenarios
+            }
             _ => num("epochs", 50.0) * scenarios,
         }
     };
     match job {
         Job::Train => {
             let a = match options.get("approach") {
-                Some(OptValue::Text(t)) => t.as_str(),
-                _ => "ga-flc",
+                Some(OptValue::Text(t)) => Approach::parse(t),
+                _ => Some(Approach::GaFlc),
             };
             training(a, num("scenarios", 100.0))
         }
@@ -71,17 +74,15 @@ pub fn estimated_runs(job: Job, options: &std::collections::BTreeMap<String, Opt
             let approaches = list_len("approaches", 7);
             let runs = cases * approaches * num("test", 20.0);
             let trainings = if flag("retrain") {
-                let learned: Vec<String> = match options.get("approaches") {
-                    Some(OptValue::Text(t)) => t.split(',').map(|s| s.trim().to_string()).collect(),
-                    _ => vec!["nn-flc".into(), "ga-flc".into(), "ga-anfis".into()],
+                let learned: Vec<Approach> = match options.get("approaches") {
+                    Some(OptValue::Text(t)) => t.split(',').filter_map(Approach::parse).collect(),
+                    _ => vec![Approach::NnFlc, Approach::GaFlc, Approach::GaAnfis],
                 };
                 cases
                     * learned
-                        .iter()
-                        .filter(|a| {
-                            ["nn-flc", "ga-flc", "ga-anfis", "a3", "a4", "a5"].contains(&a.as_str())
-                        })
-                        .map(|a| training(a, num("train", 100.0)))
+                        .into_iter()
+                        .filter(|a| a.is_learned())
+                        .map(|a| training(Some(a), num("train", 100.0)))
                         .sum::<f64>()
             } else {
                 0.0
@@ -379,4 +380,77 @@ pub fn submit(
         (serde_json::to_string_pretty(&all)? + "\n").as_bytes(),
     )?;
     Ok(subs)
+}
+
+/// A sweep as submitted (or, with `--dry-run`, planned) by [`submit_file`] or [`resubmit`].
+#[derive(Debug, Clone)]
+pub struct Submitted {
+    pub manifest: Manifest,
+    /// `MaxArraySize` (with `--dry-run` where Slurm cannot tell: 1001, its default).
+    pub max_array: usize,
+    pub submissions: Vec<Submission>,
+}
+
+/// `MaxArraySize` of the cluster; for a dry run Slurm's default 1001 where it cannot be
+/// asked.
+fn array_limit(o: &SubmitOptions) -> anyhow::Result<usize> {
+    if o.dry_run {
+        Ok(max_array_size().unwrap_or(1001))
+    } else {
+        max_array_size()
+    }
+}
+
+/// `dir` as an absolute path (the scripts run elsewhere).
+fn absolute(dir: &Path) -> anyhow::Result<PathBuf> {
+    Ok(if dir.is_absolute() {
+        dir.to_path_buf()
+    } else {
+        std::env::current_dir()?.join(dir)
+    })
+}
+
+/// Plans the sweep file `file` into the folder `dir` as arrays of tasks packed by
+/// `packing`, writes its manifest (into a folder of another sweep only with `force`) and
+/// submits every task, then the merge job.
+pub fn submit_file(
+    file: &Path,
+    dir: &Path,
+    runner: &dyn JobRunner,
+    packing: Packing,
+    force: bool,
+    o: &SubmitOptions,
+) -> anyhow::Result<Submitted> {
+    let mut m = super::plan_file(file, runner)?;
+    m.tasks = pack(&m, packing);
+    let max_array = array_limit(o)?;
+    m.arrays = blocks(m.tasks.len(), max_array);
+    super::write_manifest(dir, &m, force)?;
+    let tasks: Vec<usize> = (0..m.tasks.len()).collect();
+    let submissions = submit(&absolute(dir)?, &m, &tasks, o)?;
+    Ok(Submitted {
+        manifest: m,
+        max_array,
+        submissions,
+    })
+}
+
+/// Submits the tasks of the sweep folder `dir` that hold a failed or missing point, then
+/// the merge job; None when every point is done.
+pub fn resubmit(dir: &Path, o: &SubmitOptions) -> anyhow::Result<Option<Submitted>> {
+    let m = super::read_manifest(dir)?;
+    let tasks = super::status(dir, &m).tasks_to_rerun;
+    if tasks.is_empty() {
+        return Ok(None);
+    }
+    let max_array = array_limit(o)?;
+    if m.arrays.iter().any(|b| b.tasks > max_array) {
+        bail!("the sweep's arrays were planned for a larger MaxArraySize than this cluster's {max_array}");
+    }
+    let submissions = submit(&absolute(dir)?, &m, &tasks, o)?;
+    Ok(Some(Submitted {
+        manifest: m,
+        max_array,
+        submissions,
+    }))
 }

@@ -2,6 +2,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Mutex;
 
+use super::lock::host;
 use super::*;
 
 /// A runner whose jobs have the options `a`, `b`, `c` (values) and `flag`; a point fails

@@ -3,7 +3,9 @@
 //! recorded, training throughput, replay throughput and the export of an experiment's 560
 //! runs (issue 21). Each figure names the scenario and the repetition count it used.
 //! Wall-clock figures, so they vary from run to run and with the machine's load; never
-//! asserted by a test.
+//! asserted by a test. The sweep's own figures are in [`sweep`].
+
+pub mod sweep;
 
 use std::hint::black_box;
 use std::path::Path;
