@@ -105,13 +105,8 @@ fn axis_values(v: &toml::Value, key: &str, line: usize) -> Result<Vec<OptValue>,
     items.iter().map(|x| scalar(x, key, line, false)).collect()
 }
 
-/// Parses a sweep file's text; `allowed` lists the option names of each job (the keys a
-/// file may use), `reserved` the options the sweep sets itself.
-pub fn parse(
-    text: &str,
-    allowed: &dyn Fn(Job) -> Vec<String>,
-    reserved: &[&str],
-) -> Result<SweepSpec, SweepError> {
+/// The TOML document of a sweep file, its top-level keys checked.
+fn document(text: &str) -> Result<toml::Table, SweepError> {
     let doc: toml::Table = toml::from_str(text).map_err(|e| SweepError::File {
         line: e.span().map(|s| line_of(text, s.start)).unwrap_or(0),
         message: e.message().to_string(),
@@ -127,35 +122,51 @@ pub fn parse(
             });
         }
     }
-    let job = match doc.get("job") {
-        None => {
-            return Err(SweepError::File {
-                line: 1,
-                message: "missing `job` (\"experiment\" or \"train\")".into(),
-            })
-        }
-        Some(toml::Value::String(s)) if s == "experiment" => Job::Experiment,
-        Some(toml::Value::String(s)) if s == "train" => Job::Train,
-        Some(other) => {
-            return Err(SweepError::File {
-                line: key_line(text, None, "job"),
-                message: format!("`job` must be \"experiment\" or \"train\", not {other:?}"),
-            })
-        }
-    };
-    let name = match doc.get("name") {
-        None => None,
-        Some(toml::Value::String(s)) => Some(s.clone()),
-        Some(_) => {
-            return Err(SweepError::File {
-                line: key_line(text, None, "name"),
-                message: "`name` must be a string".into(),
-            })
-        }
-    };
-    let options = allowed(job);
-    let check_key = |key: &str, line: usize| -> Result<(), SweepError> {
-        if reserved.contains(&key) {
+    Ok(doc)
+}
+
+/// The `job` of a sweep file.
+fn job(doc: &toml::Table, text: &str) -> Result<Job, SweepError> {
+    match doc.get("job") {
+        None => Err(SweepError::File {
+            line: 1,
+            message: "missing `job` (\"experiment\" or \"train\")".into(),
+        }),
+        Some(toml::Value::String(s)) if s == "experiment" => Ok(Job::Experiment),
+        Some(toml::Value::String(s)) if s == "train" => Ok(Job::Train),
+        Some(other) => Err(SweepError::File {
+            line: key_line(text, None, "job"),
+            message: format!("`job` must be \"experiment\" or \"train\", not {other:?}"),
+        }),
+    }
+}
+
+/// The optional `name` of a sweep file.
+fn name(doc: &toml::Table, text: &str) -> Result<Option<String>, SweepError> {
+    match doc.get("name") {
+        None => Ok(None),
+        Some(toml::Value::String(s)) => Ok(Some(s.clone())),
+        Some(_) => Err(SweepError::File {
+            line: key_line(text, None, "name"),
+            message: "`name` must be a string".into(),
+        }),
+    }
+}
+
+/// The option keys a sweep file may set for its job, and the keys set so far: each key at
+/// most once, in `[base]` or on one axis.
+struct Keys<'a> {
+    job: Job,
+    options: Vec<String>,
+    reserved: &'a [&'a str],
+    /// Each axis key and the table that holds it.
+    on_axes: BTreeMap<String, String>,
+}
+
+impl Keys<'_> {
+    /// Checks that `key` is one of the job's options and not one the sweep sets itself.
+    fn check(&self, key: &str, line: usize) -> Result<(), SweepError> {
+        if self.reserved.contains(&key) {
             return Err(SweepError::File {
                 line,
                 message: format!(
@@ -163,48 +174,74 @@ pub fn parse(
                 ),
             });
         }
-        if !options.iter().any(|o| o == key) {
+        if !self.options.iter().any(|o| o == key) {
             return Err(SweepError::File {
                 line,
                 message: format!(
                     "unknown option `{key}` for job \"{}\" (see `navrec {} --help`)",
-                    job.name(),
-                    job.name()
+                    self.job.name(),
+                    self.job.name()
                 ),
             });
         }
         Ok(())
-    };
-    let mut base = BTreeMap::new();
-    if let Some(b) = doc.get("base") {
-        for (k, v) in table(b, "base", text)? {
-            let line = key_line(text, Some("base"), k);
-            check_key(k, line)?;
-            base.insert(k.clone(), scalar(v, k, line, true)?);
-        }
     }
-    let mut axes = Vec::new();
-    let mut seen: BTreeMap<String, String> = BTreeMap::new();
-    let mut claim = |key: &str, line: usize, owner: String| -> Result<(), SweepError> {
+
+    /// Checks `key` and claims it for the axis table `owner` (neither in `base` nor on
+    /// another axis).
+    fn claim(
+        &mut self,
+        key: &str,
+        line: usize,
+        owner: String,
+        base: &BTreeMap<String, OptValue>,
+    ) -> Result<(), SweepError> {
+        self.check(key, line)?;
         if base.contains_key(key) {
             return Err(SweepError::File {
                 line,
                 message: format!("`{key}` is both in [base] and an axis"),
             });
         }
-        if let Some(first) = seen.insert(key.to_string(), owner.clone()) {
+        if let Some(first) = self.on_axes.insert(key.to_string(), owner.clone()) {
             return Err(SweepError::File {
                 line,
                 message: format!("`{key}` is on two axes ({first} and {owner})"),
             });
         }
         Ok(())
-    };
+    }
+}
+
+/// The `[base]` table: fixed options.
+fn base(
+    doc: &toml::Table,
+    text: &str,
+    keys: &Keys,
+) -> Result<BTreeMap<String, OptValue>, SweepError> {
+    let mut base = BTreeMap::new();
+    if let Some(b) = doc.get("base") {
+        for (k, v) in table(b, "base", text)? {
+            let line = key_line(text, Some("base"), k);
+            keys.check(k, line)?;
+            base.insert(k.clone(), scalar(v, k, line, true)?);
+        }
+    }
+    Ok(base)
+}
+
+/// The `[axes]` table: one axis per key.
+fn single_axes(
+    doc: &toml::Table,
+    text: &str,
+    keys: &mut Keys,
+    base: &BTreeMap<String, OptValue>,
+) -> Result<Vec<Axis>, SweepError> {
+    let mut axes = Vec::new();
     if let Some(a) = doc.get("axes") {
         for (k, v) in table(a, "axes", text)? {
             let line = key_line(text, Some("axes"), k);
-            check_key(k, line)?;
-            claim(k, line, "[axes]".into())?;
+            keys.claim(k, line, "[axes]".into(), base)?;
             let values = axis_values(v, k, line)?;
             axes.push(Axis {
                 name: k.clone(),
@@ -213,50 +250,80 @@ pub fn parse(
             });
         }
     }
-    if let Some(z) = doc.get("zip") {
-        for (group, t) in table(z, "zip", text)? {
-            let header = format!("zip.{group}");
-            let t = t.as_table().ok_or_else(|| SweepError::File {
-                line: key_line(text, Some("zip"), group),
-                message: format!("`zip.{group}` must be a table ([zip.{group}])"),
-            })?;
-            if t.is_empty() {
+    Ok(axes)
+}
+
+/// The table `[zip.GROUP]` as one axis whose values go together (equal-length lists).
+fn zip_axis(
+    group: &str,
+    t: &toml::Value,
+    text: &str,
+    keys: &mut Keys,
+    base: &BTreeMap<String, OptValue>,
+) -> Result<Axis, SweepError> {
+    let header = format!("zip.{group}");
+    let t = t.as_table().ok_or_else(|| SweepError::File {
+        line: key_line(text, Some("zip"), group),
+        message: format!("`zip.{group}` must be a table ([zip.{group}])"),
+    })?;
+    if t.is_empty() {
+        return Err(SweepError::File {
+            line: key_line(text, None, &header),
+            message: format!("[zip.{group}] is empty"),
+        });
+    }
+    let mut names = Vec::new();
+    let mut columns: Vec<Vec<OptValue>> = Vec::new();
+    for (k, v) in t {
+        let line = key_line(text, Some(&header), k);
+        keys.claim(k, line, format!("[zip.{group}]"), base)?;
+        let values = axis_values(v, k, line)?;
+        if let Some(first) = columns.first().map(Vec::len) {
+            if values.len() != first {
                 return Err(SweepError::File {
-                    line: key_line(text, None, &header),
-                    message: format!("[zip.{group}] is empty"),
+                    line,
+                    message: format!(
+                        "[zip.{group}]: `{k}` has {} values, `{}` has {first}; zipped lists must have equal lengths",
+                        values.len(),
+                        names[0]
+                    ),
                 });
             }
-            let mut keys = Vec::new();
-            let mut columns = Vec::new();
-            for (k, v) in t {
-                let line = key_line(text, Some(&header), k);
-                check_key(k, line)?;
-                claim(k, line, format!("[zip.{group}]"))?;
-                let values = axis_values(v, k, line)?;
-                if let Some(first) = columns.first().map(|c: &Vec<OptValue>| c.len()) {
-                    if values.len() != first {
-                        return Err(SweepError::File {
-                            line,
-                            message: format!(
-                                "[zip.{group}]: `{k}` has {} values, `{}` has {first}; zipped lists must have equal lengths",
-                                values.len(),
-                                keys[0]
-                            ),
-                        });
-                    }
-                }
-                keys.push(k.clone());
-                columns.push(values);
-            }
-            let len = columns[0].len();
-            let values = (0..len)
-                .map(|i| columns.iter().map(|c| c[i].clone()).collect())
-                .collect();
-            axes.push(Axis {
-                name: group.clone(),
-                keys,
-                values,
-            });
+        }
+        names.push(k.clone());
+        columns.push(values);
+    }
+    let values = (0..columns[0].len())
+        .map(|i| columns.iter().map(|c| c[i].clone()).collect())
+        .collect();
+    Ok(Axis {
+        name: group.to_string(),
+        keys: names,
+        values,
+    })
+}
+
+/// Parses a sweep file's text; `allowed` lists the option names of each job (the keys a
+/// file may use), `reserved` the options the sweep sets itself.
+pub fn parse(
+    text: &str,
+    allowed: &dyn Fn(Job) -> Vec<String>,
+    reserved: &[&str],
+) -> Result<SweepSpec, SweepError> {
+    let doc = document(text)?;
+    let job = job(&doc, text)?;
+    let name = name(&doc, text)?;
+    let mut keys = Keys {
+        job,
+        options: allowed(job),
+        reserved,
+        on_axes: BTreeMap::new(),
+    };
+    let base = base(&doc, text, &keys)?;
+    let mut axes = single_axes(&doc, text, &mut keys, &base)?;
+    if let Some(z) = doc.get("zip") {
+        for (group, t) in table(z, "zip", text)? {
+            axes.push(zip_axis(group, t, text, &mut keys, &base)?);
         }
     }
     Ok(SweepSpec {
