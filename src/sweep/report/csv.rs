@@ -1,9 +1,22 @@
 //! The merged report as CSV: `sweep.csv` (one row per point and cell) and
 //! `comparisons.csv` (one row per point, N and compared pair).
 
+use std::collections::BTreeMap;
+
 use super::model::{cell_text, CompRow, SweepReport, CELL_COLUMNS, TRAIN_COLUMNS};
 use crate::experiment::stats::Verdict;
 use crate::sweep::Job;
+
+/// A record's first cells: the point's id and its value of each axis named.
+fn point_cells(point: &str, axes: &BTreeMap<String, String>, axis_names: &[&str]) -> Vec<String> {
+    let mut rec = vec![point.to_string()];
+    rec.extend(
+        axis_names
+            .iter()
+            .map(|a| axes.get(*a).cloned().unwrap_or_default()),
+    );
+    rec
+}
 
 /// `sweep.csv`: one row per point and cell.
 pub fn csv(r: &SweepReport) -> anyhow::Result<String> {
@@ -19,12 +32,7 @@ pub fn csv(r: &SweepReport) -> anyhow::Result<String> {
     header.extend(&cols);
     w.write_record(&header)?;
     for row in &r.rows {
-        let mut rec = vec![row.point.clone()];
-        rec.extend(
-            axis_names
-                .iter()
-                .map(|a| row.axes.get(*a).cloned().unwrap_or_default()),
-        );
+        let mut rec = point_cells(&row.point, &row.axes, &axis_names);
         rec.push(row.obstacles.to_string());
         rec.push(row.approach.clone());
         rec.push(format!("{:.6}", row.coverage));
@@ -56,12 +64,7 @@ pub fn comparisons_csv(r: &SweepReport) -> anyhow::Result<String> {
     ]);
     w.write_record(&header)?;
     for c in &r.comparisons {
-        let mut rec = vec![c.point.clone()];
-        rec.extend(
-            axis_names
-                .iter()
-                .map(|a| c.axes.get(*a).cloned().unwrap_or_default()),
-        );
+        let mut rec = point_cells(&c.point, &c.axes, &axis_names);
         rec.extend([
             c.obstacles.to_string(),
             format!("{:.6}", c.coverage),
