@@ -108,26 +108,20 @@ fn mask(text: &str) -> Vec<char> {
     out
 }
 
-/// Blanks every item that `#[cfg(test)]` guards (a test module, a `mod fixtures;`, a test
-/// helper), and the whole file after an inner `#![cfg(test)]`.
-fn blank_test_items(code: &mut [char]) {
-    let find = |code: &[char], pat: &str, from: usize| -> Option<usize> {
+/// The char ranges of every item that `#[cfg(test)]` guards (a test module, a `mod
+/// fixtures;`, a test helper), and of the whole file after an inner `#![cfg(test)]`, in
+/// masked code.
+fn test_item_ranges(code: &[char]) -> Vec<(usize, usize)> {
+    let find = |pat: &str, from: usize| -> Option<usize> {
         let p: Vec<char> = pat.chars().collect();
         (from..code.len().saturating_sub(p.len() - 1)).find(|&i| code[i..i + p.len()] == p[..])
     };
-    let blank = |code: &mut [char], from: usize, to: usize| {
-        for ch in &mut code[from..to] {
-            if *ch != '\n' {
-                *ch = ' ';
-            }
-        }
-    };
-    if let Some(i) = find(code, "#![cfg(test)]", 0) {
-        let len = code.len();
-        blank(code, i, len);
+    let mut ranges = Vec::new();
+    if let Some(i) = find("#![cfg(test)]", 0) {
+        ranges.push((i, code.len()));
     }
     let mut from = 0;
-    while let Some(start) = find(code, "#[cfg(test)]", from) {
+    while let Some(start) = find("#[cfg(test)]", from) {
         let mut i = start + "#[cfg(test)]".len();
         // The item runs to a `;` outside brackets, or to the brace that closes its body;
         // further attributes before it are part of it.
@@ -148,8 +142,20 @@ fn blank_test_items(code: &mut [char]) {
             i += 1;
         }
         let end = (i + 1).min(code.len());
-        blank(code, start, end);
+        ranges.push((start, end));
         from = end;
+    }
+    ranges
+}
+
+/// Blanks every item that `#[cfg(test)]` guards ([`test_item_ranges`]).
+fn blank_test_items(code: &mut [char]) {
+    for (from, to) in test_item_ranges(code) {
+        for ch in &mut code[from..to] {
+            if *ch != '\n' {
+                *ch = ' ';
+            }
+        }
     }
 }
 
@@ -316,4 +322,138 @@ fn the_check_reads_grouped_imports() {
             (7, "*".to_string()),
         ]
     );
+}
+
+/// The longest non-test function a module may have, in lines (issue 20).
+const MAX_FN_LINES: usize = 80;
+/// The most lines a source file may have outside its test items (issue 20).
+const MAX_FILE_LINES: usize = 500;
+
+/// Lines of `text` outside its `#[cfg(test)]` items (comments and blank lines count).
+fn non_test_lines(text: &str) -> usize {
+    let code = mask(text);
+    let line_of = |i: usize| code[..i].iter().filter(|&&c| c == '\n').count();
+    let mut in_test = std::collections::BTreeSet::new();
+    for (from, to) in test_item_ranges(&code) {
+        in_test.extend(line_of(from)..=line_of(to.saturating_sub(1)));
+    }
+    text.lines().count() - in_test.len()
+}
+
+/// Every non-test function of `text` with its first line and length in lines (from `fn` to
+/// the brace closing its body).
+fn function_lengths(text: &str) -> Vec<(String, usize, usize)> {
+    let mut code = mask(text);
+    blank_test_items(&mut code);
+    let line_of = |i: usize| 1 + code[..i].iter().filter(|&&c| c == '\n').count();
+    let is_ident = |c: char| c.is_alphanumeric() || c == '_';
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i + 3 <= code.len() {
+        let at_fn = code[i..i + 3] == ['f', 'n', ' '] && (i == 0 || !is_ident(code[i - 1]));
+        if !at_fn {
+            i += 1;
+            continue;
+        }
+        let name: String = code[i + 3..]
+            .iter()
+            .skip_while(|c| c.is_whitespace())
+            .take_while(|&&c| is_ident(c))
+            .collect();
+        // The body opens at the first `{` outside the signature's brackets; a `;` first is a
+        // declaration without a body.
+        let (mut depth, mut j) = (0i32, i + 3);
+        while j < code.len() {
+            match code[j] {
+                '(' | '[' | '<' => depth += 1,
+                ')' | ']' => depth -= 1,
+                '>' if j > 0 && code[j - 1] != '-' => depth -= 1,
+                '{' if depth <= 0 => break,
+                ';' if depth <= 0 => break,
+                _ => {}
+            }
+            j += 1;
+        }
+        if code.get(j) != Some(&'{') {
+            i = j;
+            continue;
+        }
+        let mut braces = 0;
+        let mut k = j;
+        while k < code.len() {
+            match code[k] {
+                '{' => braces += 1,
+                '}' => {
+                    braces -= 1;
+                    if braces == 0 {
+                        break;
+                    }
+                }
+                _ => {}
+            }
+            k += 1;
+        }
+        out.push((name, line_of(i), line_of(k) - line_of(i) + 1));
+        i += 3;
+    }
+    out
+}
+
+/// The source files of `src/` with functions longer than [`MAX_FN_LINES`] or more non-test
+/// lines than [`MAX_FILE_LINES`].
+fn oversized() -> Vec<String> {
+    let src = root().join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    files.sort();
+    let mut found = Vec::new();
+    for f in &files {
+        let rel = f.strip_prefix(&src).expect("under src");
+        let name = rel.file_name().map(|n| n.to_string_lossy().to_string());
+        if matches!(name.as_deref(), Some("tests.rs" | "fixtures.rs")) {
+            continue;
+        }
+        let text = std::fs::read_to_string(f).expect("read");
+        let lines = non_test_lines(&text);
+        if lines > MAX_FILE_LINES {
+            found.push(format!("{}: {lines} non-test lines", rel.display()));
+        }
+        for (func, line, len) in function_lengths(&text) {
+            if len > MAX_FN_LINES {
+                found.push(format!(
+                    "{}:{line}: fn {func} is {len} lines",
+                    rel.display()
+                ));
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn no_function_over_80_lines_and_no_file_over_500() {
+    let found = oversized();
+    assert!(
+        found.is_empty(),
+        "split these (issue 20's limits):\n{}",
+        found.join("\n")
+    );
+}
+
+#[test]
+fn the_size_check_measures_functions_and_files() {
+    let body = |n: usize| "    let x = 1;\n".repeat(n);
+    // `fn` line + body + closing brace.
+    let f = format!("fn long(a: Vec<u8>) -> Option<u8> {{\n{}}}\n", body(79));
+    assert_eq!(function_lengths(&f), vec![("long".to_string(), 1, 81)]);
+    let g = format!(
+        "/// fn in a comment {{\nfn short() {{\n{}}}\n#[cfg(test)]\nmod tests {{\n    fn t() {{\n{}    }}\n}}\n",
+        body(2),
+        body(200)
+    );
+    assert_eq!(function_lengths(&g), vec![("short".to_string(), 2, 4)]);
+    // 5 lines outside the test module (its 204 lines do not count).
+    assert_eq!(non_test_lines(&g), 5);
+    let h = "trait T {\n    fn declared(&self) -> u8;\n    fn given(&self) -> u8 {\n        1\n    }\n}\n";
+    assert_eq!(function_lengths(h), vec![("given".to_string(), 3, 3)]);
 }

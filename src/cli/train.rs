@@ -208,7 +208,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         bar.set_position(m.iteration as u64);
         bar.set_message(format!(
             "best {:.4} mean {:.4} | T {:.1} s, {} failures",
-            m.best_fitness, m.mean_fitness, m.mean_travel_time_s, m.failures
+            m.best_fitness, m.mean_fitness, m.stats.mean_travel_time_s, m.stats.failures
         ));
     });
     bar.finish_and_clear();
@@ -225,8 +225,8 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         s.best_iteration,
         s.objective,
         s.fitness,
-        s.mean_travel_time_s,
-        s.failures,
+        s.stats.mean_travel_time_s,
+        s.stats.failures,
         opts.scenarios,
         s.simulated_runs,
         s.reused_runs,

@@ -301,10 +301,9 @@ pub fn train(
             aggregate,
         };
         epochs_run = number;
-        if best
-            .as_ref()
-            .is_none_or(|b| aggregate.mean_travel_time_s < b.aggregate.mean_travel_time_s)
-        {
+        if best.as_ref().is_none_or(|b| {
+            aggregate.stats.mean_travel_time_s < b.aggregate.stats.mean_travel_time_s
+        }) {
             best = Some(epoch.clone());
         }
         if !observe(&epoch) {

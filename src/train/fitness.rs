@@ -21,7 +21,7 @@ use crate::params::{ModelParams, RobotParams};
 use crate::sim::{self, Checkpoint, Paused, RunResult, RunSetup};
 use crate::world::{training_seed, ObstacleTrajectory, Scenario, MAX_TRAINING_SCENARIOS};
 
-use super::{FitnessKind, TrainError};
+use super::{FitnessKind, TrainError, TrainingStats};
 
 /// Deviation normaliser of the errors, deg (SPEC 8: deviation / 90 deg).
 pub const DEVIATION_SCALE_DEG: f64 = 90.0;
@@ -235,15 +235,9 @@ pub struct Aggregate {
     /// Eq. 20: mean over scenarios of the per-run error, plus 200 per conflicting step and
     /// 2000 per infeasible step over all runs.
     pub fitness: f64,
-    /// Mean over scenarios of the per-run mean deviation / acceleration error.
-    pub deviation_error: f64,
-    pub accel_error: f64,
-    /// Mean effective travel time, s.
-    pub mean_travel_time_s: f64,
-    /// Runs that did not reach G.
-    pub failures: u32,
-    pub conflicts: u32,
-    pub infeasible: u32,
+    /// Mean over scenarios of the per-run mean deviation / acceleration error, the mean
+    /// effective travel time (s) and the counts over all runs.
+    pub stats: TrainingStats,
     /// Steps not completed by runs that ended before G (revision 2's early-end penalty).
     pub early_end_steps: u32,
 }
@@ -256,16 +250,16 @@ impl Aggregate {
         let mut time = 0.0;
         for r in runs {
             let (d, c) = r.mean_errors();
-            a.deviation_error += d;
-            a.accel_error += c;
+            a.stats.deviation_error += d;
+            a.stats.accel_error += c;
             time += set.effective_time(r);
-            a.failures += u32::from(!r.reached);
-            a.conflicts += r.conflicts;
-            a.infeasible += r.infeasible;
+            a.stats.failures += u32::from(!r.reached);
+            a.stats.conflicts += r.conflicts;
+            a.stats.infeasible += r.infeasible;
         }
-        a.deviation_error /= n;
-        a.accel_error /= n;
-        a.mean_travel_time_s = time / n;
+        a.stats.deviation_error /= n;
+        a.stats.accel_error /= n;
+        a.stats.mean_travel_time_s = time / n;
         let max_steps = set.model.max_steps;
         a.early_end_steps = runs
             .iter()
@@ -274,10 +268,10 @@ impl Aggregate {
             .sum();
         a.fitness = match set.fitness {
             FitnessKind::Eq20 => {
-                a.deviation_error
-                    + a.accel_error
-                    + CONFLICT_PENALTY * f64::from(a.conflicts)
-                    + INFEASIBLE_PENALTY * f64::from(a.infeasible)
+                a.stats.deviation_error
+                    + a.stats.accel_error
+                    + CONFLICT_PENALTY * f64::from(a.stats.conflicts)
+                    + INFEASIBLE_PENALTY * f64::from(a.stats.infeasible)
                     + set.early_end_penalty * f64::from(a.early_end_steps)
             }
             // Failures at the 20-step time, without the extra penalty of the epoch choice.
@@ -639,13 +633,15 @@ mod tests {
             ..Default::default()
         };
         let a = Aggregate::of(&set, &[r, ok]);
-        assert!((a.deviation_error - 0.05).abs() < 1e-12);
-        assert!((a.accel_error - 0.025).abs() < 1e-12);
+        assert!((a.stats.deviation_error - 0.05).abs() < 1e-12);
+        assert!((a.stats.accel_error - 0.025).abs() < 1e-12);
         // 200 per conflict, 2000 per infeasible step, 200 per step the failed run (ended
         // after 4 of 20 steps) did not complete.
         assert!((a.fitness - (0.075 + 200.0 + 4000.0 + 16.0 * 200.0)).abs() < 1e-9);
         assert_eq!(a.early_end_steps, 16);
-        assert_eq!(a.failures, 1);
-        assert!((a.mean_travel_time_s - (324.0 + FAILURE_PENALTY_S + 150.0) / 2.0).abs() < 1e-9);
+        assert_eq!(a.stats.failures, 1);
+        assert!(
+            (a.stats.mean_travel_time_s - (324.0 + FAILURE_PENALTY_S + 150.0) / 2.0).abs() < 1e-9
+        );
     }
 }

@@ -121,9 +121,28 @@ impl std::fmt::Display for FitnessKind {
     }
 }
 
+/// A candidate's statistics over the training scenarios: Eq. 20's parts, the travel time and
+/// the counts of failures, conflicts and infeasible steps. One type for the GA's
+/// [`super::fitness::Aggregate`], the kept knowledge base's [`TrainingSummary`] and each
+/// iteration's [`TrainProgressMsg`] (flattened into both messages: the recorded fields keep
+/// their names and order).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+pub struct TrainingStats {
+    /// Mean deviation / acceleration error (GA: Eq. 20's mean absolute errors per completed
+    /// step; nn-flc's progress: Eq. 14's mean halved squared errors).
+    pub deviation_error: f64,
+    pub accel_error: f64,
+    /// Mean effective training travel time, s.
+    pub mean_travel_time_s: f64,
+    /// Training runs that did not reach G.
+    pub failures: u32,
+    /// Steps conflicting with the critical obstacle / infeasible, over all runs.
+    pub conflicts: u32,
+    pub infeasible: u32,
+}
+
 /// What the kept knowledge base reached on the training scenarios.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
 pub struct TrainingSummary {
     /// Epochs or generations run.
     pub iterations_run: usize,
@@ -135,16 +154,8 @@ pub struct TrainingSummary {
     pub objective: f64,
     /// Eq. 20 fitness of the kept knowledge base.
     pub fitness: f64,
-    /// Mean deviation / acceleration error per completed step (Eq. 20's parts).
-    pub deviation_error: f64,
-    pub accel_error: f64,
-    /// Mean effective training travel time, s.
-    pub mean_travel_time_s: f64,
-    /// Training runs that did not reach G.
-    pub failures: u32,
-    /// Steps conflicting with the critical obstacle / infeasible, over all runs.
-    pub conflicts: u32,
-    pub infeasible: u32,
+    #[serde(flatten)]
+    pub stats: TrainingStats,
     /// Training runs simulated, and answered from the decision trees.
     pub simulated_runs: u64,
     pub reused_runs: u64,
@@ -178,15 +189,9 @@ pub struct TrainProgressMsg {
     pub worst_fitness: f64,
     /// Best objective so far (GA) or of the epoch kept so far (back-propagation).
     pub best_ever_fitness: f64,
-    /// Of the iteration's best candidate: average deviation and acceleration error (GA:
-    /// Eq. 20's mean absolute errors; nn-flc: Eq. 14's mean halved squared errors).
-    pub deviation_error: f64,
-    pub accel_error: f64,
-    /// Of the iteration's best candidate: mean effective training travel time, s.
-    pub mean_travel_time_s: f64,
-    pub failures: u32,
-    pub conflicts: u32,
-    pub infeasible: u32,
+    /// Of the iteration's best candidate.
+    #[serde(flatten)]
+    pub stats: TrainingStats,
     /// Memberships of the iteration's best candidate.
     pub memberships: Memberships,
     /// Cumulative runs simulated and answered from the decision trees.

@@ -192,12 +192,7 @@ fn population_progress(
         mean_fitness: fitness.iter().sum::<f64>() / fitness.len() as f64,
         worst_fitness: fitness.iter().copied().fold(f64::MIN, f64::max),
         best_ever_fitness,
-        deviation_error: best.deviation_error,
-        accel_error: best.accel_error,
-        mean_travel_time_s: best.mean_travel_time_s,
-        failures: best.failures,
-        conflicts: best.conflicts,
-        infeasible: best.infeasible,
+        stats: best.stats,
         memberships,
         simulated_runs,
         reused_runs,
@@ -217,12 +212,7 @@ fn summary_of(
         best_iteration,
         objective,
         fitness: a.fitness,
-        deviation_error: a.deviation_error,
-        accel_error: a.accel_error,
-        mean_travel_time_s: a.mean_travel_time_s,
-        failures: a.failures,
-        conflicts: a.conflicts,
-        infeasible: a.infeasible,
+        stats: a.stats,
         simulated_runs: runs.0,
         reused_runs: runs.1,
     }
@@ -237,8 +227,8 @@ fn train_bp(
     let mut best_time = f64::INFINITY;
     let mut best_error = f64::INFINITY;
     let result = bp::train(set, &opts.bp, stop, |e| {
-        if e.aggregate.mean_travel_time_s < best_time {
-            best_time = e.aggregate.mean_travel_time_s;
+        if e.aggregate.stats.mean_travel_time_s < best_time {
+            best_time = e.aggregate.stats.mean_travel_time_s;
             best_error = e.error.error;
         }
         let runs = (e.number * set.scenarios.len()) as u64;
@@ -248,12 +238,12 @@ fn train_bp(
             mean_fitness: e.error.error,
             worst_fitness: e.error.error,
             best_ever_fitness: best_error,
-            deviation_error: e.error.deviation_error,
-            accel_error: e.error.accel_error,
-            mean_travel_time_s: e.aggregate.mean_travel_time_s,
-            failures: e.aggregate.failures,
-            conflicts: e.aggregate.conflicts,
-            infeasible: e.aggregate.infeasible,
+            // nn-flc's errors are Eq. 14's; the rest of the statistics are its runs'.
+            stats: TrainingStats {
+                deviation_error: e.error.deviation_error,
+                accel_error: e.error.accel_error,
+                ..e.aggregate.stats
+            },
             memberships: mamdani_memberships(&e.params),
             simulated_runs: runs,
             reused_runs: 0,
@@ -368,7 +358,9 @@ mod tests {
                 .map(|i| fitness::RunStats::of(&set.run(i, &c2), &set.robot))
                 .collect();
             let agg = Aggregate::of(&set, &stats);
-            assert!((agg.mean_travel_time_s - t.summary.mean_travel_time_s).abs() < 1e-9);
+            assert!(
+                (agg.stats.mean_travel_time_s - t.summary.stats.mean_travel_time_s).abs() < 1e-9
+            );
             assert!((agg.fitness - t.summary.fitness).abs() < 1e-9);
         }
     }
@@ -428,7 +420,7 @@ mod tests {
             .collect();
         let agg = Aggregate::of(&set, &stats);
         assert!((agg.fitness - t.summary.fitness).abs() < 1e-9);
-        assert!((agg.mean_travel_time_s - t.summary.mean_travel_time_s).abs() < 1e-9);
+        assert!((agg.stats.mean_travel_time_s - t.summary.stats.mean_travel_time_s).abs() < 1e-9);
     }
 
     #[test]

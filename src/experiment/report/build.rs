@@ -46,10 +46,10 @@ fn training_rows(trainings: &[TrainingRecording], recs: &[Recording]) -> Vec<Tra
             fitness: r.config.kb_fitness.clone(),
             kb_id: result.kb_id.clone(),
             training_recording: t.path.display().to_string(),
-            mean_training_time_s: result.summary.mean_travel_time_s,
-            training_failures: result.summary.failures,
-            manual_flc_mean_training_time_s: first.map(|p| p.mean_travel_time_s),
-            manual_flc_training_failures: first.map(|p| p.failures),
+            mean_training_time_s: result.summary.stats.mean_travel_time_s,
+            training_failures: result.summary.stats.failures,
+            manual_flc_mean_training_time_s: first.map(|p| p.stats.mean_travel_time_s),
+            manual_flc_training_failures: first.map(|p| p.stats.failures),
         });
     }
     rows.sort_by_key(|r| (r.obstacles, r.approach.name()));

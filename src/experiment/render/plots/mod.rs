@@ -367,9 +367,11 @@ fn training<DB: DrawingBackend>(
     /// A panel's title and the value it plots.
     type Series = (&'static str, fn(&TrainProgressMsg) -> f64);
     let series: [Series; 3] = [
-        ("average deviation error", |m| m.deviation_error),
-        ("average acceleration error", |m| m.accel_error),
-        ("mean training travel time (s)", |m| m.mean_travel_time_s),
+        ("average deviation error", |m| m.stats.deviation_error),
+        ("average acceleration error", |m| m.stats.accel_error),
+        ("mean training travel time (s)", |m| {
+            m.stats.mean_travel_time_s
+        }),
     ];
     let xmax = p.iter().map(|m| m.iteration).max().unwrap_or(1) as f64;
     for (k, (panel, (name, f))) in panels.iter().zip(series.iter()).enumerate() {
