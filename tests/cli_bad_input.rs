@@ -362,5 +362,8 @@ fn an_error_says_each_cause_once() {
         assert_fails(&o, cause);
         let e = String::from_utf8_lossy(&o.stderr).to_string();
         assert_eq!(e.matches(cause).count(), 1, "{args:?}: {e}");
+        // And the file once: "cannot record P: P: ..." said the path twice.
+        let named = args.last().unwrap();
+        assert_eq!(e.matches(named).count(), 1, "{args:?}: {e}");
     }
 }

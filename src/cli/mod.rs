@@ -119,21 +119,30 @@ pub fn out(text: &str) -> anyhow::Result<()> {
     }
 }
 
-/// An error and its causes, each said once: a cause whose text the message before it
-/// already contains (an error that formats its source and also returns it as `source`) is
-/// left out.
+/// An error and its causes, each said once ([`chain_text`]).
 pub fn error_text(e: &anyhow::Error) -> String {
+    chain_text(e.chain().map(|c| c.to_string()))
+}
+
+/// The causes joined by ": ", each thing said once: a cause that the one before already
+/// says is left out, and a cause that starts with what the one before ends with (the
+/// path of `cannot record PATH` followed by `PATH: the output path is a directory`) is
+/// given without it.
+fn chain_text(causes: impl Iterator<Item = String>) -> String {
     let mut out = String::new();
     let mut last = String::new();
-    for cause in e.chain() {
-        let s = cause.to_string();
+    for s in causes {
         if !last.is_empty() && last.contains(&s) {
             continue;
         }
+        let shown = match s.split_once(": ") {
+            Some((head, rest)) if !head.is_empty() && last.ends_with(head) => rest,
+            _ => s.as_str(),
+        };
         if !out.is_empty() {
             out += ": ";
         }
-        out += &s;
+        out += shown;
         last = s;
     }
     out
@@ -189,5 +198,27 @@ pub fn main() -> ExitCode {
             eprintln!("error: {}", error_text(&e));
             ExitCode::from(2)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::chain_text;
+
+    #[test]
+    fn an_error_chain_says_each_thing_once() {
+        let t = |v: &[&str]| chain_text(v.iter().map(|s| s.to_string()));
+        assert_eq!(
+            t(&["cannot record /t/x", "/t/x: the output path is a directory"]),
+            "cannot record /t/x: the output path is a directory"
+        );
+        assert_eq!(
+            t(&[
+                "/t: Is a directory (os error 21)",
+                "Is a directory (os error 21)"
+            ]),
+            "/t: Is a directory (os error 21)"
+        );
+        assert_eq!(t(&["cannot read a", "b: c"]), "cannot read a: b: c");
     }
 }
