@@ -81,16 +81,8 @@ fn contact_detail(c: &CollisionMsg, ignored: bool) -> String {
         c.t,
         c.contact_angle_deg.abs(),
         side(c.contact_angle_deg),
-        if c.from_behind {
-            "from behind"
-        } else {
-            "frontal"
-        },
-        if c.robot_moving {
-            "moving"
-        } else {
-            "stationary"
-        },
+        contact_direction(c),
+        robot_motion(c),
         if c.unforeseen_bounce {
             ", after a bounce the avoidance did not foresee"
         } else {
@@ -106,6 +98,24 @@ fn critical_by_step(critical: &[Option<u32>]) -> String {
         .map(|c| c.map_or("none".to_string(), |id| id.to_string()))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// `from behind` or `frontal`: how the obstacle met the robot.
+pub fn contact_direction(c: &CollisionMsg) -> &'static str {
+    if c.from_behind {
+        "from behind"
+    } else {
+        "frontal"
+    }
+}
+
+/// `moving` or `stationary`: the robot at the contact.
+pub fn robot_motion(c: &CollisionMsg) -> &'static str {
+    if c.robot_moving {
+        "moving"
+    } else {
+        "stationary"
+    }
 }
 
 /// `left` for a negative controller angle, `right` otherwise (SPEC 1).

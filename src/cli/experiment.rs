@@ -155,7 +155,6 @@ impl Progress {
             )
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
-        bar.set_message("recording");
         Self { show, bar }
     }
 }
@@ -170,6 +169,9 @@ impl experiment::Observer for Progress {
         eprintln!("{message}");
     }
     fn recording(&self, runs: usize) {
+        // Set here, not at creation: a message draws the bar, which would sit among the
+        // trainings' lines.
+        self.bar.set_message("recording");
         self.bar.set_length(runs as u64);
         self.bar.reset_elapsed();
     }

@@ -302,21 +302,9 @@ pub(crate) fn collision_text(
         c.t,
         step.map(|s| format!(" in step {s}")).unwrap_or_default(),
         c.contact_angle_deg.abs(),
-        if c.contact_angle_deg < 0.0 {
-            "left"
-        } else {
-            "right"
-        },
-        if c.from_behind {
-            "from behind"
-        } else {
-            "frontal"
-        },
-        if c.robot_moving {
-            "moving"
-        } else {
-            "stationary"
-        },
+        crate::words::side(c.contact_angle_deg),
+        crate::words::contact_direction(c),
+        crate::words::robot_motion(c),
         if was_critical {
             "it was the critical obstacle".to_string()
         } else {
