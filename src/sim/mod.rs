@@ -265,6 +265,10 @@ impl Event {
     }
 }
 
+/// Steps a run makes room for in its per-step vectors when it starts or resumes (the
+/// default run has 20; a longer one grows them as it goes).
+const RESERVED_STEPS: usize = 64;
+
 /// The mutable state of a run between two steps.
 #[derive(Debug, Clone)]
 struct RunState {
@@ -328,6 +332,11 @@ impl<'a> Sim<'a> {
                 self.align(sink)?
             }
         };
+        // A resumed state's vectors were copied at their length: room for the rest of the
+        // run (at most [`RESERVED_STEPS`]) spares them growing step by step.
+        let room = (model.max_steps.saturating_sub(st.step) as usize).min(RESERVED_STEPS);
+        st.stats.reserve(room);
+        st.cpu.reserve(room);
         while st.outcome.is_none() && st.step < model.max_steps {
             self.step(sink, &mut st, at_consultation)?;
         }
