@@ -29,8 +29,14 @@ pub struct ObstacleTrajectory {
     dt: f64,
     field: f64,
     steps: usize,
-    /// `(steps + 1) * n` states: position then velocity (after the sub-step's events).
-    states: Vec<(Vec2, Vec2)>,
+    /// `(steps + 1) * n` positions, grid index by grid index.
+    positions: Vec<Vec2>,
+    /// The velocities (after the sub-step's events) the obstacles take, each once: an
+    /// obstacle's velocity changes only at a bounce.
+    velocities: Vec<Vec2>,
+    /// Per grid point and obstacle (as `positions`), its velocity's index in `velocities`:
+    /// 4 bytes a grid point instead of 16 (a training keeps a trajectory per scenario).
+    velocity_at: Vec<u32>,
     /// Upper bound on any obstacle's speed (kinetic energy is conserved).
     speed_bound: f64,
     /// Per obstacle, the largest speed of its interpolated path (the largest sub-step
@@ -65,8 +71,11 @@ impl ObstacleTrajectory {
             .map(|b| b.v.norm_squared())
             .sum::<f64>()
             .sqrt();
-        let mut states = Vec::with_capacity((steps + 1) * n);
-        states.extend(bodies.iter().map(|b| (b.p, b.v)));
+        let mut positions = Vec::with_capacity((steps + 1) * n);
+        positions.extend(bodies.iter().map(|b| b.p));
+        let mut velocities: Vec<Vec2> = bodies.iter().map(|b| b.v).collect();
+        let mut velocity_at: Vec<u32> = Vec::with_capacity((steps + 1) * n);
+        velocity_at.extend(0..n as u32);
         // Earliest time each pair can possibly touch (a conservative bound), to skip checks.
         let mut next_check = vec![0.0f64; n * n.saturating_sub(1) / 2];
         for k in 0..steps {
@@ -79,14 +88,26 @@ impl ObstacleTrajectory {
                 &mut next_check,
                 2.0 * speed_bound,
             );
-            states.extend(bodies.iter().map(|b| (b.p, b.v)));
+            positions.extend(bodies.iter().map(|b| b.p));
+            for (i, b) in bodies.iter().enumerate() {
+                let last = velocity_at[k * n + i];
+                let v = velocities[last as usize];
+                // Bit for bit: an equal velocity of other bits (-0.0 for 0.0) is a new one.
+                let same = v.x.to_bits() == b.v.x.to_bits() && v.y.to_bits() == b.v.y.to_bits();
+                if same {
+                    velocity_at.push(last);
+                } else {
+                    velocity_at.push(velocities.len() as u32);
+                    velocities.push(b.v);
+                }
+            }
         }
-        let vertices = vertices(&states, n, steps);
+        let vertices = vertices(&positions, n, steps);
         let path_speeds = (0..n)
             .map(|i| {
-                let last = states[steps * n + i].1.norm();
+                let last = velocities[velocity_at[steps * n + i] as usize].norm();
                 (0..steps)
-                    .map(|k| (states[(k + 1) * n + i].0 - states[k * n + i].0).norm() / dt)
+                    .map(|k| (positions[(k + 1) * n + i] - positions[k * n + i]).norm() / dt)
                     .fold(last, f64::max)
             })
             .collect();
@@ -96,7 +117,9 @@ impl ObstacleTrajectory {
             dt,
             field,
             steps,
-            states,
+            positions,
+            velocities,
+            velocity_at,
             speed_bound,
             path_speeds,
             vertices,
@@ -186,14 +209,14 @@ impl ObstacleTrajectory {
     /// [`ObstacleTrajectory::position`] with `t`'s grid point `(k, frac)` given.
     fn position_on_grid(&self, i: usize, t: f64, (k, frac): (usize, f64)) -> Vec2 {
         let n = self.len();
-        let (p0, v0) = self.states[k * n + i];
+        let p0 = self.positions[k * n + i];
         if k >= self.steps {
-            return p0 + v0 * (t - self.horizon()).max(0.0);
+            return p0 + self.velocity_on_grid(i, k) * (t - self.horizon()).max(0.0);
         }
         if frac == 0.0 {
             return p0;
         }
-        let (p1, _) = self.states[(k + 1) * n + i];
+        let p1 = self.positions[(k + 1) * n + i];
         p0 + (p1 - p0) * frac
     }
 
@@ -214,16 +237,22 @@ impl ObstacleTrajectory {
         ObstacleSnapshot {
             id: self.ids[i],
             pos: self.position_on_grid(i, t, grid),
-            vel: self.states[grid.0 * self.len() + i].1,
+            vel: self.velocity_on_grid(i, grid.0),
             radius: self.radii[i],
         }
+    }
+
+    /// Obstacle `i`'s velocity at grid index `k` (after that sub-step's events).
+    #[inline]
+    fn velocity_on_grid(&self, i: usize, k: usize) -> Vec2 {
+        self.velocities[self.velocity_at[k * self.len() + i] as usize]
     }
 
     /// State of every obstacle at grid index `k`.
     pub fn grid_states(&self, k: usize) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
         let n = self.len();
         let k = k.min(self.steps);
-        self.states[k * n..(k + 1) * n].iter().copied()
+        (0..n).map(move |i| (self.positions[k * n + i], self.velocity_on_grid(i, k)))
     }
 
     /// Number of grid intervals.
@@ -240,12 +269,12 @@ impl ObstacleTrajectory {
 /// Per obstacle, the grid indices where its displacement per sub-step leaves the one at its
 /// last bend by more than [`VERTEX_TOLERANCE_M`] on an axis (one pass over the grid, in the
 /// order the states are stored).
-fn vertices(states: &[(Vec2, Vec2)], n: usize, steps: usize) -> Vec<Vec<u32>> {
+fn vertices(positions: &[Vec2], n: usize, steps: usize) -> Vec<Vec<u32>> {
     let mut out = vec![Vec::new(); n];
     if steps == 0 {
         return out;
     }
-    let disp = |k: usize, i: usize| states[(k + 1) * n + i].0 - states[k * n + i].0;
+    let disp = |k: usize, i: usize| positions[(k + 1) * n + i] - positions[k * n + i];
     let mut anchors: Vec<Vec2> = (0..n).map(|i| disp(0, i)).collect();
     for k in 1..steps {
         for (i, (anchor, bends)) in anchors.iter_mut().zip(out.iter_mut()).enumerate() {
