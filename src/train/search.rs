@@ -70,12 +70,26 @@ fn ga_kb(opts: &TrainOptions, best: &Genome, summary: &TrainingSummary) -> Knowl
     searched_kb(opts, searched, Some(best), summary)
 }
 
+/// A string's bits, 64 to a word (its length is the training's, the same for all).
+fn packed(g: &Genome) -> Box<[u64]> {
+    g.bits
+        .chunks(64)
+        .map(|c| {
+            c.iter()
+                .enumerate()
+                .fold(0u64, |w, (k, &b)| w | (u64::from(b) << k))
+        })
+        .collect()
+}
+
 /// The GA's evaluations: each distinct string simulated once (exact duplicates, frequent
 /// once the population converges, are not even re-walked), with the runs counted.
 struct Memo<'a> {
     set: &'a TrainingSet,
     evaluator: Evaluator<'a>,
-    known: HashMap<Genome, Aggregate>,
+    /// Every string seen, packed ([`packed`]: 8 bits a byte where a `Genome` keeps one; a
+    /// long training meets hundreds of thousands of strings).
+    known: HashMap<Box<[u64]>, Aggregate>,
     /// Runs answered from `known`.
     reused: u64,
 }
@@ -100,20 +114,20 @@ impl<'a> Memo<'a> {
             let mut seen = std::collections::BTreeSet::new();
             population
                 .iter()
-                .filter(|g| !self.known.contains_key(*g) && seen.insert(*g))
+                .filter(|g| !self.known.contains_key(&packed(g)) && seen.insert(*g))
                 .collect()
         };
         let controllers: Vec<Controller> = fresh.iter().map(|g| decode(g).0).collect();
         let stats = self.evaluator.evaluate(&controllers);
         for (g, s) in fresh.iter().zip(&stats) {
-            self.known.insert((*g).clone(), Aggregate::of(self.set, s));
+            self.known.insert(packed(g), Aggregate::of(self.set, s));
         }
         let duplicates = (population.len() - fresh.len()) * self.set.scenarios.len();
         self.reused += duplicates as u64;
         population
             .iter()
             .map(|g| {
-                let a = self.known[g];
+                let a = self.known[&packed(g)];
                 (a.fitness, a)
             })
             .collect()
