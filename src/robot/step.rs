@@ -101,13 +101,20 @@ impl Timeline<'_> {
     /// Appends a segment of `duration` from `from` and returns where it ends.
     #[inline]
     fn push(&mut self, phase: Phase, duration: f64, from: Pose, accel: f64, rate: f64) -> Pose {
+        // Every segment's `dir0` is `unit(heading0_rad)`: a segment that starts on the last
+        // one's heading (after a straight one, the same bits) takes its direction as it is,
+        // without a sine and cosine.
+        let dir0 = match self.segments.last() {
+            Some(last) if last.heading0_rad.to_bits() == from.1.to_bits() => last.dir0,
+            _ => unit(from.1),
+        };
         let s = Segment {
             phase,
             t0: self.t,
             duration,
             p0: from.0,
             heading0_rad: from.1,
-            dir0: unit(from.1),
+            dir0,
             v0_mps: from.2,
             accel_mps2: accel,
             turn_rate_rps: rate,

@@ -38,16 +38,24 @@ pub fn select(
     for (i, o) in obstacles.iter().enumerate() {
         let rel = o.pos - pos;
         let gap = rel.norm() - o.radius - p.robot_radius_m;
-        if !trace && gap >= p.extended_radius_m {
-            continue;
+        if !trace {
+            // Unrecorded, only the critical obstacle counts: an obstacle that cannot be it
+            // (too far, no nearer than the best so far, or, below, not closing in) is left
+            // before its angle, the costly part (the same tests in a cheaper order).
+            if gap >= p.extended_radius_m || best.is_some_and(|(_, g)| !(gap < g)) {
+                continue;
+            }
         }
-        let axis_angle = controller_angle_deg(heading_rad, bearing(rel));
         // (v_O - v_R) . (p_R - p_O) > 0: the obstacle closes in on the robot.
         let closing = if rel.norm() > 0.0 {
             (o.vel - vel).dot(&(-rel)) / rel.norm()
         } else {
             0.0
         };
+        if !trace && closing <= 0.0 {
+            continue;
+        }
+        let axis_angle = controller_angle_deg(heading_rad, bearing(rel));
         let reason = if gap >= p.extended_radius_m {
             Some(RejectReason::TooFar)
         } else if axis_angle.abs() > p.cone_half_angle_deg {
