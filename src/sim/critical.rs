@@ -42,7 +42,7 @@ pub fn select(
             // Unrecorded, only the critical obstacle counts: an obstacle that cannot be it
             // (too far, no nearer than the best so far, or, below, not closing in) is left
             // before its angle, the costly part (the same tests in a cheaper order).
-            if gap >= p.extended_radius_m || best.is_some_and(|(_, g)| !(gap < g)) {
+            if gap >= p.extended_radius_m || !best.is_none_or(|(_, g)| gap < g) {
                 continue;
             }
         }

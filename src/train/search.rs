@@ -110,24 +110,26 @@ impl<'a> Memo<'a> {
         population: &[Genome],
         decode: &impl Fn(&Genome) -> (Controller, Memberships),
     ) -> Vec<(f64, Aggregate)> {
-        let fresh: Vec<&Genome> = {
+        // Each string packed once; the fresh ones (not known, first of their kind) in order.
+        let keys: Vec<Box<[u64]>> = population.iter().map(packed).collect();
+        let fresh: Vec<usize> = {
             let mut seen = std::collections::BTreeSet::new();
-            population
-                .iter()
-                .filter(|g| !self.known.contains_key(&packed(g)) && seen.insert(*g))
+            (0..population.len())
+                .filter(|&j| !self.known.contains_key(&keys[j]) && seen.insert(&keys[j]))
                 .collect()
         };
-        let controllers: Vec<Controller> = fresh.iter().map(|g| decode(g).0).collect();
+        let controllers: Vec<Controller> =
+            fresh.iter().map(|&j| decode(&population[j]).0).collect();
         let stats = self.evaluator.evaluate(&controllers);
-        for (g, s) in fresh.iter().zip(&stats) {
-            self.known.insert(packed(g), Aggregate::of(self.set, s));
+        for (&j, s) in fresh.iter().zip(&stats) {
+            self.known
+                .insert(keys[j].clone(), Aggregate::of(self.set, s));
         }
         let duplicates = (population.len() - fresh.len()) * self.set.scenarios.len();
         self.reused += duplicates as u64;
-        population
-            .iter()
-            .map(|g| {
-                let a = self.known[&packed(g)];
+        keys.iter()
+            .map(|k| {
+                let a = self.known[k];
                 (a.fitness, a)
             })
             .collect()
