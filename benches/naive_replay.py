@@ -6,8 +6,8 @@ recording's robot pose, obstacles, planner outputs and events under
 
     python3 benches/naive_replay.py OUT.rrd FILE.mcap...
 
-docs/PERFORMANCE.md times it against `navrec replay --save` on the same files
-(`farm-bench --vs`)."""
+benches/replay_vs_peer.py times it against `navrec replay --save` on the same files, in
+turn, in one run; docs/PERFORMANCE.md has the figures."""
 import json
 import sys
 
