@@ -101,7 +101,7 @@ def main():
       "0.05-0.2 m/s) the default behaviour A1 is among the fastest and never times out, against the "
       "paper's central finding. This study varies the world and tests each of the paper's claims "
       "with paired differences over the same test scenarios (first minus second; a failure counts "
-      "as the 324 s limit) and 95 % bootstrap intervals (10,000 resamples, seeded; SPEC 16). A claim "
+      "as the 324 s limit) and 95 % bootstrap intervals (10,000 resamples, seeded). A claim "
       "holds only where the interval excludes 0. Cells read `mean [interval] winner` (`?`: the "
       "interval contains 0). Each world's coverage (the obstacles' expected share of the field) is "
       "given at the N of the table.\n")

@@ -1,7 +1,8 @@
-//! An approach ready to run on many scenarios of a case N: its controller (built in, or from
-//! a knowledge base, loaded once) and the knowledge base's identity, fitness and the model
-//! options it was trained under (a run under other options is flagged, SPEC 9). What
-//! `record`, `golden` and the experiment run; a training builds its own candidates.
+//! An approach ready to run on many scenarios of a case N: its controller (built in, or
+//! from a knowledge base, loaded once) and the knowledge base's identity, fitness and the
+//! model options it was trained under (a run under other options is flagged: docs/MODEL.md,
+//! Revision 2). What `record`, `golden` and the experiment run; a training builds its own
+//! candidates.
 
 use std::path::Path;
 

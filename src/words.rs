@@ -118,7 +118,8 @@ pub fn robot_motion(c: &CollisionMsg) -> &'static str {
     }
 }
 
-/// `left` for a negative controller angle, `right` otherwise (SPEC 1).
+/// `left` for a negative controller angle, `right` otherwise (docs/MODEL.md, Units, frames
+/// and signs).
 pub fn side(angle_deg: f64) -> &'static str {
     if angle_deg < 0.0 {
         "left"

@@ -1,5 +1,6 @@
-//! Approach 6: the potential field method (paper section 3.6, SPEC 11): a parabolic-well
-//! attraction to the goal and a hyperbolic repulsion from the critical obstacle.
+//! Approach 6: the potential field method (paper section 3.6; docs/MODEL.md, Approaches): a
+//! parabolic-well attraction to the goal and a hyperbolic repulsion from the critical
+//! obstacle.
 
 use super::{Observation, PlannerOutput};
 use crate::control::trace::PotentialMsg;
@@ -23,7 +24,7 @@ pub struct PotentialField {
 }
 
 impl PotentialField {
-    /// The planner with the model's gains (SPEC 11): d0 = R_ext, the acceleration range of
+    /// The planner with the model's gains: d0 = R_ext, the acceleration range of
     /// the robot, deviations within the avoidance's largest correction.
     pub fn from_model(
         robot: &crate::params::RobotParams,

@@ -1,4 +1,5 @@
-//! The robot's physical parameters and limits (paper section 4, SPEC 3).
+//! The robot's physical parameters and limits (paper section 4; docs/MODEL.md, Robot and
+//! constraints).
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};

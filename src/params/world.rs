@@ -1,5 +1,5 @@
 //! The world the scenarios are drawn from: the random obstacle generator's parameters and
-//! their checks (SPEC 2).
+//! their checks (docs/MODEL.md, World).
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};

@@ -1,5 +1,5 @@
-//! The kinematic and dynamic constraint checks of a planned step (SPEC 4): value, limit,
-//! whether it holds.
+//! The kinematic and dynamic constraint checks of a planned step (docs/MODEL.md, Robot and
+//! constraints): value, limit, whether it holds.
 
 use std::borrow::Cow;
 

@@ -1,5 +1,6 @@
-//! The field check of a step (SPEC 4): the robot's clearance to the hypothetical field's
-//! walls over its motion, exact or, where only whether it holds is read, a bound.
+//! The field check of a step (docs/MODEL.md, Robot and constraints): the robot's clearance
+//! to the hypothetical field's walls over its motion, exact or, where only whether it holds
+//! is read, a bound.
 
 use super::{ConstraintCheck, Segment, StepPlan, FIELD_CHECK};
 use crate::math::Vec2;

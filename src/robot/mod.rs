@@ -1,6 +1,7 @@
-//! The car-like robot (SPEC 3-5): its state, the step model (alignment, deceleration, turn,
-//! acceleration, cruise, final approach) as exact piecewise motion segments, and the
-//! kinematic and dynamic constraint checks of every planned step.
+//! The car-like robot (docs/MODEL.md, Robot and constraints; One time step): its state, the
+//! step model (alignment, deceleration, turn, acceleration, cruise, final approach) as
+//! exact piecewise motion segments, and the kinematic and dynamic constraint checks of
+//! every planned step.
 
 mod checks;
 mod field;

@@ -1,6 +1,7 @@
-//! The step planner (SPEC 5): the exact segments of one time step for a new direction and
-//! acceleration (alignment aside), with the turn, the speed change, the cruise and the final
-//! approach that stops at G, and the checks of SPEC 4.
+//! The step planner (docs/MODEL.md, One time step): the exact segments of one time step for
+//! a new direction and acceleration (alignment aside), with the turn, the speed change, the
+//! cruise and the final approach that stops at G, and the constraint checks (docs/MODEL.md,
+//! Robot and constraints).
 
 use super::field::{push_field_check, FieldClearance};
 use super::{Checks, ConstraintCheck, Phase, RobotState, Segment, Segments, StepPlan};
@@ -18,7 +19,7 @@ pub struct StepRequest {
     pub stop_at: Option<Vec2>,
 }
 
-/// Builds the exact motion of one step (SPEC 5) and checks it against SPEC 4.
+/// Builds the exact motion of one step and checks it against the constraints.
 pub fn plan_step(
     state: &RobotState,
     req: &StepRequest,

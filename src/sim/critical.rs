@@ -1,5 +1,6 @@
-//! Critical-obstacle selection (paper section 2, SPEC 6): candidates inside the extended
-//! circle, within the cone about the main axis and closing in; the nearest one is critical.
+//! Critical-obstacle selection (paper section 2; docs/MODEL.md, Critical obstacle and
+//! collision avoidance): candidates inside the extended circle, within the cone about the
+//! main axis and closing in; the nearest one is critical.
 
 use crate::frame::{CandidateMsg, RejectReason};
 use crate::math::{bearing, controller_angle_deg, Vec2};

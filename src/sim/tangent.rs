@@ -1,8 +1,8 @@
-//! The paper's one correction, computed (avoidance `tangent`, SPEC 16; paper 2.3.2, Fig. 7):
-//! the planned direction alpha' is rotated to alpha'', the smallest rotation that makes the
-//! robot's path, relative to the critical obstacle, tangent to the obstacle's circle enlarged
-//! by the robot's radius and the margin, on the side that passes behind the obstacle's motion.
-//! No other direction is planned or tried.
+//! The paper's one correction, computed (avoidance `tangent`, docs/MODEL.md, Revision 3;
+//! paper 2.3.2, Fig. 7): the planned direction alpha' is rotated to alpha'', the smallest
+//! rotation that makes the robot's path, relative to the critical obstacle, tangent to the
+//! obstacle's circle enlarged by the robot's radius and the margin, on the side that passes
+//! behind the obstacle's motion. No other direction is planned or tried.
 //!
 //! The geometry is the relative-velocity principle on the straight part of the step: a plan
 //! brakes and arcs before it goes straight, so the tangent is taken from where the straight

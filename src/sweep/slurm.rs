@@ -36,7 +36,7 @@ pub enum Packing {
 
 /// Number of simulated runs of a point, a rough measure of its work: a training's
 /// population x generations x scenarios (or epochs x scenarios), plus the experiment's runs.
-/// The defaults are the paper's budgets (SPEC 9-11).
+/// The defaults are the paper's budgets (docs/TRAINING.md, What each method does).
 pub fn estimated_runs(job: Job, options: &std::collections::BTreeMap<String, OptValue>) -> f64 {
     let num = |k: &str, d: f64| -> f64 {
         match options.get(k) {

@@ -1,7 +1,7 @@
-//! Approach 5's 610-bit string (paper section 3.5, SPEC 10): 5 bits each for the input
-//! half base-widths V1 and V2, then 40 groups of 15 bits, one per rule (distance * 5 +
-//! angle) and output (deviation, then acceleration), holding 5 bits each for the linear
-//! consequent y = a d + b angle + c.
+//! Approach 5's 610-bit string (paper section 3.5; docs/TRAINING.md): 5 bits each for the
+//! input half base-widths V1 and V2, then 40 groups of 15 bits, one per rule (distance *
+//! 5 + angle) and output (deviation, then acceleration), holding 5 bits each for the
+//! linear consequent y = a d + b angle + c.
 //!
 //! Ranges (our choice; the paper gives none). A 5-bit field v = 0..31 decodes linearly onto
 //! its range, all zeros to the low end and all ones to the high end:

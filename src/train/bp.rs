@@ -1,7 +1,7 @@
-//! Approach 3 (paper section 3.3, SPEC 8): the manual FLC's four half base-widths V1, V2,
-//! W1, W2 tuned by batch gradient descent on the error of Eq. 13-18, with exact gradients
-//! by the chain rule through centre-of-sums defuzzification, min, and the membership
-//! functions (whose peaks move with their width around fixed anchors).
+//! Approach 3 (paper section 3.3; docs/TRAINING.md): the manual FLC's four half base-widths
+//! V1, V2, W1, W2 tuned by batch gradient descent on the error of Eq. 13-18, with exact
+//! gradients by the chain rule through centre-of-sums defuzzification, min, and the
+//! membership functions (whose peaks move with their width around fixed anchors).
 //!
 //! Each epoch re-simulates every training scenario with the current widths, collects the
 //! observations at which the planner answered, and takes one gradient step. The error of an

@@ -1,6 +1,6 @@
 //! Evaluating candidate planners on the training scenarios: the per-run statistics, the
-//! fitness of Eq. 20 (SPEC 9), the effective travel time used to pick the best epoch of
-//! Approach 3 (SPEC 8), and parallel evaluation with an ordered reduction.
+//! fitness of Eq. 20, the effective travel time used to pick the best epoch of Approach 3,
+//! and parallel evaluation with an ordered reduction (docs/TRAINING.md).
 //!
 //! Evaluation of many candidates (a GA population) goes through a per-scenario
 //! *decision tree*: a run is a deterministic function of the planner's outputs at the
@@ -23,7 +23,7 @@ use crate::world::{training_seed, ObstacleTrajectory, Scenario, MAX_TRAINING_SCE
 
 use super::{FitnessKind, TrainError, TrainingStats};
 
-/// Deviation normaliser of the errors, deg (SPEC 8: deviation / 90 deg).
+/// Deviation normaliser of the errors, deg (deviation / 90 deg).
 pub const DEVIATION_SCALE_DEG: f64 = 90.0;
 /// Eq. 20 penalty per step whose planned motion conflicts with the critical obstacle.
 pub const CONFLICT_PENALTY: f64 = 200.0;
@@ -31,7 +31,7 @@ pub const CONFLICT_PENALTY: f64 = 200.0;
 pub const INFEASIBLE_PENALTY: f64 = 2000.0;
 /// Revision 2's early-end penalty per step a run did not complete because it ended before
 /// G (collision or, for a run cut short, any end before the 20-step limit): the same as a
-/// conflicting step, so that crashing early is never cheaper than going on (SPEC 9).
+/// conflicting step, so that crashing early is never cheaper than going on.
 pub const EARLY_END_PENALTY: f64 = 200.0;
 /// Travel time added to the 20-step time limit for a failed run (collision or timeout) when
 /// mean training travel times are compared, s (our choice: 100 s, about a third of the
@@ -165,7 +165,7 @@ impl TrainingSet {
             .collect()
     }
 
-    /// The effective travel time of a run (SPEC 8): its travel time if it reached G, else
+    /// The effective travel time of a run: its travel time if it reached G, else
     /// the 20-step time limit plus [`FAILURE_PENALTY_S`].
     pub fn effective_time(&self, stats: &RunStats) -> f64 {
         if stats.reached {

@@ -1,6 +1,6 @@
-//! Approach 4's 60-bit string (paper section 3.4, SPEC 9): 20 rule-presence bits (rule
-//! index distance * 5 + angle, 1 = present), then 10 bits each for V1, V2, W1, W2 decoded
-//! linearly onto [0.5, 1.5] x their nominal values.
+//! Approach 4's 60-bit string (paper section 3.4; docs/TRAINING.md): 20 rule-presence bits
+//! (rule index distance * 5 + angle, 1 = present), then 10 bits each for V1, V2, W1, W2
+//! decoded linearly onto [0.5, 1.5] x their nominal values.
 
 use super::ga::Genome;
 use crate::control::{AccelAnchor, Controller, FlcParams, ManualFlc};
@@ -11,7 +11,7 @@ pub const RULE_BITS: usize = 20;
 pub const WIDTH_BITS: usize = 10;
 /// Length of the string.
 pub const FLC_BITS: usize = RULE_BITS + 4 * WIDTH_BITS;
-/// Range of every tuned width as a multiple of its nominal value (our choice; SPEC 9).
+/// Range of every tuned width as a multiple of its nominal value (our choice).
 pub const WIDTH_RANGE: (f64, f64) = (0.5, 1.5);
 
 /// The nominal widths in genome order V1, V2, W1, W2.

@@ -1,7 +1,8 @@
 //! Training the three learning approaches on the 100 training scenarios of a case (paper
-//! sections 3.3-3.5 and 4, SPEC 8-10): back-propagation of the FLC's widths (Approach 3),
-//! the 60-bit GA over the FLC's rules and widths (Approach 4) and the 610-bit GA over the
-//! ANFIS (Approach 5); the messages of the training recording; the knowledge-base file.
+//! sections 3.3-3.5 and 4; docs/TRAINING.md): back-propagation of the FLC's widths
+//! (Approach 3), the 60-bit GA over the FLC's rules and widths (Approach 4) and the 610-bit
+//! GA over the ANFIS (Approach 5); the messages of the training recording; the
+//! knowledge-base file.
 //!
 //! Training is deterministic for a seed whatever the number of threads: randomness comes
 //! only from ChaCha8 streams derived from the seed, fitness evaluation is parallel over

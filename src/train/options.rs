@@ -101,7 +101,7 @@ impl Search {
 }
 
 impl TrainOptions {
-    /// The paper's budgets for an approach (SPEC 8-10).
+    /// The paper's budgets for an approach (docs/TRAINING.md, What each method does).
     pub fn paper(approach: Approach, case: usize, seed: u64) -> Self {
         let ga = match approach {
             Approach::GaAnfis => GaParams {

@@ -1,5 +1,6 @@
-//! The world (SPEC 2): scenarios (seeded generation, JSON loading and validation) and the
-//! exact motion of the moving obstacles, which reflect off the walls and off each other.
+//! The world (docs/MODEL.md, World): scenarios (seeded generation, JSON loading and
+//! validation) and the exact motion of the moving obstacles, which reflect off the walls
+//! and off each other.
 
 mod trajectory;
 
@@ -63,7 +64,7 @@ pub struct Scenario {
     pub obstacles: Vec<Obstacle>,
 }
 
-/// Parameters of the random obstacle generator (our choice, SPEC 2), part of the model
+/// Parameters of the random obstacle generator (our choice), part of the model
 /// options ([`ModelParams::world`]).
 pub type GeneratorParams = crate::params::WorldParams;
 

@@ -1,7 +1,8 @@
-//! How the robot predicts an obstacle over a step (SPEC 6: straight at its sensed velocity,
-//! with or without reflections off the field walls) and the predicted clearance between a
-//! sampled robot motion and that prediction. The world layer, below the planners: the
-//! avoidance scheme (sim) and the velocity-obstacle planner (control) predict the same way.
+//! How the robot predicts an obstacle over a step (docs/MODEL.md, Critical obstacle and
+//! collision avoidance: straight at its sensed velocity, with or without reflections off
+//! the field walls) and the predicted clearance between a sampled robot motion and that
+//! prediction. The world layer, below the planners: the avoidance scheme (sim) and the
+//! velocity-obstacle planner (control) predict the same way.
 
 use crate::math::Vec2;
 use crate::params::{ModelParams, Prediction};

@@ -26,7 +26,7 @@ pub struct Row {
 }
 
 /// A point's paired comparison of two approaches at one N (from its report's
-/// `comparisons`, SPEC 16).
+/// `comparisons`).
 #[derive(Debug, Clone, Serialize)]
 pub struct CompRow {
     pub point: String,
