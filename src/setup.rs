@@ -54,8 +54,13 @@ pub struct LoadedKb {
 pub fn kb_mismatch(trained: &ModelParams, run: &ModelParams) -> Vec<String> {
     use crate::params::WorldParams;
     type Show = fn(&ModelParams) -> String;
-    let options: [(&str, Show); 7] = [
+    let options: [(&str, Show); 10] = [
         ("avoidance", |m| m.avoidance.to_string()),
+        ("conflict", |m| m.conflict.to_string()),
+        ("same-point-tolerance", |m| {
+            m.same_point_tolerance_s.to_string()
+        }),
+        ("distance-input", |m| m.distance_input.to_string()),
         ("prediction", |m| m.prediction.to_string()),
         ("contacts", |m| m.contacts.to_string()),
         ("obstacle-radius", |m| {

@@ -35,6 +35,15 @@ pub fn event_detail(e: &EventData) -> String {
             deviation_deg,
             blocked_by,
             field,
+        } if *max_correction_deg == 0.0 => format!(
+            "stationary: the planned direction {deviation_deg:.1} deg is blocked and no correction is tried (avoidance none); blocked by obstacles {blocked_by:?}{}",
+            if *field { " and the field boundary" } else { "" }
+        ),
+        EventData::StallNoFreeDirection {
+            max_correction_deg,
+            deviation_deg,
+            blocked_by,
+            field,
         } => format!(
             "stationary: no free direction within +-{max_correction_deg:.0} deg of the planned {deviation_deg:.1} deg; blocked by obstacles {blocked_by:?}{}",
             if *field { " and the field boundary" } else { "" }

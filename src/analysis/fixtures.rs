@@ -38,6 +38,7 @@ pub fn decision(step: u32) -> DecisionMsg {
             scheme: None,
             verified: Vec::new(),
             verify_conflicts: Vec::new(),
+            planned: None,
         },
         final_heading: 0.0,
         final_deviation_deg: 0.0,

@@ -23,6 +23,10 @@ pub fn json(path: &Path, r: &Recording) -> serde_json::Value {
         "prediction": c.model.prediction,
         "contacts": c.contacts,
         "accel_anchor": c.model.accel_anchor,
+        "accel_rules": c.model.accel_rules,
+        "conflict": c.model.conflict,
+        "same_point_tolerance_s": c.model.same_point_tolerance_s,
+        "distance_input": c.model.distance_input,
         "world": c.model.world,
         "kb_fitness": c.kb_fitness,
         "kb_mismatch": c.kb_mismatch,
@@ -35,6 +39,30 @@ pub fn json(path: &Path, r: &Recording) -> serde_json::Value {
 /// The recording `r` read from `path` as text: its configuration, outcome and events.
 pub fn render(path: &Path, r: &Recording) -> String {
     config_text(path, r) + &outcome_text(r)
+}
+
+/// The open rules (docs/MODEL.md, Open rules as options) that differ from their defaults,
+/// or None.
+fn open_rules_text(m: &crate::params::ModelParams) -> Option<String> {
+    use crate::params::{ConflictTest, DistanceInput};
+    let mut parts = Vec::new();
+    if !m.accel_rules.is_ours() {
+        let rows: Vec<String> = (0..4).map(|d| m.accel_rules.row_text(d)).collect();
+        parts.push(match m.accel_rules.preset_name() {
+            Some(p) => format!("acceleration rules {p}"),
+            None => format!("acceleration rules {}", rows.join(" / ")),
+        });
+    }
+    if m.conflict != ConflictTest::Clearance {
+        parts.push(format!(
+            "conflict {} (tolerance {} s)",
+            m.conflict, m.same_point_tolerance_s
+        ));
+    }
+    if m.distance_input != DistanceInput::Gap {
+        parts.push(format!("distance input {}", m.distance_input));
+    }
+    (!parts.is_empty()).then(|| parts.join(", "))
 }
 
 /// The file, the run's configuration, its world and knowledge base.
@@ -55,6 +83,9 @@ fn config_text(path: &Path, r: &Recording) -> String {
         c.format_version,
         c.navrec_version
     );
+    if let Some(open) = open_rules_text(&c.model) {
+        t += &format!("  open rules: {open}\n");
+    }
     let w = &c.model.world;
     t += &format!(
         "  world: obstacle radius {} m, speed {} m/s, gap {} m, endpoint clearance {} m{}\n",

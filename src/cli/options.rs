@@ -1,8 +1,9 @@
-//! The model options shared by `record`, `train` and `experiment` (SPEC 6, 7, 13; revision 2
-//! defaults), as clap types, and the knowledge-base check of a learned approach's options.
+//! The model options shared by `record`, `train` and `experiment` (docs/MODEL.md), as clap
+//! types, and the knowledge-base check of a learned approach's options.
 
 use crate::params::{
-    AccelAnchor, AvoidanceMode, ContactPolicy, ModelParams, Prediction, VoParams, WorldParams,
+    parse_accel_rules, AccelAnchor, AccelRules, AvoidanceMode, ConflictTest, ContactPolicy,
+    DistanceInput, ModelParams, Prediction, VoParams, WorldParams, SAME_POINT_TOLERANCE_S,
 };
 
 /// The collision-avoidance scheme.
@@ -19,6 +20,28 @@ pub enum AvoidanceArg {
     /// critical obstacle's enlarged circle, behind its motion, checked against every sensed
     /// obstacle; no other direction is tried (revision 3).
     Tangent,
+    /// No correction: a predicted conflict of the planned direction with any sensed
+    /// obstacle makes the robot wait for the step.
+    None,
+}
+
+/// What the avoidance calls a conflict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ConflictArg {
+    /// The circles closer than r_R + r_O + 0.05 m at the same time, over the whole step.
+    Clearance,
+    /// The paper's words: the centre paths cross at a point both reach within
+    /// --same-point-tolerance seconds.
+    SamePoint,
+}
+
+/// The planners' distance input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DistanceArg {
+    /// The surface gap between the robot's circle and the obstacle's.
+    Gap,
+    /// The distance between the centres (the paper's "Euclidian distance").
+    Centre,
 }
 
 /// How the avoidance predicts obstacles.
@@ -65,6 +88,20 @@ pub struct ModelArgs {
     /// base carries its own).
     #[arg(long, value_enum, default_value_t = AnchorArg::Top)]
     pub accel_anchor: AnchorArg,
+    /// The manual FLC's acceleration rule table: a preset (ours, max, deviation, cautious;
+    /// docs/MODEL.md) or a JSON file of the rows VN NR FR VF, e.g. {"VN": "H H H H H", ...}.
+    #[arg(long, value_name = "PRESET|FILE", default_value = "ours", value_parser = parse_accel_rules)]
+    pub accel_rules: AccelRules,
+    /// The avoidance's conflict test.
+    #[arg(long, value_enum, default_value_t = ConflictArg::Clearance)]
+    pub conflict: ConflictArg,
+    /// The same-point test's tolerance between the robot's and the obstacle's arrival at
+    /// the crossing, s.
+    #[arg(long, value_name = "S", default_value_t = SAME_POINT_TOLERANCE_S, value_parser = positive_f64)]
+    pub same_point_tolerance: f64,
+    /// The distance the planners get: the surface gap or the centre distance.
+    #[arg(long, value_enum, default_value_t = DistanceArg::Gap)]
+    pub distance_input: DistanceArg,
     /// Approach 7's sensing range in m (default: the extended circle R_ext, 3.2 m).
     #[arg(long, value_name = "M", value_parser = positive_f64)]
     pub vo_range: Option<f64>,
@@ -78,7 +115,7 @@ pub struct ModelArgs {
     pub world: WorldArgs,
 }
 
-/// The world options: the obstacle generator's parameters (SPEC 2, our choice).
+/// The world options: the obstacle generator's parameters (docs/MODEL.md, World).
 #[derive(Debug, Clone, clap::Args)]
 pub struct WorldArgs {
     /// Obstacle radius range MIN,MAX in m (uniform).
@@ -205,6 +242,17 @@ impl ModelArgs {
                 AvoidanceArg::Critical => AvoidanceMode::Critical,
                 AvoidanceArg::All => AvoidanceMode::All,
                 AvoidanceArg::Tangent => AvoidanceMode::Tangent,
+                AvoidanceArg::None => AvoidanceMode::NoCorrection,
+            },
+            accel_rules: self.accel_rules,
+            conflict: match self.conflict {
+                ConflictArg::Clearance => ConflictTest::Clearance,
+                ConflictArg::SamePoint => ConflictTest::SamePoint,
+            },
+            same_point_tolerance_s: self.same_point_tolerance,
+            distance_input: match self.distance_input {
+                DistanceArg::Gap => DistanceInput::Gap,
+                DistanceArg::Centre => DistanceInput::Centre,
             },
             prediction: match self.prediction {
                 PredictionArg::Walls => Prediction::Walls,
@@ -236,6 +284,17 @@ impl ModelArgs {
                 AvoidanceMode::Critical => AvoidanceArg::Critical,
                 AvoidanceMode::All => AvoidanceArg::All,
                 AvoidanceMode::Tangent => AvoidanceArg::Tangent,
+                AvoidanceMode::NoCorrection => AvoidanceArg::None,
+            },
+            accel_rules: m.accel_rules,
+            conflict: match m.conflict {
+                ConflictTest::Clearance => ConflictArg::Clearance,
+                ConflictTest::SamePoint => ConflictArg::SamePoint,
+            },
+            same_point_tolerance: m.same_point_tolerance_s,
+            distance_input: match m.distance_input {
+                DistanceInput::Gap => DistanceArg::Gap,
+                DistanceInput::Centre => DistanceArg::Centre,
             },
             prediction: match m.prediction {
                 Prediction::Walls => PredictionArg::Walls,

@@ -1,10 +1,11 @@
 //! Approach 2 (and the base of 3 and 4): the Mamdani FLC of the paper's section 3.2, built
-//! from four half base-widths and a rule-presence mask over Table 1 and the acceleration
-//! table of SPEC 7.
+//! from four half base-widths and a rule-presence mask over Table 1 and an acceleration
+//! table (docs/MODEL.md, The manual FLC).
 
 use serde::{Deserialize, Serialize};
 
 pub use crate::params::AccelAnchor;
+use crate::params::AccelRules;
 
 use super::{Observation, PlannerOutput};
 use crate::control::trace::{AreaCentre, FiredRuleMsg, MembershipsMsg, TermValue};
@@ -28,15 +29,11 @@ pub const DEVIATION_TABLE: [[usize; 5]; 4] = [
     [2, 2, 1, 2, 2], // VF: AH AH AL AH AH
 ];
 
-/// The acceleration table of SPEC 7 (the paper's was lost), indices into [`ACCEL_TERMS`].
-pub const ACCEL_TABLE: [[usize; 5]; 4] = [
-    [2, 2, 2, 2, 2], // VN: H H H H H
-    [2, 1, 0, 1, 2], // NR: H L VL L H
-    [3, 2, 1, 2, 3], // FR: VH H L H VH
-    [3, 3, 3, 3, 3], // VF: VH VH VH VH VH
-];
+/// The default acceleration table (docs/MODEL.md, The manual FLC: the paper's was lost),
+/// indices into [`ACCEL_TERMS`]; `--accel-rules` chooses another ([`AccelRules`]).
+pub const ACCEL_TABLE: [[usize; 5]; 4] = AccelRules::OURS.0;
 
-/// The four tuned half base-widths (SPEC 8) and the anchoring of the acceleration terms.
+/// The four tuned half base-widths (docs/TRAINING.md) and the anchoring of the acceleration terms.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct FlcParams {
     /// Distance half base-width V1, m (default: 0.7).
@@ -87,8 +84,18 @@ impl ManualFlc {
         Self::new(FlcParams::default(), [true; 20])
     }
 
-    /// An FLC with the given widths and rule mask.
+    /// An FLC with the given widths and rule mask, and the default acceleration table.
     pub fn new(params: FlcParams, present: [bool; 20]) -> Self {
+        Self::with_rules(params, present, &AccelRules::OURS)
+    }
+
+    /// The manual FLC under an acceleration rule table (`--accel-rules`).
+    pub fn manual_with(accel_rules: &AccelRules) -> Self {
+        Self::with_rules(FlcParams::default(), [true; 20], accel_rules)
+    }
+
+    /// An FLC with the given widths, rule mask and acceleration rule table.
+    pub fn with_rules(params: FlcParams, present: [bool; 20], accel_rules: &AccelRules) -> Self {
         let distance = Variable::input(
             "distance",
             &DISTANCE_TERMS,
@@ -127,7 +134,7 @@ impl ManualFlc {
                 if present[d * 5 + a] {
                     rules.push(Rule {
                         antecedents: [d, a],
-                        consequents: [DEVIATION_TABLE[d][a], ACCEL_TABLE[d][a]],
+                        consequents: [DEVIATION_TABLE[d][a], accel_rules.term(d, a)],
                     });
                 }
             }
@@ -304,6 +311,45 @@ mod tests {
         );
         let [_, acc] = old.infer(3.0, 0.0).outputs.expect("fires");
         assert!(acc > ACCEL_TOP_MPS2 + 0.01, "{acc}");
+    }
+
+    #[test]
+    fn the_acceleration_table_is_the_models() {
+        use crate::params::AccelRules;
+        // `max`: every fired rule says VH, so the output is a_max wherever a rule fires,
+        // where the default table slows down with an obstacle near and ahead.
+        let max = ManualFlc::manual_with(&AccelRules::preset("max").unwrap());
+        let ours = ManualFlc::manual_with(&AccelRules::OURS);
+        assert_eq!(ours, ManualFlc::manual());
+        for (d, angle) in [(0.0, 0.0), (0.9, 0.0), (1.5, 10.0), (0.3, -50.0)] {
+            let [dev_max, acc_max] = max.infer(d, angle).outputs.expect("fires");
+            let [dev_ours, _] = ours.infer(d, angle).outputs.expect("fires");
+            assert!(
+                (acc_max - ACCEL_TOP_MPS2).abs() < 1e-12,
+                "{d} {angle}: {acc_max}"
+            );
+            assert_eq!(
+                dev_max, dev_ours,
+                "the deviation rules are Table 1's either way"
+            );
+        }
+        let [_, slow] = ours.infer(0.8, 0.0).outputs.unwrap();
+        assert!(slow < 0.01, "NR & AH -> VL: {slow}");
+        // The labels name the table's consequents.
+        let out = max.plan(&crate::control::Observation {
+            distance_m: 0.8,
+            angle_deg: 0.0,
+            robot: crate::math::Vec2::new(5.0, 5.0),
+            goal: crate::math::Vec2::new(19.0, 19.0),
+            obstacle: crate::math::Vec2::new(5.6, 5.6),
+            obstacle_radius: 0.1,
+            robot_radius: 0.05,
+        });
+        assert!(
+            out.fired_rules.iter().all(|f| f.label.ends_with(",VH")),
+            "{:?}",
+            out.fired_rules
+        );
     }
 
     #[test]

@@ -140,7 +140,8 @@ impl std::str::FromStr for Approach {
 /// What a planner sees at a decision point with a critical obstacle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Observation {
-    /// Surface gap to the critical obstacle, m.
+    /// Distance to the critical obstacle, m: the surface gap, or the centre distance under
+    /// `ModelParams::distance_input`.
     pub distance_m: f64,
     /// Angle from the robot-goal line to the robot-obstacle line, deg (negative = left).
     pub angle_deg: f64,
@@ -199,7 +200,7 @@ impl Controller {
     ) -> Result<Controller, BuiltinError> {
         Ok(match approach {
             Approach::Default => Controller::Default,
-            Approach::Flc => Controller::Flc(Box::new(ManualFlc::manual())),
+            Approach::Flc => Controller::Flc(Box::new(ManualFlc::manual_with(&model.accel_rules))),
             Approach::PotentialField => {
                 Controller::PotentialField(PotentialField::from_model(robot, model))
             }

@@ -91,6 +91,23 @@ pub struct AvoidanceMsg {
     pub verified: Vec<u32>,
     #[serde(default)]
     pub verify_conflicts: Vec<u32>,
+    /// The planner's uncorrected step, whatever the scheme: its path length and every
+    /// sensed obstacle whose predicted path conflicts with it (missing in recordings made
+    /// before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planned: Option<PlannedStepMsg>,
+}
+
+/// The planner's uncorrected step as the avoidance predicted it: how far it goes and how
+/// many obstacles' predicted paths conflict with it (the paper's "number of critical
+/// obstacles in a particular time step", section 5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlannedStepMsg {
+    /// Path length of the step, m.
+    pub length_m: f64,
+    /// Every sensed obstacle in conflict with it under the model's conflict test.
+    pub conflicts: Vec<u32>,
 }
 
 /// A direction the avoidance scheme rejected.

@@ -1,14 +1,16 @@
-//! Robot and model parameters (SPEC sections 2-6), with the paper's values as defaults: the
+//! Robot and model parameters (docs/MODEL.md), with the paper's values as defaults: the
 //! robot's (`robot`), the model's here, with its closed choices (`modes`), the world's
 //! (`world`) and Approach 7's (`velocity_obstacle`).
 
 mod modes;
 mod robot;
+mod rules;
 mod velocity_obstacle;
 mod world;
 
 pub use modes::*;
 pub use robot::*;
+pub use rules::*;
 pub use velocity_obstacle::*;
 pub use world::*;
 
@@ -53,6 +55,23 @@ pub struct ModelParams {
     /// recordings, which lack the field, ran `bottom`).
     #[serde(default = "AccelAnchor::revision1")]
     pub accel_anchor: AccelAnchor,
+    /// The manual FLC's acceleration rule table (default: ours; left out of a recording,
+    /// and read back, when it is the default).
+    #[serde(default, skip_serializing_if = "AccelRules::is_ours")]
+    pub accel_rules: AccelRules,
+    /// What the avoidance calls a conflict (default: clearance; left out when default).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub conflict: ConflictTest,
+    /// The same-point test's tolerance between the two arrival times at the crossing, s
+    /// (default: 1; left out when default).
+    #[serde(
+        default = "default_same_point_tolerance",
+        skip_serializing_if = "is_default_same_point_tolerance"
+    )]
+    pub same_point_tolerance_s: f64,
+    /// The planners' distance input (default: the surface gap; left out when default).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub distance_input: DistanceInput,
     /// Heading change above which a step turns, in deg (default: 0.5).
     pub turn_threshold_deg: f64,
     /// Progress toward G below which a step counts toward a deadlock, in m (default: 0.05).
@@ -73,11 +92,26 @@ pub struct ModelParams {
     /// made before it existed, which read with its defaults).
     #[serde(default, skip_serializing_if = "learned_context")]
     pub velocity_obstacle: VoParams,
-    /// The world the scenarios are drawn from: the obstacle generator's parameters (SPEC 2;
+    /// The world the scenarios are drawn from: the obstacle generator's parameters (docs/MODEL.md, World;
     /// missing in recordings of formats 1 and 2 and in older knowledge bases, which were all
     /// made in the default world).
     #[serde(default, skip_serializing_if = "default_world_in_learned_context")]
     pub world: WorldParams,
+}
+
+/// The same-point test's default tolerance, s.
+pub const SAME_POINT_TOLERANCE_S: f64 = 1.0;
+
+fn default_same_point_tolerance() -> f64 {
+    SAME_POINT_TOLERANCE_S
+}
+
+fn is_default_same_point_tolerance(t: &f64) -> bool {
+    t.to_bits() == SAME_POINT_TOLERANCE_S.to_bits()
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
 }
 
 thread_local! {
@@ -126,6 +160,10 @@ impl Default for ModelParams {
             avoidance: AvoidanceMode::Single,
             prediction: Prediction::Walls,
             accel_anchor: AccelAnchor::Top,
+            accel_rules: AccelRules::OURS,
+            conflict: ConflictTest::Clearance,
+            same_point_tolerance_s: SAME_POINT_TOLERANCE_S,
+            distance_input: DistanceInput::Gap,
             turn_threshold_deg: 0.5,
             deadlock_progress_m: 0.05,
             deadlock_steps: 3,
@@ -161,7 +199,7 @@ impl ModelParams {
     }
 
     /// Extended-circle radius R_ext: distance covered in one step at maximum acceleration
-    /// from rest to cruise, a_max dT^2 / 4 = 3.2 m (SPEC 6).
+    /// from rest to cruise, a_max dT^2 / 4 = 3.2 m (paper section 2).
     pub fn extended_radius(&self, robot: &RobotParams) -> f64 {
         robot.cruise_speed(robot.accel_max_mps2) * robot.dt_secs
     }

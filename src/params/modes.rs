@@ -1,10 +1,11 @@
-//! The model's closed choices between the paper's revisions: the avoidance scheme, the
-//! prediction, the anchoring of the acceleration terms and the contact policy.
+//! The model's closed choices, where the paper leaves a rule open (docs/MODEL.md): the
+//! avoidance scheme, the conflict test, the prediction, the distance input of the planners,
+//! the acceleration rule table and the anchoring of its terms, and the contact policy.
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// The collision-avoidance scheme (SPEC 6).
+/// The collision-avoidance scheme (docs/MODEL.md, Critical obstacle and collision avoidance).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum AvoidanceMode {
@@ -17,21 +18,35 @@ pub enum AvoidanceMode {
     Critical,
     /// The smallest correction that clears every obstacle (revision 1's default).
     All,
-    /// The paper's one correction computed, not searched (revision 3, SPEC 16): the smallest
+    /// The paper's one correction computed, not searched (docs/MODEL.md, Revision 3): the smallest
     /// rotation that makes the robot's path tangent to the critical obstacle's predicted
     /// circle (enlarged by the robot's radius and the margin) on the side behind the
     /// obstacle's motion, checked against every sensed obstacle; a conflict stops the robot.
     Tangent,
+    /// No correction: the planned direction is kept, and a predicted conflict with any
+    /// sensed obstacle (or an infeasible plan) makes the robot wait for the step.
+    #[serde(rename = "none")]
+    NoCorrection,
 }
 
 impl AvoidanceMode {
     /// Every value, in the order of the CLI's choices.
-    pub const ALL: [AvoidanceMode; 4] = [
+    pub const ALL: [AvoidanceMode; 5] = [
         AvoidanceMode::Single,
         AvoidanceMode::Critical,
         AvoidanceMode::All,
         AvoidanceMode::Tangent,
+        AvoidanceMode::NoCorrection,
     ];
+
+    /// Whether the chosen direction is then checked against every sensed obstacle, a
+    /// remaining conflict stopping the robot for the step (the paper's schemes).
+    pub fn verifies_everyone(self) -> bool {
+        matches!(
+            self,
+            AvoidanceMode::Single | AvoidanceMode::Tangent | AvoidanceMode::NoCorrection
+        )
+    }
 
     /// The recorded name.
     pub fn name(self) -> &'static str {
@@ -40,6 +55,7 @@ impl AvoidanceMode {
             AvoidanceMode::Critical => "critical",
             AvoidanceMode::All => "all",
             AvoidanceMode::Tangent => "tangent",
+            AvoidanceMode::NoCorrection => "none",
         }
     }
 }
@@ -50,7 +66,8 @@ impl std::fmt::Display for AvoidanceMode {
     }
 }
 
-/// How the avoidance predicts an obstacle's motion over the step (SPEC 6).
+/// How the avoidance predicts an obstacle's motion over the step (docs/MODEL.md, Critical obstacle and
+/// collision avoidance).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Prediction {
@@ -82,7 +99,7 @@ impl std::fmt::Display for Prediction {
     }
 }
 
-/// Where the acceleration terms are anchored when W2 changes (SPEC 7).
+/// Where the acceleration terms are anchored when W2 changes (docs/MODEL.md, The manual FLC).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum AccelAnchor {
@@ -111,7 +128,7 @@ impl std::fmt::Display for AccelAnchor {
     }
 }
 
-/// Which contacts between robot and obstacles end a run (SPEC 13).
+/// Which contacts between robot and obstacles end a run (docs/MODEL.md, Contacts).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum ContactPolicy {
@@ -130,5 +147,64 @@ impl std::fmt::Display for ContactPolicy {
             ContactPolicy::All => "all",
             ContactPolicy::Paper => "paper",
         })
+    }
+}
+
+/// What the avoidance calls a conflict between the robot's planned step and an obstacle's
+/// predicted motion (docs/MODEL.md, Critical obstacle and collision avoidance).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ConflictTest {
+    /// The two circles come closer than r_R + r_O + the avoidance margin at the same time,
+    /// anywhere over the step (default).
+    #[default]
+    Clearance,
+    /// The paper's words (2.3.2): the robot's and the obstacle's centre paths cross at a
+    /// point C that both reach within `same_point_tolerance_s` of each other.
+    SamePoint,
+}
+
+impl ConflictTest {
+    /// The recorded name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ConflictTest::Clearance => "clearance",
+            ConflictTest::SamePoint => "same-point",
+        }
+    }
+}
+
+impl std::fmt::Display for ConflictTest {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The distance the planners get as their input (docs/MODEL.md, Critical obstacle and
+/// collision avoidance).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum DistanceInput {
+    /// The surface gap between the robot's circle and the obstacle's (default).
+    #[default]
+    Gap,
+    /// The distance between the centres (the paper's "Euclidian distance between the robot
+    /// and the most critical-obstacle", 3.2).
+    Centre,
+}
+
+impl DistanceInput {
+    /// The recorded name.
+    pub fn name(self) -> &'static str {
+        match self {
+            DistanceInput::Gap => "gap",
+            DistanceInput::Centre => "centre",
+        }
+    }
+}
+
+impl std::fmt::Display for DistanceInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }

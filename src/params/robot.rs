@@ -4,7 +4,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// Physical robot parameters and limits (paper section 4, SPEC 3).
+/// Physical robot parameters and limits (paper section 4; docs/MODEL.md, Robot and constraints).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobotParams {

@@ -1,4 +1,4 @@
-//! The collision-avoidance scheme (paper section 2.3.2, SPEC 6): the predicted conflicts of a
+//! The collision-avoidance scheme (paper section 2.3.2; docs/MODEL.md): the predicted conflicts of a
 //! planned step and the search for the smallest free correction. The ground-truth check of
 //! the executed motion is in [`super::contact`].
 
@@ -8,10 +8,11 @@ use smallvec::SmallVec;
 
 use crate::frame::{AvoidanceMsg, BlockedDirection};
 use crate::math::Vec2;
-use crate::params::ModelParams;
+use crate::params::{ConflictTest, ModelParams};
 use crate::robot::{Samples, StepPlan};
 pub use crate::world::predict::{
-    clearance_lower_bound, predicted_clearance, predicted_within, Predictor, BOUND_SLACK_M,
+    clearance_lower_bound, predicted_clearance, predicted_within, same_point_conflict, Predictor,
+    BOUND_SLACK_M,
 };
 use crate::world::ObstacleSnapshot;
 
@@ -49,6 +50,17 @@ pub fn conflicts_of(
     model: &ModelParams,
     need_min: bool,
 ) -> (Conflicts, f64) {
+    if model.conflict == ConflictTest::SamePoint {
+        return same_point_conflicts(
+            plan,
+            start,
+            snapshot,
+            checked,
+            robot_radius,
+            model,
+            need_min,
+        );
+    }
     let mut check = ConflictCheck {
         plan,
         start,
@@ -68,6 +80,55 @@ pub fn conflicts_of(
     } else {
         (check.conflicts(checked), f64::INFINITY)
     }
+}
+
+/// [`conflicts_of`] under the paper's same-point test: the conflicts are the obstacles whose
+/// predicted path crosses the robot's at a point both reach within the model's tolerance;
+/// the smallest clearance (recorded, and the tie-break between two free sides) is the
+/// clearance test's.
+fn same_point_conflicts(
+    plan: &StepPlan,
+    start: Vec2,
+    snapshot: &[ObstacleSnapshot],
+    checked: &[usize],
+    robot_radius: f64,
+    model: &ModelParams,
+    need_min: bool,
+) -> (Conflicts, f64) {
+    let clearance_model = ModelParams {
+        conflict: ConflictTest::Clearance,
+        ..model.clone()
+    };
+    let min_clear = if need_min {
+        conflicts_of(
+            plan,
+            start,
+            snapshot,
+            checked,
+            robot_radius,
+            &clearance_model,
+            true,
+        )
+        .1
+    } else {
+        f64::INFINITY
+    };
+    let pred = Predictor::new(model, plan.t0);
+    let samples = plan.samples(model.prediction_sample_secs);
+    let conflicts = checked
+        .iter()
+        .copied()
+        .filter(|&i| {
+            same_point_conflict(
+                &pred,
+                &samples,
+                &snapshot[i],
+                robot_radius,
+                model.same_point_tolerance_s,
+            )
+        })
+        .collect();
+    (conflicts, min_clear)
 }
 
 /// One direction's plan checked against the sensed obstacles, with the proofs of clearance

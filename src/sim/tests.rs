@@ -180,6 +180,117 @@ fn recording_off_gives_the_same_outcome() {
 }
 
 #[test]
+fn recording_off_gives_the_same_outcome_under_every_open_rule() {
+    use crate::params::{AccelRules, ConflictTest, DistanceInput, ACCEL_PRESETS};
+    let rules: Vec<AccelRules> = ACCEL_PRESETS.iter().map(|p| p.1).collect();
+    for seed in 0..4 {
+        let sc = Scenario::generate(16, seed, &ModelParams::default()).unwrap();
+        for conflict in [ConflictTest::Clearance, ConflictTest::SamePoint] {
+            for distance_input in [DistanceInput::Gap, DistanceInput::Centre] {
+                let accel_rules = rules[seed as usize % rules.len()];
+                let model = ModelParams {
+                    conflict,
+                    distance_input,
+                    accel_rules,
+                    ..ModelParams::default()
+                };
+                let controller =
+                    Controller::builtin(Approach::Flc, &RobotParams::default(), &model).unwrap();
+                let mut s = RunSetup::new(Approach::Flc, controller, sc.clone());
+                s.cpu_timing = false;
+                s.model = model;
+                let mut a = Vec::new();
+                let ra = run(&s, None, &mut a, RunMode::Recorded).unwrap();
+                let rb = run(&s, None, &mut crate::frame::NullSink, RunMode::Unrecorded).unwrap();
+                assert_eq!(ra, rb, "{conflict} {distance_input} seed {seed}");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_planned_step_is_recorded_with_every_conflict_of_the_uncorrected_direction() {
+    // Under `single` the avoidance's own conflicts are the critical obstacle's only; the
+    // recorded planned step lists every sensed obstacle's, so it holds those and more.
+    let (mut more, mut decisions) = (0, 0);
+    for seed in 0..6 {
+        let sc = Scenario::generate(16, seed, &ModelParams::default()).unwrap();
+        let mut frames = Vec::new();
+        run(
+            &setup(Approach::Default, sc),
+            None,
+            &mut frames,
+            RunMode::Recorded,
+        )
+        .unwrap();
+        for f in &frames {
+            let Frame::Decision(d) = f else { continue };
+            decisions += 1;
+            let p = d.avoidance.planned.as_ref().expect("recorded");
+            // At most a full step at a_max plus the braking distance of a final approach.
+            assert!(
+                p.length_m >= 0.0 && p.length_m <= 3.6 + 1e-9,
+                "{}",
+                p.length_m
+            );
+            for c in &d.avoidance.conflicts {
+                assert!(
+                    p.conflicts.contains(c),
+                    "step {}: {c} not in {:?}",
+                    d.step,
+                    p.conflicts
+                );
+            }
+            more += usize::from(p.conflicts.len() > d.avoidance.conflicts.len());
+        }
+    }
+    assert!(decisions > 30 && more > 0, "{more} of {decisions}");
+}
+
+#[test]
+fn no_correction_waits_where_single_corrects() {
+    use crate::params::AvoidanceMode;
+    // Find a recorded step where `single` applied a correction: under `none` the same
+    // scenario's first such step is a wait instead.
+    for seed in 0..20 {
+        let sc = Scenario::generate(16, seed, &ModelParams::default()).unwrap();
+        let mut frames = Vec::new();
+        run(
+            &setup(Approach::Default, sc.clone()),
+            None,
+            &mut frames,
+            RunMode::Recorded,
+        )
+        .unwrap();
+        let first = frames.iter().find_map(|f| match f {
+            Frame::Decision(d) if d.avoidance.correction_applied => Some(d.step),
+            _ => None,
+        });
+        let Some(step) = first else { continue };
+        let mut s = setup(Approach::Default, sc);
+        s.model.avoidance = AvoidanceMode::NoCorrection;
+        let mut frames = Vec::new();
+        run(&s, None, &mut frames, RunMode::Recorded).unwrap();
+        let d = frames
+            .iter()
+            .find_map(|f| match f {
+                Frame::Decision(d) if d.step == step => Some(d),
+                _ => None,
+            })
+            .expect("the same step");
+        assert!(!d.avoidance.correction_applied);
+        assert_eq!(
+            d.kind,
+            crate::frame::StepKind::StallNoFreeDirection,
+            "seed {seed}"
+        );
+        assert!(!d.avoidance.conflicts.is_empty());
+        return;
+    }
+    panic!("no corrected step in 20 scenarios");
+}
+
+#[test]
 fn no_undetected_collision_on_many_scenarios() {
     // Brute-force check at 10 ms of every recorded path against every obstacle.
     let m = ModelParams::default();

@@ -92,7 +92,7 @@ pub struct TrainingParams {
     pub model: ModelParams,
 }
 
-/// The GA's objective (SPEC 9).
+/// The GA's objective (docs/TRAINING.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default, Hash)]
 #[serde(rename_all = "kebab-case")]
 pub enum FitnessKind {

@@ -51,6 +51,12 @@ pub enum TrainError {
     BadProbability { what: &'static str, value: f64 },
     #[error("{what} is only for ga-flc and ga-anfis: nn-flc's back-propagation starts at the manual FLC")]
     NotForBackPropagation { what: &'static str },
+    #[error(
+        "training a Mamdani FLC (nn-flc, ga-flc, or a start at the manual FLC) under another \
+         acceleration rule table than the default is not supported: a knowledge base's rule \
+         labels name the default table's consequents"
+    )]
+    AccelRulesNotTrained,
     #[error("CMA-ES's initial step size {value} must be in (0, 1] (a fraction of each range)")]
     BadSigma { value: f64 },
     #[error("learning rate {value} must be a positive finite number")]

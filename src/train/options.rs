@@ -199,6 +199,11 @@ impl TrainOptions {
                 return Err(TrainError::BadSigma { value: s });
             }
         }
+        let mamdani =
+            matches!(self.approach, Approach::NnFlc | Approach::GaFlc) || self.init == Init::Manual;
+        if mamdani && !self.model.accel_rules.is_ours() {
+            return Err(TrainError::AccelRulesNotTrained);
+        }
         if self.scenarios == 0 {
             return Err(TrainError::ZeroBudget {
                 what: "training scenarios",

@@ -262,6 +262,75 @@ pub fn first_conflict(
     found
 }
 
+/// The paper's conflict (section 2.3.2: "both the robot and the obstacle have reached the
+/// same point (C) at the same instant of time"), within a tolerance: the robot's centre path
+/// (its samples, linear in between) and the obstacle's predicted centre path (straight
+/// pieces between wall bounces, over the same span) cross at a point C that the two reach
+/// less than `tolerance_s` apart. An obstacle that stands still is at its point at every
+/// instant: the robot's path conflicts with it when it comes within `r_R + r_O` of it.
+/// Parallel paths never cross. A robot that stands still (one sample) conflicts when the
+/// obstacle's path crosses within `r_R + r_O` of it.
+pub fn same_point_conflict(
+    pred: &Predictor,
+    samples: &[(f64, Vec2)],
+    o: &ObstacleSnapshot,
+    robot_radius: f64,
+    tolerance_s: f64,
+) -> bool {
+    let reach = robot_radius + o.radius;
+    let t_end = samples.last().map(|s| s.0).unwrap_or(pred.t0);
+    if o.vel.norm_squared() == 0.0 {
+        let d_sq = match samples {
+            [only] => (only.1 - o.pos).norm_squared(),
+            _ => samples
+                .windows(2)
+                .map(|w| min_distance_sq_linear(w[0].1, w[1].1, o.pos, o.pos))
+                .fold(f64::INFINITY, f64::min),
+        };
+        return d_sq < reach * reach;
+    }
+    let mut pieces = Pieces::new();
+    pred.pieces(o, t_end, &mut pieces);
+    // The obstacle's path as (t_a, a, t_b, b) spans over the step.
+    let spans: smallvec::SmallVec<[(f64, Vec2, f64, Vec2); 8]> = pieces
+        .iter()
+        .enumerate()
+        .map(|(k, q)| {
+            let tb = pieces.get(k + 1).map_or(t_end, |n| n.t);
+            (q.t, q.p, tb, q.p + q.v * (tb - q.t))
+        })
+        .filter(|s| s.2 > s.0)
+        .collect();
+    if let [only] = samples {
+        return spans
+            .iter()
+            .any(|&(_, a, _, b)| min_distance_sq_linear(only.1, only.1, a, b) < reach * reach);
+    }
+    samples.windows(2).any(|w| {
+        let ((ta, pa), (tb, pb)) = (w[0], w[1]);
+        spans.iter().any(|&(sa, a, sb, b)| {
+            crossing(pa, pb, a, b).is_some_and(|(s, u)| {
+                let t_robot = ta + s * (tb - ta);
+                let t_obstacle = sa + u * (sb - sa);
+                (t_robot - t_obstacle).abs() < tolerance_s
+            })
+        })
+    })
+}
+
+/// Where segment `p0 p1` crosses segment `q0 q1`: the fractions (s, u) along each, or None
+/// when they do not cross or are parallel.
+fn crossing(p0: Vec2, p1: Vec2, q0: Vec2, q1: Vec2) -> Option<(f64, f64)> {
+    let (r, d) = (p1 - p0, q1 - q0);
+    let denom = r.perp(&d);
+    if denom.abs() < 1e-15 {
+        return None;
+    }
+    let w = q0 - p0;
+    let (s, u) = (w.perp(&d) / denom, w.perp(&r) / denom);
+    ((0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&u)).then_some((s, u))
+}
+
 /// Squared `math::min_distance_linear` (the minimum of the square roots is the square root
 /// of the minimum, bit for bit, so callers take one root at the end).
 pub(crate) fn min_distance_sq_linear(a0: Vec2, a1: Vec2, b0: Vec2, b1: Vec2) -> f64 {
@@ -291,3 +360,91 @@ pub fn clearance_lower_bound(
 
 /// Slack on the lower bounds for round-off, m (positions are O(10) m, errors O(1e-14)).
 pub const BOUND_SLACK_M: f64 = 1e-9;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn crossing_obstacle(vx: f64, vy: f64) -> ObstacleSnapshot {
+        ObstacleSnapshot {
+            id: 0,
+            pos: Vec2::new(5.0, 3.0),
+            vel: Vec2::new(vx, vy),
+            radius: 0.3,
+        }
+    }
+
+    /// The robot along y = 5 from x = 3 at 0.2 m/s for 16 s, sampled every 0.25 s.
+    fn robot_line() -> Vec<(f64, Vec2)> {
+        (0..=64)
+            .map(|k| {
+                let t = k as f64 * 0.25;
+                (t, Vec2::new(3.0 + 0.2 * t, 5.0))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn same_point_needs_the_same_point_at_nearly_the_same_instant() {
+        let pred = Predictor {
+            t0: 0.0,
+            field: None,
+        };
+        let samples = robot_line();
+        // The robot is at (5, 5) at t = 10 s; an obstacle from (5, 3) up at 0.2 m/s is
+        // there at t = 10 s too: a conflict at any tolerance.
+        let o = crossing_obstacle(0.0, 0.2);
+        assert!(same_point_conflict(&pred, &samples, &o, 0.05, 0.1));
+        // At 0.25 m/s it is there at t = 8 s: 2 s apart.
+        let o = crossing_obstacle(0.0, 0.25);
+        assert!(!same_point_conflict(&pred, &samples, &o, 0.05, 1.0));
+        assert!(same_point_conflict(&pred, &samples, &o, 0.05, 2.5));
+        // Whereas the clearance test sees it: the circles come within 0.35 m.
+        assert!(predicted_clearance(&pred, &samples, &o, 0.05) < 0.05);
+        // Moving along beside the robot's path, never crossing it: no conflict.
+        let o = crossing_obstacle(0.2, 0.0);
+        assert!(!same_point_conflict(&pred, &samples, &o, 0.05, 100.0));
+    }
+
+    #[test]
+    fn a_standing_obstacle_conflicts_where_the_path_comes_within_both_radii() {
+        let pred = Predictor {
+            t0: 0.0,
+            field: None,
+        };
+        let samples = robot_line();
+        let mut o = crossing_obstacle(0.0, 0.0);
+        o.pos = Vec2::new(6.0, 5.3);
+        assert!(same_point_conflict(&pred, &samples, &o, 0.05, 1.0));
+        o.pos = Vec2::new(6.0, 5.4);
+        assert!(!same_point_conflict(&pred, &samples, &o, 0.05, 1.0));
+    }
+
+    #[test]
+    fn same_point_follows_the_predicted_wall_bounce() {
+        // Towards the wall at y = 0 (radius 0.3: it bounces at y = 0.3 at t = 1 s), then
+        // back up through the robot's path y = 1.3 at t = 6 s; the robot is at x = 4.2 then.
+        let samples: Vec<(f64, Vec2)> = (0..=64)
+            .map(|k| {
+                let t = k as f64 * 0.25;
+                (t, Vec2::new(3.0 + 0.2 * t, 1.3))
+            })
+            .collect();
+        let o = ObstacleSnapshot {
+            id: 0,
+            pos: Vec2::new(4.2, 0.5),
+            vel: Vec2::new(0.0, -0.2),
+            radius: 0.3,
+        };
+        let walls = Predictor {
+            t0: 0.0,
+            field: Some(20.0),
+        };
+        let straight = Predictor {
+            t0: 0.0,
+            field: None,
+        };
+        assert!(same_point_conflict(&walls, &samples, &o, 0.05, 0.5));
+        assert!(!same_point_conflict(&straight, &samples, &o, 0.05, 0.5));
+    }
+}

@@ -34,6 +34,83 @@ fn comparisons_markdown(r: &Report, n: usize) -> String {
     s
 }
 
+/// The paper's mechanism for Approach 1's slowness, measured (empty without runs).
+fn mechanism_markdown(r: &Report) -> String {
+    use crate::experiment::report::mechanism::LENGTH_BINS_M;
+    let m = &r.mechanism;
+    if m.cells.is_empty() {
+        return String::new();
+    }
+    let bins: Vec<String> = (0..=LENGTH_BINS_M.len())
+        .map(|i| {
+            match (
+                i.checked_sub(1).map(|k| LENGTH_BINS_M[k]),
+                LENGTH_BINS_M.get(i),
+            ) {
+                (None, Some(hi)) => format!("< {hi} m"),
+                (Some(lo), Some(hi)) => format!("{lo}-{hi} m"),
+                (Some(lo), None) => format!(">= {lo} m"),
+                (None, None) => String::new(),
+            }
+        })
+        .collect();
+    let mut s = format!(
+        "## Longer steps, more conflicts, consecutive waits?\n\nThe paper explains Approach 1's slowness by its steps (section 5: at maximum acceleration it \"will reach its hypothetical boundary in every time step\", faces \"a number of critical obstacles in a particular time step\" and \"may not be able to find collision-free path in a number of consecutive time steps\"). Per decision: the planned (uncorrected) step's length and the number of sensed obstacles whose predicted path conflicts with it; the share of decisions with a conflict by step length; waits (stationary steps) per run and the longest run of consecutive waits.\n\n| N | approach | runs | step m | conflicting obstacles | conflict share {} | waits/run | longest wait run (mean / max) | runs with >= 3 in a row |\n|---|---|---|---|---|---|---|---|---|\n",
+        bins.join(" / ")
+    );
+    for c in &m.cells {
+        let share: Vec<String> = c
+            .by_length
+            .iter()
+            .map(|b| match b.conflict_share {
+                Some(x) => format!("{:.0} % ({})", 100.0 * x, b.decisions),
+                None => "-".into(),
+            })
+            .collect();
+        s += &format!(
+            "| {} | {} | {} | {} | {} | {} | {:.2} | {:.2} / {} | {} |\n",
+            c.obstacles,
+            approach_label(c.approach),
+            c.runs,
+            c.mean_planned_length_m
+                .map_or("-".into(), |x| format!("{x:.2}")),
+            c.mean_planned_conflicts
+                .map_or("-".into(), |x| format!("{x:.2}")),
+            share.join(" / "),
+            c.mean_waits,
+            c.mean_longest_wait_run,
+            c.max_longest_wait_run,
+            c.runs_with_3_consecutive_waits
+        );
+    }
+    if !m.comparisons.is_empty() {
+        s += &format!(
+            "\nPaired differences per run over the same test scenarios (first minus second; waits and wait runs in steps, the step in m, conflicting obstacles per step), 95 % bootstrap intervals ({} resamples); a difference holds only where the interval excludes 0:\n\n| N | comparison | metric | scenarios | mean | 95 % interval | verdict |\n|---|---|---|---|---|---|---|\n",
+            stats::RESAMPLES
+        );
+        for w in &m.comparisons {
+            let i = &w.interval;
+            let verdict = match i.verdict {
+                stats::Verdict::FirstFaster => format!("A{} lower", w.first_number),
+                stats::Verdict::SecondFaster => format!("A{} lower", w.second_number),
+                stats::Verdict::CannotTell => "cannot tell".to_string(),
+            };
+            s += &format!(
+                "| {} | A{} - A{} | {} | {} | {:+.2} | [{:+.2}, {:+.2}] | {verdict} |\n",
+                w.obstacles,
+                w.first_number,
+                w.second_number,
+                w.metric.replace('_', " "),
+                i.n,
+                i.mean_s,
+                i.lo_s,
+                i.hi_s
+            );
+        }
+    }
+    s + "\n"
+}
+
 /// The Markdown report, with the plots `plots` (PNG file names) shown.
 pub fn markdown(r: &Report, plots: &[String]) -> String {
     let mut s = intro(r);
@@ -56,6 +133,7 @@ pub fn markdown(r: &Report, plots: &[String]) -> String {
             s += &format!("![{p}]({p})\n\n");
         }
     }
+    s += &mechanism_markdown(r);
     s += &training_table(r);
     if !r.interesting.is_empty() {
         s += "## Runs worth a look\n\n";

@@ -139,6 +139,8 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
         })
         .collect();
     let comparisons = stats::comparisons(&paired);
+    let per_run: Vec<_> = recs.iter().map(super::mechanism::run_mechanism).collect();
+    let mechanism = super::mechanism::mechanism(&per_run);
     let report = Report {
         dir: dir.to_path_buf(),
         format_version: first.config.format_version,
@@ -150,6 +152,7 @@ pub fn build(dir: &Path) -> anyhow::Result<(Report, Vec<Recording>)> {
         warnings,
         interesting,
         comparisons,
+        mechanism,
         training,
         trainings,
     };
@@ -273,7 +276,7 @@ fn missing_runs(dir: &Path, warnings: &mut Vec<String>) -> Vec<String> {
 }
 
 /// The run under the `all` contact policy: a `paper` recording is the same run as under
-/// `all` up to its first contact (SPEC 13), so the first ignored contact, if any, is where
+/// `all` up to its first contact (docs/MODEL.md, Contacts), so the first ignored contact, if any, is where
 /// the `all` run ends in a collision (from behind or on a stationary robot). A recording made
 /// under `all` is its own view. Returns (outcome, failure kind).
 pub fn all_contacts_view(r: &Recording, failure: Option<Failure>) -> (Outcome, Option<Failure>) {

@@ -5,6 +5,7 @@
 //! CSV, plots), which depend on the model and never the reverse.
 
 mod build;
+pub mod mechanism;
 pub mod paper;
 mod read;
 pub mod stats;
@@ -81,7 +82,7 @@ pub struct RunRow {
     pub ignored_contacts: u32,
     pub path_length_m: f64,
     /// The run under the `all` contact policy, derived exactly from a `paper` recording (the
-    /// same run cut at its first contact, SPEC 13): its outcome and failure kind.
+    /// same run cut at its first contact, docs/MODEL.md, Contacts): its outcome and failure kind.
     pub all_outcome: Outcome,
     #[serde(serialize_with = "failure_name")]
     pub all_failure: Option<Failure>,
@@ -158,8 +159,11 @@ pub struct Report {
     pub warnings: Vec<String>,
     pub interesting: Vec<Interesting>,
     /// Paired differences between approaches over the same test scenarios, with 95 %
-    /// bootstrap intervals (SPEC 16, `experiment::stats`).
+    /// bootstrap intervals (`experiment::stats`).
     pub comparisons: Vec<stats::Comparison>,
+    /// The paper's explanation of Approach 1's slowness, measured: step lengths,
+    /// conflicting obstacles per step and consecutive waits (`mechanism`).
+    pub mechanism: mechanism::Mechanism,
     /// "Did training help?" on the training scenarios themselves.
     pub training: Vec<TrainingRow>,
     /// The training recordings found for these runs (read once; the plots' training curves

@@ -1,6 +1,6 @@
-//! Paired comparisons between approaches (SPEC 16): the mean of the paired differences of
-//! travel time over the same test scenarios (a failure counted at the time limit, the paper's
-//! view) with a 95 % percentile bootstrap interval over scenarios (seeded, 10,000
+//! Paired comparisons between approaches (docs/MODEL.md, Revision 3): the mean of the paired
+//! differences of travel time over the same test scenarios (a failure counted at the time
+//! limit, the paper's view) with a 95 % percentile bootstrap interval over scenarios (seeded, 10,000
 //! resamples). "X is faster than Y" holds only where the interval excludes 0.
 
 use rand::{Rng, SeedableRng};

@@ -7,7 +7,7 @@ use std::borrow::Cow;
 
 use smallvec::SmallVec;
 
-use crate::frame::{AvoidanceMsg, BlockedDirection};
+use crate::frame::{AvoidanceMsg, BlockedDirection, PlannedStepMsg};
 use crate::math::apply_deviation;
 use crate::params::AvoidanceMode;
 use crate::robot::StepPlan;
@@ -45,9 +45,10 @@ impl Sim<'_> {
         let everyone: Indices = (0..sensed.snapshot.len()).collect();
         let checked: Indices = match scheme {
             AvoidanceMode::All => everyone.clone(),
-            AvoidanceMode::Critical | AvoidanceMode::Single | AvoidanceMode::Tangent => {
-                sensed.selection.critical.into_iter().collect()
-            }
+            AvoidanceMode::Critical
+            | AvoidanceMode::Single
+            | AvoidanceMode::Tangent
+            | AvoidanceMode::NoCorrection => sensed.selection.critical.into_iter().collect(),
         };
         let mut msg = AvoidanceMsg {
             checked: self.ids(sensed, &checked),
@@ -61,6 +62,9 @@ impl Sim<'_> {
             scheme: Some(scheme),
             verified: Vec::new(),
             verify_conflicts: Vec::new(),
+            planned: self
+                .record
+                .then(|| self.planned_step(sensed, base, &everyone)),
         };
         if !base.kinematically_feasible() {
             return Avoided {
@@ -77,9 +81,9 @@ impl Sim<'_> {
             .is_some_and(|c| conflicts0.contains(&c));
         msg.conflicts = self.ids(sensed, &conflicts0);
         msg.conflict_found = !conflicts0.is_empty();
-        if matches!(scheme, AvoidanceMode::Single | AvoidanceMode::Tangent) {
-            // The paper's one correction, checked against every sensed obstacle: a conflict
-            // that remains stops the robot for the step (SPEC 6).
+        if scheme.verifies_everyone() {
+            // The paper's one correction (or none), checked against every sensed obstacle:
+            // a conflict that remains stops the robot for the step.
             msg.verified = self.ids(sensed, &everyone);
             choice = self.verify_choice(sensed, choice, &everyone, &mut msg);
         }
@@ -96,6 +100,37 @@ impl Sim<'_> {
             choice,
             msg,
             conflict_with_critical,
+        }
+    }
+
+    /// The predicted conflicts of `plan` with the sensed obstacles `of` and the smallest
+    /// clearance among them (exact only with `need_min`: [`avoid::conflicts_of`]).
+    #[inline]
+    fn conflicts(
+        &self,
+        sensed: &Sensed,
+        plan: &StepPlan,
+        of: &[usize],
+        need_min: bool,
+    ) -> (Conflicts, f64) {
+        avoid::conflicts_of(
+            plan,
+            sensed.state.pos,
+            &sensed.snapshot,
+            of,
+            self.setup.robot.radius_m,
+            &self.setup.model,
+            need_min,
+        )
+    }
+
+    /// The uncorrected step's length and its conflicts with every sensed obstacle (only
+    /// ever recorded: it decides nothing).
+    fn planned_step(&self, sensed: &Sensed, base: &StepPlan, everyone: &[usize]) -> PlannedStepMsg {
+        let (conflicts, _) = self.conflicts(sensed, base, everyone, false);
+        PlannedStepMsg {
+            length_m: base.length(),
+            conflicts: self.ids(sensed, &conflicts),
         }
     }
 
@@ -131,6 +166,8 @@ impl Sim<'_> {
         };
         if self.setup.model.avoidance == AvoidanceMode::Tangent {
             self.tangent(sensed, planned.heading_rad, base, checked, plan_for, msg)
+        } else if self.setup.model.avoidance == AvoidanceMode::NoCorrection {
+            self.uncorrected(sensed, base, checked, msg)
         } else {
             avoid::search(
                 plan_for,
@@ -156,15 +193,7 @@ impl Sim<'_> {
         msg: &mut AvoidanceMsg,
     ) -> Option<Choice<'p>> {
         let mut c = choice?;
-        let (left, min_clear) = avoid::conflicts_of(
-            &c.plan,
-            sensed.state.pos,
-            &sensed.snapshot,
-            everyone,
-            self.setup.robot.radius_m,
-            &self.setup.model,
-            self.record,
-        );
+        let (left, min_clear) = self.conflicts(sensed, &c.plan, everyone, self.record);
         c.min_clearance = min_clear;
         if left.is_empty() {
             return Some(c);
@@ -181,7 +210,36 @@ impl Sim<'_> {
         None
     }
 
-    /// Avoidance `tangent` (SPEC 16, `sim::tangent`): the uncorrected direction if it clears
+    /// Avoidance `none`: the planned direction as it is, if it clears the critical obstacle,
+    /// keeps the robot in the field and is feasible; else no direction (the robot waits).
+    fn uncorrected<'p>(
+        &self,
+        sensed: &Sensed,
+        base: &'p StepPlan,
+        checked: &[usize],
+        msg: &mut AvoidanceMsg,
+    ) -> (Option<Choice<'p>>, Conflicts) {
+        let (conflicts0, clear0) = self.conflicts(sensed, base, checked, self.record);
+        if conflicts0.is_empty() && base.inside_field() {
+            let choice = Choice {
+                correction_deg: 0.0,
+                plan: Cow::Borrowed(base),
+                min_clearance: clear0,
+            };
+            return (Some(choice), conflicts0);
+        }
+        if self.record {
+            msg.blocked.push(BlockedDirection {
+                correction_deg: 0.0,
+                obstacles: self.ids(sensed, &conflicts0),
+                field: !base.inside_field(),
+                infeasible: false,
+            });
+        }
+        (None, conflicts0)
+    }
+
+    /// Avoidance `tangent` (docs/MODEL.md, Revision 3; `sim::tangent`): the uncorrected direction if it clears
     /// the critical obstacle, else the one computed correction; no other direction is
     /// planned. Returns the choice (None: the correction does not exist, leaves the field or
     /// is infeasible) and the uncorrected direction's conflicts with the critical obstacle.
@@ -194,19 +252,7 @@ impl Sim<'_> {
         plan_for: impl Fn(f64) -> Cow<'p, StepPlan>,
         msg: &mut AvoidanceMsg,
     ) -> (Option<Choice<'p>>, Conflicts) {
-        let (robot, model) = (&self.setup.robot, &self.setup.model);
-        let pos = sensed.state.pos;
-        let conflicts = |plan: &StepPlan| {
-            avoid::conflicts_of(
-                plan,
-                pos,
-                &sensed.snapshot,
-                checked,
-                robot.radius_m,
-                model,
-                self.record,
-            )
-        };
+        let conflicts = |plan: &StepPlan| self.conflicts(sensed, plan, checked, self.record);
         let (conflicts0, clear0) = conflicts(base);
         let ok = |p: &StepPlan| p.inside_field() && p.kinematically_feasible();
         if conflicts0.is_empty() {

@@ -3,6 +3,7 @@
 
 use crate::control::Observation;
 use crate::math::{bearing, controller_angle_deg, unit};
+use crate::params::DistanceInput;
 use crate::robot::RobotState;
 use crate::sim::critical::{self, Selection};
 use crate::sim::Sim;
@@ -49,10 +50,15 @@ impl Sim<'_> {
         );
         let goal_bearing = bearing(self.goal - state.pos);
         let robot_radius = self.setup.robot.radius_m;
+        let distance_input = self.setup.model.distance_input;
         let observation = selection.critical.map(|i| {
             let o = &snapshot[i];
+            let centres = (o.pos - state.pos).norm();
             Observation {
-                distance_m: (o.pos - state.pos).norm() - o.radius - robot_radius,
+                distance_m: match distance_input {
+                    DistanceInput::Gap => centres - o.radius - robot_radius,
+                    DistanceInput::Centre => centres,
+                },
                 angle_deg: controller_angle_deg(goal_bearing, bearing(o.pos - state.pos)),
                 robot: state.pos,
                 goal: self.goal,

@@ -52,7 +52,7 @@ pub struct KnowledgeBase {
     pub result: TrainingSummary,
 }
 
-/// Half base-widths; the peaks follow from them (SPEC 7-8): distance peaks 0.1 + i V1 m,
+/// Half base-widths; the peaks follow from them (docs/MODEL.md, The manual FLC; docs/TRAINING.md): distance peaks 0.1 + i V1 m,
 /// angle peaks (j - 2) V2 deg, deviation centres (m - 2) W1 deg, acceleration centres
 /// 0.005 + m W2 m/s^2.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
