@@ -578,3 +578,38 @@ fn experiment_refuses_bad_case_approach_and_budget_values() {
         assert!(!out.exists(), "{args:?} created the output directory");
     }
 }
+
+/// The paired bootstrap's interval is the 2.5 % and 97.5 % points of its resampled means
+/// (issue 37): of fifty zeros and fifty ones, every resample's mean is a Binomial(100, 1/2)
+/// count over 100, whose 2.5 % and 97.5 % points (the smallest k with P(X <= k) at least
+/// the share) are 0.40 and 0.60 (the 5 % and 95 % points are 0.42 and 0.58). With 100,000
+/// resamples each point is more than six standard errors from the next value.
+#[test]
+fn the_bootstrap_interval_is_the_2_5_and_97_5_percent_points_of_a_known_distribution() {
+    use navrec::experiment::report::stats::paired_bootstrap;
+    let n = 100;
+    // P(X = k) for X ~ Binomial(100, 1/2), then the point of each share.
+    let mut pmf = vec![0.5f64.powi(n as i32)];
+    for k in 0..n {
+        pmf.push(pmf[k] * (n - k) as f64 / (k + 1) as f64);
+    }
+    let point = |share: f64| {
+        let mut cdf = 0.0;
+        (0..=n)
+            .find(|&k| {
+                cdf += pmf[k];
+                cdf >= share
+            })
+            .unwrap() as f64
+            / n as f64
+    };
+    let (lo, hi) = (point(0.025), point(0.975));
+    assert_eq!((lo, hi), (0.40, 0.60));
+    assert_eq!((point(0.05), point(0.95)), (0.42, 0.58));
+    let diffs: Vec<f64> = (0..n).map(|i| (i % 2) as f64).collect();
+    for seed in [1, 2, 3] {
+        let i = paired_bootstrap(&diffs, 100_000, seed).unwrap();
+        assert_eq!(i.mean_s, 0.5);
+        assert_eq!((i.lo_s, i.hi_s), (lo, hi), "seed {seed}");
+    }
+}
