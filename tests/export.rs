@@ -7,7 +7,9 @@ use common::*;
 
 use std::path::{Path, PathBuf};
 
-use navrec::frame::StepKind;
+use navrec::experiment::report::run_row;
+use navrec::export::tables::options;
+use navrec::frame::{Outcome, StepKind};
 use navrec::record::Recording;
 use serde_json::{json, Value};
 
@@ -76,15 +78,33 @@ fn expected(recs: &[Recording]) -> [Vec<Value>; 4] {
     for r in recs {
         let run = r.path.display().to_string();
         let (c, s) = (&r.config, &r.summary);
+        // The report's reading of the run (failure kinds, the `all` contacts view).
+        let row = serde_json::to_value(run_row(r, c.model.time_limit(&c.robot))).unwrap();
+        let time_limit_s = c.model.time_limit(&c.robot);
+        let with_failures = if s.outcome == Outcome::Reached {
+            s.travel_time_s
+        } else {
+            time_limit_s
+        };
         runs.push(json!({
-            "run": run, "approach": c.approach, "approach_number": c.approach_number,
-            "obstacles": c.obstacles, "seed": c.seed, "kb_id": c.kb_id,
-            "avoidance": name(&c.avoidance), "contacts": name(&c.contacts),
-            "outcome": name(&s.outcome), "travel_time_s": s.travel_time_s, "steps": s.steps,
+            "run": run, "file": r.path.file_name().unwrap().to_string_lossy(),
+            "approach": c.approach, "approach_number": c.approach_number,
+            "obstacles": c.obstacles, "seed": c.seed, "kb_id": c.kb_id, "kb_fitness": c.kb_fitness,
+            "avoidance": name(&c.avoidance), "prediction": name(&c.prediction),
+            "contacts": name(&c.contacts), "options": options(c), "cpu_timing": c.cpu_timing,
+            "outcome": name(&s.outcome), "failure": row["failure"],
+            "travel_time_s": s.travel_time_s, "time_with_failures_s": with_failures,
+            "time_limit_s": time_limit_s, "steps": s.steps,
             "decisions": r.decisions.len(), "stalls": s.stalls, "deadlocks": s.deadlocks,
-            "collisions": s.collisions, "path_length_m": s.path_length_m,
+            "collisions": s.collisions, "ignored_contacts": s.ignored_contacts,
+            "collision_obstacle": s.collision.as_ref().map(|x| x.obstacle),
+            "unforeseen_bounce": s.collision.as_ref().is_some_and(|x| x.unforeseen_bounce),
+            "all_contacts_outcome": row["all_outcome"],
+            "all_contacts_time_with_failures_s": row["all_time_with_failures_s"],
+            "path_length_m": s.path_length_m, "final_x_m": s.final_x, "final_y_m": s.final_y,
+            "distance_to_goal_m": s.distance_to_goal_m,
             "cpu_time_mean_ns": s.cpu_time_ns_mean, "cpu_time_max_ns": s.cpu_time_ns_max,
-            "time_limit_s": c.model.time_limit(&c.robot),
+            "format_version": c.format_version, "navrec_version": c.navrec_version,
         }));
         for d in &r.decisions {
             let stall = matches!(
@@ -93,10 +113,14 @@ fn expected(recs: &[Recording]) -> [Vec<Value>; 4] {
             );
             decisions.push(json!({
                 "run": run, "step": d.step, "t_s": d.t, "x_m": d.x, "y_m": d.y,
-                "heading_rad": d.heading, "critical_obstacle": d.critical,
+                "heading_rad": d.heading, "goal_bearing_rad": d.goal_bearing,
+                "distance_to_goal_m": d.distance_to_goal_m, "critical_obstacle": d.critical,
                 "distance_m": d.inputs.map(|i| i.distance_m), "angle_deg": d.inputs.map(|i| i.angle_deg),
                 "planner_deviation_deg": d.outputs.deviation_deg, "planner_accel_mps2": d.outputs.accel,
-                "deviation_deg": d.final_deviation_deg, "accel_mps2": d.final_accel,
+                "correction_deg": d.avoidance.correction_deg,
+                "correction_applied": d.avoidance.correction_applied,
+                "deviation_deg": d.final_deviation_deg, "final_heading_rad": d.final_heading,
+                "accel_mps2": d.final_accel,
                 "source": d.source.name(), "fired_rules": d.fired_rules.len(), "stall": stall,
                 "step_kind": name(&d.kind), "cpu_time_ns": d.cpu_time_ns,
             }));
@@ -112,7 +136,7 @@ fn expected(recs: &[Recording]) -> [Vec<Value>; 4] {
         for e in &r.events {
             events.push(json!({
                 "run": run, "step": e.step, "t_s": e.t, "kind": e.kind.name(),
-                "obstacle": e.obstacle, "sentence": e.detail,
+                "x_m": e.x, "y_m": e.y, "obstacle": e.obstacle, "sentence": e.detail,
             }));
         }
     }
@@ -121,11 +145,20 @@ fn expected(recs: &[Recording]) -> [Vec<Value>; 4] {
 
 const TABLES: [&str; 4] = ["runs", "decisions", "constraints", "events"];
 
-/// Every expected field of every row equals the one read back (numbers as f64, exactly).
+/// Every column of every row read back equals the recording's (numbers as f64, exactly):
+/// the rows have exactly the expected columns, so none goes unchecked.
 fn assert_rows(table: &str, got: &Value, want: &[Value]) {
     let rows = got[table]["rows"].as_array().expect("rows");
     assert_eq!(rows.len(), want.len(), "{table}: row count");
+    let columns: Vec<&String> = got[table]["types"].as_object().unwrap().keys().collect();
     for (i, (g, w)) in rows.iter().zip(want).enumerate() {
+        let keys = |v: &Value| -> Vec<String> {
+            let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
+            k.sort();
+            k
+        };
+        assert_eq!(keys(g), keys(w), "{table} row {i}: the columns");
+        assert_eq!(columns.len(), keys(w).len(), "{table}: the columns");
         for (k, v) in w.as_object().unwrap() {
             let same = match (&g[k], v) {
                 (Value::Number(a), Value::Number(b)) => a.as_f64() == b.as_f64(),
