@@ -202,6 +202,35 @@ fn role(d: &DecisionMsg, id: u32) -> &'static str {
     }
 }
 
+/// The colour a user sees, by name.
+fn colour_name(c: &Value) -> &'static str {
+    let (r, g, b) = (num(&c["r"]), num(&c["g"]), num(&c["b"]));
+    if (r - g).abs() < 0.05 && (g - b).abs() < 0.05 {
+        "grey"
+    } else if r > 0.8 && g < 0.3 && b < 0.3 {
+        "red"
+    } else if r > 0.8 && (0.4..0.8).contains(&g) && b < 0.3 {
+        "orange"
+    } else {
+        "another colour"
+    }
+}
+
+/// An obstacle's cylinder and arrow are coloured by its role (docs/FOXGLOVE.md): red
+/// critical, orange conflicting, grey other.
+fn assert_role_colour(e: &Value, role: &str, at: &str) {
+    let want = match role {
+        "critical" => "red",
+        "conflicting" => "orange",
+        _ => "grey",
+    };
+    let cylinder = &e["cylinders"][0]["color"];
+    assert_eq!(colour_name(cylinder), want, "{at}: {role} {cylinder}");
+    for a in e["arrows"].as_array().unwrap() {
+        assert_eq!(colour_name(&a["color"]), want, "{at}: {role} arrow");
+    }
+}
+
 fn metadata<'a>(e: &'a Value, key: &str) -> Option<&'a str> {
     e["metadata"]
         .as_array()?
@@ -222,6 +251,7 @@ fn state_at(rec: &Recording, log_time: u64) -> &RobotStateMsg {
 fn scene_entities_are_stable_and_show_the_state_of_their_log_time() {
     let d = tmpdir();
     let mut corrected = 0;
+    let mut roles: BTreeMap<&str, usize> = BTreeMap::new();
     for p in recordings(d.path()) {
         let rec = Recording::read(&p).unwrap();
         let fox = Fox::read(&p);
@@ -292,6 +322,7 @@ fn scene_entities_are_stable_and_show_the_state_of_their_log_time() {
                     let c = &e["cylinders"][0]["pose"]["position"];
                     assert!((num(&c["x"]) - o.x).abs() < TOL && (num(&c["y"]) - o.y).abs() < TOL);
                     assert_eq!(metadata(e, "role"), Some("other"));
+                    assert_role_colour(e, "other", &at);
                 }
                 assert!(!entities.contains_key("sensing") && !entities.contains_key("plan"));
                 continue;
@@ -332,7 +363,10 @@ fn scene_entities_are_stable_and_show_the_state_of_their_log_time() {
                     o.id
                 );
                 assert!((num(&c["size"]["x"]) - 2.0 * o.radius).abs() < TOL, "{at}");
-                assert_eq!(metadata(e, "role"), Some(role(dec, o.id)), "{at}: {}", o.id);
+                let r = role(dec, o.id);
+                assert_eq!(metadata(e, "role"), Some(r), "{at}: {}", o.id);
+                assert_role_colour(e, r, &at);
+                *roles.entry(r).or_insert(0) += 1;
                 let arrow = &e["arrows"][0];
                 assert!(
                     (wrap_pi(yaw(&arrow["pose"]["orientation"]) - o.vy.atan2(o.vx))).abs() < 1e-4
@@ -355,6 +389,8 @@ fn scene_entities_are_stable_and_show_the_state_of_their_log_time() {
         }
     }
     assert!(corrected >= 5, "{corrected} corrected steps shown");
+    // Every role is shown, so each colour was checked.
+    assert_eq!(roles.len(), 3, "{roles:?}");
 }
 
 #[test]
