@@ -328,6 +328,74 @@ fn diff_json_matches_its_schema() {
     assert!(errors.is_empty(), "{errors:?}");
 }
 
+/// `diff --json` names each topic's first differing message by its index on the topic and
+/// its time (issue 37): one message of every topic but the config and the summary altered at
+/// a known index, every other message the same.
+#[test]
+fn diff_json_gives_each_topics_first_differing_message_at_its_index() {
+    let dir = tempfile::tempdir().unwrap();
+    // A run with eight events.
+    let frames = frames_of(&setup(Approach::Flc, 16, 3));
+    let mut edited = frames.clone();
+    let count = |topic: &str| frames.iter().filter(|f| f.topic() == topic).count();
+    let events = count(navrec::frame::topics::EVENTS);
+    assert!(events >= 4, "{events} events");
+    // (topic, index of the altered message, its time)
+    let mut altered: Vec<(&str, usize, f64)> = Vec::new();
+    let mut seen: std::collections::BTreeMap<&str, usize> = Default::default();
+    for f in edited.iter_mut() {
+        let topic = f.topic();
+        let i = *seen.entry(topic).and_modify(|n| *n += 1).or_insert(0);
+        let t = match f {
+            Frame::Obstacles(m) if i == 3 => {
+                m.obstacles[0].x += 0.001;
+                m.t
+            }
+            Frame::RobotState(m) if i == 5 => {
+                m.x += 0.001;
+                m.t
+            }
+            Frame::Decision(m) if i == 2 => {
+                m.outputs.accel += 0.001;
+                m.t
+            }
+            Frame::Constraints(m) if i == 4 => {
+                m.checks[0].value += 0.001;
+                m.t
+            }
+            Frame::Event(m) if i == 2 => {
+                m.detail.push_str(" (edited)");
+                m.t
+            }
+            _ => continue,
+        };
+        altered.push((topic, i, t));
+    }
+    assert_eq!(altered.len(), 5, "{altered:?}");
+    let (a, b) = (p(dir.path(), "a.mcap"), p(dir.path(), "b.mcap"));
+    write(&a, &frames);
+    write(&b, &edited);
+    let (_, v, err) = diff_json(&a, &b, &[]);
+    let v = v.unwrap_or_else(|| panic!("{err}"));
+    let topics = v["topics"].as_array().unwrap();
+    assert_eq!(topics.len(), 7);
+    for t in topics {
+        let name = t["topic"].as_str().unwrap();
+        assert_eq!(t["count_a"], count(name), "{name}");
+        match altered.iter().find(|x| x.0 == name) {
+            Some(&(_, index, time)) => {
+                assert_eq!(t["differing"], 1, "{name}: {t}");
+                assert_eq!(t["first"]["index"], index, "{name}: {t}");
+                assert_eq!(t["first"]["t"].as_f64(), Some(time), "{name}: {t}");
+            }
+            None => {
+                assert_eq!(t["differing"], 0, "{name}: {t}");
+                assert!(t["first"].is_null(), "{name}: {t}");
+            }
+        }
+    }
+}
+
 /// The checks of a turning step and of a straight one (a turn adds the curvature and turn
 /// speed checks), from one run of the default behaviour.
 fn turning_and_straight_checks() -> (Vec<Frame>, u32, Vec<navrec::robot::ConstraintCheck>) {
