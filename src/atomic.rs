@@ -213,7 +213,9 @@ impl TempFile {
     pub fn create(&self) -> Result<File, WriteError> {
         let e = |e| WriteError::new(&self.dest, e);
         match self.target {
-            Target::Replace => File::create(&self.tmp).map_err(|e| WriteError::new(&self.tmp, e)),
+            // Created with the registry locked: Ctrl-C's removal comes before or never.
+            Target::Replace => crate::interrupt::with_temps(|_| File::create(&self.tmp))
+                .map_err(|e| WriteError::new(&self.tmp, e)),
             Target::Stream => std::fs::OpenOptions::new()
                 .write(true)
                 .open(&self.dest)
@@ -230,9 +232,12 @@ impl TempFile {
             return Ok(self.dest.clone());
         }
         sync_file(&self.tmp)?;
-        std::fs::rename(&self.tmp, &self.dest).map_err(|e| WriteError::new(&self.dest, e))?;
-        self.done = true;
-        crate::interrupt::unregister_temp(&self.tmp);
+        crate::interrupt::with_temps(|temps| {
+            std::fs::rename(&self.tmp, &self.dest).map_err(|e| WriteError::new(&self.dest, e))?;
+            self.done = true;
+            temps.remove(&self.tmp);
+            Ok::<_, WriteError>(())
+        })?;
         sync_dir(&dir_of(&self.dest))?;
         Ok(self.dest.clone())
     }
@@ -255,8 +260,10 @@ fn stdout_file() -> std::io::Result<File> {
 impl Drop for TempFile {
     fn drop(&mut self) {
         if !self.done && self.target == Target::Replace {
-            let _ = std::fs::remove_file(&self.tmp);
-            crate::interrupt::unregister_temp(&self.tmp);
+            crate::interrupt::with_temps(|temps| {
+                let _ = std::fs::remove_file(&self.tmp);
+                temps.remove(&self.tmp);
+            });
         }
     }
 }

@@ -76,7 +76,9 @@ impl Manifest {
     fn stage(&self, dir: &Path) -> anyhow::Result<TempFile> {
         let t = TempFile::new(&dir.join(MANIFEST))?;
         let text = serde_json::to_string_pretty(self)? + "\n";
-        std::fs::write(t.path(), text)
+        use std::io::Write;
+        t.create()?
+            .write_all(text.as_bytes())
             .with_context(|| format!("cannot write {}", t.path().display()))?;
         Ok(t)
     }

@@ -2,6 +2,13 @@
 //! [`Scope`]: the first Ctrl-C inside one sets the stop flag, which they check between
 //! iterations and runs; a second Ctrl-C, or one outside any scope, removes every temporary
 //! output file still open (see [`crate::atomic`]) and exits with 130.
+//!
+//! The handler runs on its own thread while the work goes on, so the removal and the work's
+//! file operations exclude each other: the registry of temporary files is locked while a
+//! temporary file is registered, created, committed or removed ([`with_temps`]), and the
+//! handler keeps it locked from the removal until the process has ended. A temporary file is
+//! then either created before the removal (and removed) or never; a thread that would end the
+//! process its own way first ([`settle`]) waits for the exit with 130.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -41,19 +48,36 @@ fn on_ctrl_c() {
         eprintln!("\ninterrupted: finishing the current step (Ctrl-C again to quit at once)");
         return;
     }
-    remove_temps();
+    quit();
+}
+
+/// Removes every registered temporary file and exits with 130, the registry locked until
+/// the process has ended (the lock is never released: `exit` runs no destructor), so that no
+/// temporary file is registered, created or committed after the removal.
+fn quit() -> ! {
+    let temps = lock_temps();
+    for t in temps.iter() {
+        let _ = std::fs::remove_file(t);
+    }
     std::process::exit(EXIT_INTERRUPTED);
 }
 
-/// Removes every registered temporary file.
-fn remove_temps() {
-    let temps = match TEMPS.lock() {
-        Ok(t) => t.clone(),
-        Err(p) => p.into_inner().clone(),
-    };
-    for t in temps {
-        let _ = std::fs::remove_file(t);
-    }
+fn lock_temps() -> std::sync::MutexGuard<'static, BTreeSet<PathBuf>> {
+    TEMPS.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// Runs `f` (an operation on a temporary file: creating, renaming or removing it) with the
+/// registry of temporary files locked, so that Ctrl-C's removal never falls inside it; after
+/// a Ctrl-C that quits, `f` never runs (the call waits for the exit).
+pub(crate) fn with_temps<T>(f: impl FnOnce(&mut BTreeSet<PathBuf>) -> T) -> T {
+    f(&mut lock_temps())
+}
+
+/// To call before the process ends its own way (an exit code, an error): waits for the exit
+/// with 130 of a Ctrl-C that is removing the temporary files, if any, so that an error its
+/// removal causes (a temporary file gone) does not end the process with another code first.
+pub fn settle() {
+    drop(lock_temps());
 }
 
 /// The stop flag (set by the first Ctrl-C inside a scope).
@@ -122,16 +146,12 @@ pub fn draining() -> bool {
 
 /// Registers a temporary file to remove on an immediate exit.
 pub fn register_temp(path: &Path) {
-    if let Ok(mut t) = TEMPS.lock() {
-        t.insert(path.to_path_buf());
-    }
+    with_temps(|t| t.insert(path.to_path_buf()));
 }
 
 /// Forgets a temporary file (committed or removed).
 pub fn unregister_temp(path: &Path) {
-    if let Ok(mut t) = TEMPS.lock() {
-        t.remove(path);
-    }
+    with_temps(|t| t.remove(path));
 }
 
 #[cfg(test)]

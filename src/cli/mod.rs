@@ -181,6 +181,9 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => bench::run(a),
         Command::Sweep(a) => sweep::run(a),
     };
+    // A Ctrl-C that is removing the temporary files ends the process with 130 (an error its
+    // removal caused is not reported).
+    crate::interrupt::settle();
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,
         Ok(Status::Different) => ExitCode::from(1),
