@@ -456,6 +456,74 @@ mod tests {
         assert_eq!(partial_pid("a.12.0.partial"), None);
     }
 
+    /// A temporary file written for `dest` whose rename must fail: `dest` became a folder
+    /// with a file in it after the reservation. Returns the file and its temporary path.
+    fn blocked(dest: &Path, bytes: &[u8]) -> (TempFile, PathBuf) {
+        let t = TempFile::new(dest).unwrap();
+        let mut f = t.create().unwrap();
+        f.write_all(bytes).unwrap();
+        drop(f);
+        std::fs::create_dir(dest).unwrap();
+        std::fs::write(dest.join("inside"), b"x").unwrap();
+        let tmp = t.path().to_path_buf();
+        assert!(tmp.is_file());
+        (t, tmp)
+    }
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_failed_rename_returns_the_error_and_leaves_no_temporary_file() {
+        let d = tempfile::tempdir().unwrap();
+        let dest = d.path().join("out.txt");
+        let (t, tmp) = blocked(&dest, b"new");
+        let e = t.commit().unwrap_err();
+        assert_eq!(e.path, dest, "{e}");
+        assert!(!tmp.exists(), "{} left behind", tmp.display());
+        assert_eq!(names(d.path()), ["out.txt"]);
+        assert_eq!(std::fs::read(dest.join("inside")).unwrap(), b"x");
+        assert!(
+            !crate::interrupt::is_registered(&tmp),
+            "still registered for removal"
+        );
+    }
+
+    #[test]
+    fn commit_all_with_a_failed_rename_returns_the_error_and_leaves_no_temporary_file() {
+        // The first rename fails: nothing is replaced.
+        let d = tempfile::tempdir().unwrap();
+        let (a, b) = (d.path().join("a.txt"), d.path().join("b.txt"));
+        write(&b, b"old b").unwrap();
+        let (ta, tmp_a) = blocked(&a, b"new a");
+        let tb = TempFile::new(&b).unwrap();
+        std::fs::write(tb.path(), b"new b").unwrap();
+        let tmp_b = tb.path().to_path_buf();
+        let e = commit_all(vec![ta, tb]).unwrap_err();
+        assert_eq!(e.path, a, "{e}");
+        assert!(!tmp_a.exists() && !tmp_b.exists());
+        assert_eq!(std::fs::read(&b).unwrap(), b"old b");
+        assert_eq!(names(d.path()), ["a.txt", "b.txt"]);
+        // The second rename fails: the error says what was already replaced.
+        let d = tempfile::tempdir().unwrap();
+        let (a, b) = (d.path().join("a.txt"), d.path().join("b.txt"));
+        let ta = TempFile::new(&a).unwrap();
+        std::fs::write(ta.path(), b"new a").unwrap();
+        let (tb, tmp_b) = blocked(&b, b"new b");
+        let e = commit_all(vec![ta, tb]).unwrap_err();
+        assert_eq!(e.path, b, "{e}");
+        assert!(e.to_string().contains("after 1 of the files"), "{e}");
+        assert!(!tmp_b.exists(), "{} left behind", tmp_b.display());
+        assert_eq!(std::fs::read(&a).unwrap(), b"new a");
+        assert_eq!(names(d.path()), ["a.txt", "b.txt"]);
+    }
+
     #[test]
     fn a_missing_folder_is_a_clear_error() {
         let e = write(Path::new("/nonexistent-navrec-dir/x.txt"), b"x").unwrap_err();

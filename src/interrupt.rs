@@ -154,6 +154,12 @@ pub fn unregister_temp(path: &Path) {
     with_temps(|t| t.remove(path));
 }
 
+/// Whether a temporary file is registered (for tests of what a failure leaves behind).
+#[cfg(test)]
+pub(crate) fn is_registered(path: &Path) -> bool {
+    with_temps(|t| t.contains(path))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

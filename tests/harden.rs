@@ -322,6 +322,40 @@ fn ctrl_c_during_a_retraining_experiment_records_nothing_and_leaves_no_temporary
     );
 }
 
+/// A write that fails part-way, as on a full disk (issue 37; here the process's file size
+/// limit, so that every write past 4 KiB fails with "File too large"): exit 2 naming the
+/// file, and neither the recording nor its temporary file is left.
+#[test]
+fn a_recording_that_cannot_be_written_to_the_end_leaves_no_temporary_file() {
+    let d = tmpdir();
+    let out = d.path().join("run.mcap");
+    let o = Command::new("sh")
+        .args([
+            "-c",
+            "trap '' XFSZ; ulimit -f 8; exec \"$0\" \"$@\"",
+            env!("CARGO_BIN_EXE_navrec"),
+            "record",
+            "-a",
+            "flc",
+            "-n",
+            "8",
+            "-s",
+            "1000000",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert_eq!(code(&o), 2, "{err}");
+    assert!(
+        err.contains("File too large") && err.contains("run.mcap"),
+        "{err}"
+    );
+    let left: Vec<_> = std::fs::read_dir(d.path()).unwrap().collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
 #[test]
 fn golden_bless_replaces_all_goldens_or_none() {
     let d = tmpdir();
