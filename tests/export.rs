@@ -13,41 +13,14 @@ use navrec::frame::{Outcome, StepKind};
 use navrec::record::Recording;
 use serde_json::{json, Value};
 
-/// Whether a missing Python package fails the test (CI, or NAVREC_REQUIRE_PYTHON_MCAP) or
-/// skips it (a developer's machine without `pip install -r tests/requirements.txt`).
-fn python_required() -> bool {
-    std::env::var_os("CI").is_some() || std::env::var_os("NAVREC_REQUIRE_PYTHON_MCAP").is_some()
-}
-
-/// Runs a Python script with arguments; `None` when pyarrow or pandas is missing and the
-/// test may be skipped.
-fn python(args: &[&str], cwd: &Path) -> Option<String> {
-    let o = std::process::Command::new("python3")
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("python3");
-    let err = String::from_utf8_lossy(&o.stderr);
-    let missing =
-        err.contains("No module named 'pyarrow'") || err.contains("No module named 'pandas'");
-    if !o.status.success() && missing && !python_required() {
-        eprintln!(
-            "SKIPPED: pyarrow or pandas is not installed (pip install -r tests/requirements.txt)"
-        );
-        return None;
-    }
-    assert!(o.status.success(), "python3 {args:?}: {err}");
-    Some(String::from_utf8_lossy(&o.stdout).into_owned())
-}
-
 /// The export folder read back: Parquet by pyarrow, CSV by pandas (tests/export_read.py).
-fn read_back(dir: &Path, format: &str) -> Option<Value> {
+fn read_back(dir: &Path, format: &str) -> Value {
     let script = root().join("tests/export_read.py");
-    let text = python(
+    let text = python3(
         &[script.to_str().unwrap(), dir.to_str().unwrap(), format],
         &root(),
-    )?;
-    Some(serde_json::from_str(&text).expect("export_read.py prints JSON"))
+    );
+    serde_json::from_str(&text).expect("export_read.py prints JSON")
 }
 
 fn export(args: &[&str]) -> std::process::Output {
@@ -187,9 +160,7 @@ fn pyarrow_reads_the_parquet_export_of_the_samples_back_row_for_row() {
             stdout(&o)
         );
     }
-    let Some(got) = read_back(&out, "parquet") else {
-        return;
-    };
+    let got = read_back(&out, "parquet");
     // The export names each run by its path as given: `recordings/<file>`.
     let recs: Vec<Recording> = files
         .iter()
@@ -243,12 +214,8 @@ fn pandas_reads_the_csv_export_back_equal_to_the_parquet_one() {
     assert!(o.status.success(), "{}", stderr(&o));
     let o = export(&["recordings", "-o", csv.to_str().unwrap(), "--format", "csv"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let Some(p) = read_back(&pq, "parquet") else {
-        return;
-    };
-    let Some(c) = read_back(&csv, "csv") else {
-        return;
-    };
+    let p = read_back(&pq, "parquet");
+    let c = read_back(&csv, "csv");
     for t in TABLES {
         let (pr, cr) = (
             p[t]["rows"].as_array().unwrap(),
@@ -301,9 +268,7 @@ fn the_pandas_snippet_of_export_md_reproduces_table2_of_an_experiment() {
     let script = d.path().join("snippet.py");
     let dump = "\nprint(table2.reset_index().to_json(orient='records'))\n";
     std::fs::write(&script, snippet + dump).unwrap();
-    let Some(text) = python(&[script.to_str().unwrap()], d.path()) else {
-        return;
-    };
+    let text = python3(&[script.to_str().unwrap()], d.path());
     let rows: Vec<Value> = serde_json::from_str(text.lines().last().unwrap()).unwrap();
     let mut csv = csv::Reader::from_path(exp.join("table2.csv")).unwrap();
     let header = csv.headers().unwrap().clone();

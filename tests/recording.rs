@@ -325,29 +325,8 @@ fn the_official_python_reader_accepts_recordings() {
     let d = tmpdir();
     let p = record_cli(d.path(), "flc", 8, 1000000);
     let script = root().join("tests").join("official_reader.py");
-    let o = std::process::Command::new("python3")
-        .arg(&script)
-        .arg(&p)
-        .output()
-        .expect("python3");
-    // Skipped only on a developer's machine without the package; in CI (env CI set) or with
-    // NAVREC_REQUIRE_PYTHON_MCAP a missing package fails the test.
-    let required = std::env::var_os("CI").is_some()
-        || std::env::var_os("NAVREC_REQUIRE_PYTHON_MCAP").is_some();
-    if !o.status.success()
-        && String::from_utf8_lossy(&o.stderr).contains("No module named 'mcap'")
-        && !required
-    {
-        eprintln!("SKIPPED: the Python `mcap` package is not installed (pip install -r tests/requirements.txt)");
-        return;
-    }
-    assert!(
-        o.status.success(),
-        "official reader: {}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let out: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let text = python3(&[script.to_str().unwrap(), p.to_str().unwrap()], &root());
+    let out: serde_json::Value = serde_json::from_str(&text).expect("JSON");
     assert!(
         out["topics"]["/planner/decision"].as_u64() > Some(0),
         "{out}"

@@ -6,7 +6,30 @@
 # left out).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-python3 -m pip install -q -r tests/requirements.txt
+# The Python packages, installed only when one is missing or at another version than the
+# pinned one (so that a second run does no work).
+if ! python3 - tests/requirements.txt <<'PY'
+import re, sys
+from importlib.metadata import PackageNotFoundError, version
+
+missing = []
+for line in open(sys.argv[1]):
+    m = re.match(r"\s*([A-Za-z0-9_.-]+)==(\S+)", line)
+    if not m:
+        continue
+    name, pinned = m.groups()
+    try:
+        if version(name) != pinned:
+            missing.append(f"{name}=={pinned} (found {version(name)})")
+    except PackageNotFoundError:
+        missing.append(f"{name}=={pinned}")
+if missing:
+    print("installing " + ", ".join(missing), file=sys.stderr)
+    sys.exit(1)
+PY
+then
+    python3 -m pip install -q -r tests/requirements.txt
+fi
 if [ -z "${NAVREC_NO_SLURM:-}" ]; then
     tests/slurm/cluster.sh
 fi

@@ -143,3 +143,28 @@ pub fn sweep_report_without_times(dir: &Path) -> serde_json::Value {
     }
     v
 }
+
+/// Runs `python3 ARGS` in `cwd` and returns its standard output. A Python package the tests
+/// need (tests/requirements.txt) that is missing fails the test, naming the package and
+/// tests/setup.sh, which installs them (the README's test command runs it): no test passes by
+/// skipping.
+pub fn python3(args: &[&str], cwd: &Path) -> String {
+    let o = Command::new("python3")
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run python3 ({e}): the tests need Python 3"));
+    let (out, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    if let Some(m) = err.split("No module named '").nth(1) {
+        let m = m.split('\'').next().unwrap_or(m);
+        panic!(
+            "the Python package `{m}` is missing: run tests/setup.sh, which installs \
+             tests/requirements.txt (python3 {args:?}: {err})"
+        );
+    }
+    assert!(o.status.success(), "python3 {args:?}:\n{out}{err}");
+    out.into_owned()
+}
