@@ -163,6 +163,30 @@ def select(sweep_dir):
     out = ROOT / "sweeps" / "calibration-holdout.toml"
     out.write_text("\n".join(lines) + "\n")
     print(f"wrote {out.relative_to(ROOT)} ({len(best)} models)")
+    # The learned approaches retrained (paper budgets, training seed 101) at the best models,
+    # all six approaches on the held-out scenarios.
+    top = [axes for axes, *_ in rows[:TOP]]
+    lines = [
+        "# The learned approaches retrained at the calibration's best models (docs/CALIBRATION.md),",
+        "# written by `python3 docs/calibration.py select out/calibration`: all six approaches on the",
+        "# held-out scenarios, the learned ones trained under each model at the paper's budgets.",
+        "#   navrec sweep run sweeps/calibration-retrain.toml -o out/calibration-retrain",
+        'name = "calibration-retrain"',
+        'job = "experiment"',
+        "",
+        "[base]",
+        'approaches = "default,flc,nn-flc,ga-flc,ga-anfis,potential-field"',
+        "test = 40",
+        "seed = 100",
+        "retrain = true",
+        "",
+        "[zip.model]",
+    ]
+    for k in AXES:
+        lines.append(f"{k} = [" + ", ".join(json.dumps(b[k]) for b in top) + "]")
+    out = ROOT / "sweeps" / "calibration-retrain.toml"
+    out.write_text("\n".join(lines) + "\n")
+    print(f"wrote {out.relative_to(ROOT)} ({len(top)} models)")
 
 
 def model_text(axes):

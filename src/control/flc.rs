@@ -33,7 +33,8 @@ pub const DEVIATION_TABLE: [[usize; 5]; 4] = [
 /// indices into [`ACCEL_TERMS`]; `--accel-rules` chooses another ([`AccelRules`]).
 pub const ACCEL_TABLE: [[usize; 5]; 4] = AccelRules::OURS.0;
 
-/// The four tuned half base-widths (docs/TRAINING.md) and the anchoring of the acceleration terms.
+/// The four tuned half base-widths (docs/TRAINING.md), the anchoring of the acceleration
+/// terms and the acceleration rule table.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct FlcParams {
     /// Distance half base-width V1, m (default: 0.7).
@@ -46,6 +47,37 @@ pub struct FlcParams {
     pub w2_accel_mps2: f64,
     /// Anchoring of the acceleration terms (default: top).
     pub accel_anchor: AccelAnchor,
+    /// The acceleration rule table (default: ours; left out when it is the default).
+    #[serde(default, skip_serializing_if = "AccelRules::is_ours")]
+    pub accel_rules: AccelRules,
+}
+
+/// What a tuned Mamdani FLC takes from the model whatever its widths: the anchoring of its
+/// acceleration terms and its acceleration rule table.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FlcShape {
+    pub anchor: AccelAnchor,
+    pub rules: AccelRules,
+}
+
+impl FlcShape {
+    /// The shape a model gives a trained FLC.
+    pub fn of(model: &crate::params::ModelParams) -> Self {
+        Self {
+            anchor: model.accel_anchor,
+            rules: model.accel_rules,
+        }
+    }
+}
+
+impl From<AccelAnchor> for FlcShape {
+    /// The anchoring with the default rule table.
+    fn from(anchor: AccelAnchor) -> Self {
+        Self {
+            anchor,
+            rules: AccelRules::OURS,
+        }
+    }
 }
 
 impl Default for FlcParams {
@@ -56,6 +88,7 @@ impl Default for FlcParams {
             w1_deviation_deg: 40.0,
             w2_accel_mps2: 0.015,
             accel_anchor: AccelAnchor::Top,
+            accel_rules: AccelRules::OURS,
         }
     }
 }
@@ -84,18 +117,18 @@ impl ManualFlc {
         Self::new(FlcParams::default(), [true; 20])
     }
 
-    /// An FLC with the given widths and rule mask, and the default acceleration table.
-    pub fn new(params: FlcParams, present: [bool; 20]) -> Self {
-        Self::with_rules(params, present, &AccelRules::OURS)
-    }
-
     /// The manual FLC under an acceleration rule table (`--accel-rules`).
     pub fn manual_with(accel_rules: &AccelRules) -> Self {
-        Self::with_rules(FlcParams::default(), [true; 20], accel_rules)
+        let params = FlcParams {
+            accel_rules: *accel_rules,
+            ..FlcParams::default()
+        };
+        Self::new(params, [true; 20])
     }
 
-    /// An FLC with the given widths, rule mask and acceleration rule table.
-    pub fn with_rules(params: FlcParams, present: [bool; 20], accel_rules: &AccelRules) -> Self {
+    /// An FLC with the given widths, acceleration table and rule mask.
+    pub fn new(params: FlcParams, present: [bool; 20]) -> Self {
+        let accel_rules = params.accel_rules;
         let distance = Variable::input(
             "distance",
             &DISTANCE_TERMS,

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::control::trace::{FiredRuleMsg, MembershipsMsg, PotentialMsg, VoTraceMsg};
 use crate::math::Vec2;
 
-pub use flc::{AccelAnchor, FlcParams, ManualFlc};
+pub use flc::{AccelAnchor, FlcParams, FlcShape, ManualFlc};
 pub use potential::PotentialField;
 pub use velocity_obstacle::{Scene, VelocityObstacle, VoParamsError};
 

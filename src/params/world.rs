@@ -4,7 +4,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// The random obstacle generator's parameters (our choice, SPEC 2: the paper gives no
+/// The random obstacle generator's parameters (our choice, docs/MODEL.md, World: the paper gives no
 /// obstacle sizes or speeds). Options `--obstacle-radius`, `--obstacle-speed`,
 /// `--obstacle-gap` and `--endpoint-clearance` of `record`, `train`, `experiment` and
 /// `scenario`.

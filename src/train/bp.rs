@@ -289,7 +289,11 @@ pub fn train(
         // Widths with 12 significant digits survive the knowledge base's decimal JSON
         // exactly, so the stored FLC is the one that was evaluated.
         let widths: [f64; 4] = std::array::from_fn(|p| round_sig(rel[p] * nominal[p], 12));
-        let flc = ManualFlc::new(params_from(widths, anchor), [true; 20]);
+        let shape = crate::control::FlcShape {
+            anchor,
+            rules: set.model.accel_rules,
+        };
+        let flc = ManualFlc::new(params_from(widths, shape), [true; 20]);
         let runs = set.run_all(&Controller::Flc(Box::new(flc.clone())));
         let stats: Vec<RunStats> = runs.iter().map(|r| RunStats::of(r, &set.robot)).collect();
         let aggregate = Aggregate::of(set, &stats);

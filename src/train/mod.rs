@@ -52,9 +52,8 @@ pub enum TrainError {
     #[error("{what} is only for ga-flc and ga-anfis: nn-flc's back-propagation starts at the manual FLC")]
     NotForBackPropagation { what: &'static str },
     #[error(
-        "training a Mamdani FLC (nn-flc, ga-flc, or a start at the manual FLC) under another \
-         acceleration rule table than the default is not supported: a knowledge base's rule \
-         labels name the default table's consequents"
+        "ga-anfis --init manual starts at the TSK equivalent of the default acceleration rule \
+         table; it cannot start from another one (--accel-rules)"
     )]
     AccelRulesNotTrained,
     #[error("CMA-ES's initial step size {value} must be in (0, 1] (a fraction of each range)")]
@@ -101,7 +100,7 @@ pub fn train(
     )?;
     let mut set = set;
     set.early_end_penalty = opts.early_end_penalty;
-    let anchor = opts.model.accel_anchor;
+    let shape = crate::control::FlcShape::of(&opts.model);
     let mut interrupted = false;
     let mut keep_going = |msg: &TrainProgressMsg| {
         let go = on_progress(msg) && !stop.load(Ordering::Relaxed);
@@ -120,8 +119,8 @@ pub fn train(
                 initial,
                 &mut keep_going,
                 |g| {
-                    let (p, _) = flc_genome::decode(g, anchor);
-                    (flc_genome::controller(g, anchor), mamdani_memberships(&p))
+                    let (p, _) = flc_genome::decode(g, shape);
+                    (flc_genome::controller(g, shape), mamdani_memberships(&p))
                 },
             )?
         }
@@ -447,7 +446,10 @@ mod tests {
             // The manual string is in the first population, so the first generation's best
             // is at least as fit as it.
             let manual = if approach == Approach::GaFlc {
-                flc_genome::controller(&flc_genome::manual_genome(), o.model.accel_anchor)
+                flc_genome::controller(
+                    &flc_genome::manual_genome(),
+                    crate::control::FlcShape::of(&o.model),
+                )
             } else {
                 anfis_genome::controller(&anfis_genome::encode_unit(&anfis_genome::manual_unit()))
             };
@@ -542,6 +544,47 @@ mod tests {
         assert!(text.contains("\"world\"") && !text.contains("velocity_obstacle"));
         let back: TrainingParams = serde_json::from_str(&text).unwrap();
         assert_eq!(back, params);
+    }
+
+    #[test]
+    fn a_mamdani_flc_trains_and_loads_under_another_acceleration_table() {
+        let max = crate::params::AccelRules::preset("max").unwrap();
+        for approach in [Approach::NnFlc, Approach::GaFlc] {
+            let mut o = tiny(approach);
+            o.model.accel_rules = max;
+            let (t, _) = train_in_pool(&o, 1);
+            let kb::PlannerKb::Mamdani { rules, .. } = &t.kb.planner else {
+                panic!("a Mamdani knowledge base")
+            };
+            assert!(rules.iter().all(|r| r.label.ends_with(",VH")), "{approach}");
+            assert_eq!(t.kb.training.model.accel_rules, max);
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("kb.json");
+            std::fs::write(&path, t.kb.to_json().unwrap()).unwrap();
+            let loaded = kb::load(&path, approach).unwrap();
+            let crate::control::Controller::Flc(flc) = &loaded.controller else {
+                panic!("an FLC")
+            };
+            assert_eq!(flc.params.accel_rules, max, "{approach}");
+            // A label edited back to the default table's consequent is refused.
+            let text =
+                t.kb.to_json()
+                    .unwrap()
+                    .replacen("VN&LT->AH,VH", "VN&LT->AH,H", 1);
+            std::fs::write(&path, text).unwrap();
+            let Err(e) = kb::load(&path, approach) else {
+                panic!("an edited label must be refused")
+            };
+            let e = e.to_string();
+            assert!(e.contains("labelled 'VN&LT->AH,H'"), "{e}");
+        }
+        let mut o = tiny(Approach::GaAnfis);
+        o.model.accel_rules = max;
+        o.init = Init::Manual;
+        assert!(matches!(
+            o.validate(),
+            Err(TrainError::AccelRulesNotTrained)
+        ));
     }
 
     #[test]

@@ -199,9 +199,11 @@ impl TrainOptions {
                 return Err(TrainError::BadSigma { value: s });
             }
         }
-        let mamdani =
-            matches!(self.approach, Approach::NnFlc | Approach::GaFlc) || self.init == Init::Manual;
-        if mamdani && !self.model.accel_rules.is_ours() {
+        // The TSK start is built from the default table's consequents.
+        if self.approach == Approach::GaAnfis
+            && self.init == Init::Manual
+            && !self.model.accel_rules.is_ours()
+        {
             return Err(TrainError::AccelRulesNotTrained);
         }
         if self.scenarios == 0 {

@@ -64,7 +64,7 @@ fn ga_kb(opts: &TrainOptions, best: &Genome, summary: &TrainingSummary) -> Knowl
     let searched = if opts.approach == Approach::GaAnfis {
         Searched::Tsk(Box::new(anfis_genome::decode(best)))
     } else {
-        let (p, present) = flc_genome::decode(best, opts.model.accel_anchor);
+        let (p, present) = flc_genome::decode(best, crate::control::FlcShape::of(&opts.model));
         Searched::Mamdani(p, present)
     };
     searched_kb(opts, searched, Some(best), summary)
@@ -196,14 +196,14 @@ pub(super) fn train_cmaes(
     set: &TrainingSet,
     keep_going: &mut dyn FnMut(&TrainProgressMsg) -> bool,
 ) -> Result<(KnowledgeBase, TrainingSummary), TrainError> {
-    let anchor = opts.model.accel_anchor;
+    let shape = crate::control::FlcShape::of(&opts.model);
     let anfis_net = opts.approach == Approach::GaAnfis;
     let decode = |x: &[f64]| -> (Controller, Memberships) {
         if anfis_net {
             let (v1, v2, _) = anfis_genome::decode_unit(x);
             (anfis_genome::controller_unit(x), tsk_memberships(v1, v2))
         } else {
-            let p = flc_genome::decode_unit(x, anchor);
+            let p = flc_genome::decode_unit(x, shape);
             (
                 Controller::Flc(Box::new(ManualFlc::new(p, [true; 20]))),
                 mamdani_memberships(&p),
@@ -254,7 +254,7 @@ pub(super) fn train_cmaes(
     let searched = if anfis_net {
         Searched::Tsk(Box::new(anfis_genome::decode_unit(&result.best)))
     } else {
-        Searched::Mamdani(flc_genome::decode_unit(&result.best, anchor), [true; 20])
+        Searched::Mamdani(flc_genome::decode_unit(&result.best, shape), [true; 20])
     };
     Ok((searched_kb(opts, searched, None, &summary), summary))
 }

@@ -131,14 +131,21 @@ impl Checker<'_> {
         let m = &kb.memberships;
         let w1 = self.width("deviation_width_deg", m.deviation_width_deg, 2)?;
         let w2 = self.width("accel_width_mps2", m.accel_width_mps2, 3)?;
-        let present = self.mamdani_rules(rules, expected)?;
+        // The acceleration table is the training model's (the default when it has none).
+        let accel_rules = kb.training.model.accel_rules;
+        let present = self.mamdani_rules(rules, expected, &accel_rules)?;
         let anchor = m.accel_anchor.unwrap_or(AccelAnchor::revision1());
+        let shape = crate::control::FlcShape {
+            anchor,
+            rules: accel_rules,
+        };
         let params = FlcParams {
             v1_distance_m: v1,
             v2_angle_deg: v2,
             w1_deviation_deg: w1,
             w2_accel_mps2: w2,
             accel_anchor: anchor,
+            accel_rules,
         };
         let Some(g) = genome else {
             return Ok(Controller::Flc(Box::new(ManualFlc::new(params, present))));
@@ -149,7 +156,7 @@ impl Checker<'_> {
                 g.len()
             )));
         }
-        let (gp, gpresent) = flc_genome::decode(g, anchor);
+        let (gp, gpresent) = flc_genome::decode(g, shape);
         if !close4(&flc_genome::widths_of(&gp), &flc_genome::widths_of(&params))
             || gpresent != present
         {
@@ -158,7 +165,7 @@ impl Checker<'_> {
             );
         }
         // The genome is exact; decimal widths may be a bit off after parsing.
-        Ok(flc_genome::controller(g, anchor))
+        Ok(flc_genome::controller(g, shape))
     }
 
     /// Which of the 20 rules are present: each listed once with the rule tables' label, all
@@ -167,16 +174,16 @@ impl Checker<'_> {
         &self,
         rules: &[MamdaniRuleKb],
         expected: Approach,
+        accel_rules: &crate::params::AccelRules,
     ) -> Result<[bool; 20], KbError> {
         self.indexed(rules.iter().map(|r| r.rule))?;
         let mut present = [false; 20];
         for r in rules {
-            if r.label != mamdani_label(r.rule) {
+            let label = mamdani_label(r.rule, accel_rules);
+            if r.label != label {
                 return Err(self.invalid(format!(
-                    "rule {} is labelled '{}' but the rule tables give '{}' (only presence can be tuned)",
-                    r.rule,
-                    r.label,
-                    mamdani_label(r.rule)
+                    "rule {} is labelled '{}' but the rule tables give '{label}' (only presence can be tuned)",
+                    r.rule, r.label
                 )));
             }
             present[r.rule] = r.present;

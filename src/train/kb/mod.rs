@@ -15,7 +15,7 @@ use super::anfis_genome;
 use super::ga::Genome;
 use super::{TrainingParams, TrainingSummary};
 use crate::control::flc::{
-    ACCEL_TABLE, ACCEL_TERMS, ANGLE_TERMS, DEVIATION_TABLE, DEVIATION_TERMS, DISTANCE_TERMS,
+    ACCEL_TERMS, ANGLE_TERMS, DEVIATION_TABLE, DEVIATION_TERMS, DISTANCE_TERMS,
 };
 use crate::control::{Approach, Controller, ManualFlc};
 use crate::fuzzy::anfis::Linear;
@@ -161,15 +161,15 @@ pub enum KbError {
     },
 }
 
-/// The label of Mamdani rule `r`.
-pub fn mamdani_label(r: usize) -> String {
+/// The label of Mamdani rule `r` under the acceleration rule table `accel`.
+pub fn mamdani_label(r: usize, accel: &crate::params::AccelRules) -> String {
     let (d, a) = (r / 5, r % 5);
     format!(
         "{}&{}->{},{}",
         DISTANCE_TERMS[d],
         ANGLE_TERMS[a],
         DEVIATION_TERMS[DEVIATION_TABLE[d][a]],
-        ACCEL_TERMS[ACCEL_TABLE[d][a]]
+        ACCEL_TERMS[accel.term(d, a)]
     )
 }
 
@@ -210,7 +210,7 @@ impl KnowledgeBase {
                 rules: (0..20)
                     .map(|r| MamdaniRuleKb {
                         rule: r,
-                        label: mamdani_label(r),
+                        label: mamdani_label(r, &p.accel_rules),
                         present: flc.present[r],
                     })
                     .collect(),
