@@ -312,9 +312,15 @@ def page_text(data):
         "that makes the avoidance fail makes the planners fail with it.",
     ]
     if data.get("retrain"):
-        lines += ["", "## The learned approaches retrained at the best models", ""]
+        lines += ["", "## The learned approaches retrained at the best models", "",
+                  "Every approach on the 40 held-out scenarios per N; A3-A5 trained under each model "
+                  "(`experiment --retrain`: the paper's budgets, training seed 101, the 100 training scenarios).", ""]
         for axes, _, report, _ in ranked(data["retrain"]):
-            lines += [f"### {model_text(axes)}", "", table2(report, approaches=(1, 2, 3, 4, 5, 6)), ""]
+            fails = {a: sum(cell(report, n, a)["runs"] - cell(report, n, a)["reached"] for n in NS) for a in range(1, 7)}
+            slowest = [n for n in NS if max(range(1, 7), key=lambda a: cell(report, n, a)["mean_with_failures_s"]) == 1]
+            lines += [f"### {model_text(axes)}", "", table2(report, approaches=(1, 2, 3, 4, 5, 6)), "",
+                      "Failures of 160 runs, A1-A6: " + ", ".join(str(fails[a]) for a in range(1, 7))
+                      + f". A1 has the highest mean of the six at N = {', '.join(map(str, slowest)) if slowest else 'none'}.", ""]
     return "\n".join(lines).rstrip() + "\n"
 
 
