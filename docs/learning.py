@@ -6,8 +6,9 @@
 Reads each DIR/sweep.json, every point's point.json, report.json, knowledge bases and training
 recordings (with the official `mcap` reader of tests/requirements.txt). Prints Markdown:
 per fitness and approach, one row per variant (seed, start, optimiser, budget): the kept
-knowledge base's objective and training travel time, the held-out travel time on the 20 test
-scenarios (failures counted at the time limit + 100 s), and the paired difference to the
+knowledge base's objective and training travel time (the trainer's mean: a failure counted at
+the time limit + 100 s), the held-out travel time on the 20 test scenarios (the report's
+mean_with_failures_s: a failure counted at the time limit, 324 s), and the paired difference to the
 manual FLC on the same held-out scenarios with its 95 % bootstrap interval (navrec's own,
 from report.json). Then the convergence of every training (best objective at quarters of it).
 Nothing here is fitted or tuned; every number is read from the sweep's own outputs.
