@@ -221,15 +221,25 @@ pub fn experiment(a: ExperimentArgs) -> anyhow::Result<Status> {
 }
 
 fn summarise(r: &report::Report) -> anyhow::Result<()> {
-    let mut s = String::from("  N  approach             reached  mean(s)  mean w/ failures  paper   stalls  deadlocks  CPU median us\n");
+    let mut s = format!(
+        "{:>3}  {:<21} {:>7}  {:>7}  {:>16}  {:>7}  {:>6}  {:>9}  {:>13}\n",
+        "N",
+        "approach",
+        "reached",
+        "mean(s)",
+        "mean w/ failures",
+        "paper",
+        "stalls",
+        "deadlocks",
+        "CPU median us"
+    );
     for c in &r.table {
+        // Approach's Display writes its name without padding: pad the text.
+        let approach = format!("A{} {}", c.approach_number, c.approach);
         s += &format!(
-            "{:>3}  A{} {:<18} {:>2}/{:<2}   {:>7}  {:>8.1}          {:>7}  {:>5}  {:>9}  {:>8.1}\n",
+            "{:>3}  {approach:<21} {:>7}  {:>7}  {:>16.1}  {:>7}  {:>6}  {:>9}  {:>13.1}\n",
             c.obstacles,
-            c.approach_number,
-            c.approach,
-            c.reached,
-            c.runs,
+            format!("{}/{}", c.reached, c.runs),
             c.mean_s.map(|m| format!("{m:.1}")).unwrap_or_else(|| "-".into()),
             c.mean_with_failures_s,
             c.paper_mean_s.map(|m| format!("{m:.1}")).unwrap_or_else(|| "-".into()),

@@ -36,43 +36,45 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    // In the order a user follows: what runs, then what looks, then the tools (`--help`
+    // lists them so).
+    /// A small experiment on built-in defaults (N = 8, 5 scenarios, the six approaches and A7), its
+    /// report and a guide to what to run next.
+    Demo(experiment::DemoArgs),
+    /// The paper's experiment: all approaches on the test scenarios of each N, then the report.
+    Experiment(experiment::ExperimentArgs),
     /// Simulate one run of one approach on one scenario and record it to MCAP.
     Record(record::Args),
+    /// Train a learned approach (nn-flc, ga-flc, ga-anfis) and write its knowledge base.
+    Train(train::Args),
+    /// Parameter studies: a sweep file's points on all local cores or as Slurm job arrays.
+    Sweep(sweep::Args),
+    /// Write the report (Table 2, CSVs, plots) of a directory of recordings.
+    Report(experiment::ReportArgs),
+    /// Stream recordings to a Rerun viewer (spawned, or at a URL) or save them as an .rrd.
+    Replay(replay::Args),
+    /// Read a recording back and print its configuration, outcome and events.
+    Inspect(inspect::Args),
+    /// Explain one recording step by step and the cause of its outcome.
+    Explain(explain::Args),
+    /// Compare two recordings of the same scenario decision by decision.
+    Diff(diff::Args),
+    /// Write recordings as four tables (runs, decisions, constraints, events) in Parquet or
+    /// CSV, for pandas and polars.
+    Export(export::Args),
+    /// Check or re-record (bless) the golden recordings in recordings/golden/.
+    Golden(golden::Args),
     /// Keep every complete chunk of a recording that was cut off (a killed run or training)
     /// and write it as a valid recording.
     Recover(recover::Args),
-    /// Evaluate the manual FLC for one input and print its full trace.
-    Fuzzy(fuzzy::Args),
-    /// Read a recording back and print its configuration, outcome and events.
-    Inspect(inspect::Args),
-    /// Stream recordings to a Rerun viewer (spawned, or at a URL) or save them as an .rrd.
-    Replay(replay::Args),
     /// Print a scenario as JSON (the format `record --scenario` reads).
     Scenario(scenario::Args),
     /// Write the JSON Schemas of every recorded message.
     Schemas(schemas::Args),
-    /// The paper's experiment: all approaches on the test scenarios of each N, then the report.
-    Experiment(experiment::ExperimentArgs),
-    /// Write the report (Table 2, CSVs, plots) of a directory of recordings.
-    Report(experiment::ReportArgs),
-    /// Write recordings as four tables (runs, decisions, constraints, events) in Parquet or
-    /// CSV, for pandas and polars.
-    Export(export::Args),
-    /// A small experiment on built-in defaults (N = 8, 5 scenarios, the six approaches and A7), its
-    /// report and a guide to what to run next.
-    Demo(experiment::DemoArgs),
-    /// Compare two recordings of the same scenario decision by decision.
-    Diff(diff::Args),
-    /// Explain one recording step by step and the cause of its outcome.
-    Explain(explain::Args),
-    /// Check or re-record (bless) the golden recordings in recordings/golden/.
-    Golden(golden::Args),
-    /// Train a learned approach (nn-flc, ga-flc, ga-anfis) and write its knowledge base.
-    Train(train::Args),
+    /// Evaluate the manual FLC for one input and print its full trace.
+    Fuzzy(fuzzy::Args),
     /// Measure inference, decision, run, training and replay speed on this machine.
     Bench(bench::Args),
-    /// Parameter studies: a sweep file's points on all local cores or as Slurm job arrays.
-    Sweep(sweep::Args),
 }
 
 /// Outcome of a subcommand that succeeded.
@@ -207,6 +209,35 @@ pub fn main() -> ExitCode {
 #[cfg(test)]
 mod tests {
     use super::chain_text;
+
+    #[test]
+    fn help_lists_what_runs_then_what_looks_then_the_tools() {
+        use clap::CommandFactory;
+        let names: Vec<String> = super::Cli::command()
+            .get_subcommands()
+            .map(|c| c.get_name().to_string())
+            .collect();
+        let want = [
+            "demo",
+            "experiment",
+            "record",
+            "train",
+            "sweep", // what runs
+            "report",
+            "replay",
+            "inspect",
+            "explain",
+            "diff",
+            "export", // what looks
+            "golden",
+            "recover",
+            "scenario",
+            "schemas",
+            "fuzzy",
+            "bench", // the tools
+        ];
+        assert_eq!(names, want);
+    }
 
     #[test]
     fn an_error_chain_says_each_thing_once() {
