@@ -1,7 +1,7 @@
-//! `navrec bench`: what navrec's speed targets are measured with (issue 10), on this
+//! `navrec bench`: what navrec's speed targets are measured with (docs/PERFORMANCE.md), on this
 //! machine, in about a minute: fuzzy inference, the whole decision, one run unrecorded and
 //! recorded, training throughput, replay throughput and the export of an experiment's 560
-//! runs (issue 21). Each figure names the scenario and the repetition count it used.
+//! runs. Each figure names the scenario and the repetition count it used.
 //! Wall-clock figures, so they vary from run to run and with the machine's load; never
 //! asserted by a test. The sweep's own figures are in [`sweep`].
 

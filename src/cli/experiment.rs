@@ -240,9 +240,13 @@ fn summarise(r: &report::Report) -> anyhow::Result<()> {
             "{:>3}  {approach:<21} {:>7}  {:>7}  {:>16.1}  {:>7}  {:>6}  {:>9}  {:>13.1}\n",
             c.obstacles,
             format!("{}/{}", c.reached, c.runs),
-            c.mean_s.map(|m| format!("{m:.1}")).unwrap_or_else(|| "-".into()),
+            c.mean_s
+                .map(|m| format!("{m:.1}"))
+                .unwrap_or_else(|| "-".into()),
             c.mean_with_failures_s,
-            c.paper_mean_s.map(|m| format!("{m:.1}")).unwrap_or_else(|| "-".into()),
+            c.paper_mean_s
+                .map(|m| format!("{m:.1}"))
+                .unwrap_or_else(|| "-".into()),
             c.stalls,
             c.deadlocks,
             c.cpu_median_us

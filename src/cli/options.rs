@@ -332,7 +332,7 @@ impl From<FitnessArg> for crate::train::FitnessKind {
     }
 }
 
-/// How the GA-tuned approaches search (issue 24): the start, the optimiser, the budget.
+/// How the GA-tuned approaches search: the start, the optimiser, the budget.
 #[derive(Debug, Clone, clap::Args)]
 pub struct SearchArgs {
     /// Where the search of ga-flc and ga-anfis starts: random (the paper's) or manual (the

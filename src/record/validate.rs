@@ -418,8 +418,8 @@ mod tests {
 
     #[test]
     fn potential_field_forces_near_contact_are_not_out_of_range() {
-        // Seen in an experiment: a repulsion of -3.99e9 at a surface gap of ~1 mm (issue
-        // found when the validator made `report` leave two real runs out).
+        // Seen in an experiment: a repulsion of -3.99e9 at a surface gap of ~1 mm (found
+        // when the validator made `report` leave two real runs out).
         let v: Value = serde_json::json!({
             "step": 4,
             "potential": { "repulsive": [-3_987_755_605.11, 12.0], "attractive": [1.0, 1.0] },

@@ -338,8 +338,8 @@ mod tests {
     /// A contact: its time and the obstacle's index.
     type Contact = (f64, usize);
 
-    /// An independent reference for [`first_contact`] (issue 26: the earlier one shared
-    /// `next_look` and `contact_time` with it): a scan of the gap at every 1024th multiple of
+    /// An independent reference for [`first_contact`] (sharing neither `next_look` nor
+    /// `contact_time` with it): a scan of the gap at every 1024th multiple of
     /// [`CONTACT_RESOLUTION_S`] (about 1 ms, the advancement's floor), and at the first look
     /// that sees a contact, a walk back over every multiple since the last look for the first
     /// one with no gap. A contact that does not count is passed through until a look sees the

@@ -124,7 +124,7 @@ fn obstacle_parked_on_the_diagonal_forces_a_correction_or_stall() {
         .iter()
         .any(|d| d.avoidance.correction_applied || d.avoidance.no_free_direction));
     // Whatever happens next, a collision event is recorded exactly when the run ends in one
-    // (issue 26: this asserted nothing when the run did not collide).
+    // (it once asserted nothing when the run did not collide).
     let collision_events = frames
         .iter()
         .filter(|f| matches!(f, Frame::Event(e) if e.kind == EventKind::Collision))

@@ -1,4 +1,4 @@
-//! CMA-ES, the reference optimiser of the learning study (issue 24): the (mu/mu_w, lambda)
+//! CMA-ES, the reference optimiser of the learning study (docs/LEARNING.md): the (mu/mu_w, lambda)
 //! evolution strategy with covariance matrix adaptation as published in N. Hansen, "The CMA
 //! Evolution Strategy: A Tutorial" (arXiv:1604.00772, 2016), with that tutorial's default
 //! parameters (its Table 1), cumulative step-size adaptation, rank-one and rank-mu updates

@@ -23,7 +23,7 @@ pub enum Method {
         crossover_prob: f64,
         mutation_prob: f64,
         genome_bits: usize,
-        /// The initial population (missing before issue 24, and left out when random).
+        /// The initial population (missing in older knowledge bases, and left out when random).
         #[serde(default, skip_serializing_if = "Init::is_random")]
         init: Init,
     },
@@ -39,7 +39,7 @@ pub enum Method {
     },
 }
 
-/// Where a search starts (issue 24).
+/// Where a search starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Init {
