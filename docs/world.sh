@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates docs/WORLD.md: the world study's two sweeps (resumable: done points are kept),
+# Regenerates docs/WORLD.md: the world study's three sweeps (resumable: done points are kept),
 # then docs/world.py, which writes WORLD.md and docs/world/*.png from their merged reports.
 set -euo pipefail
 cd "$(dirname "$0")/.."
