@@ -121,9 +121,12 @@ fn schemas_are_the_vendored_files_under_their_titles() {
         assert_eq!(encoding, "json", "{}", s.topic);
         assert_eq!(schema_encoding, "jsonschema", "{}", s.topic);
         assert_eq!(name, file["title"].as_str().unwrap(), "{}", s.topic);
+        // The vendored file without its descriptions, minified (tests/embedded_schemas.rs).
+        let stripped = navrec::record::without_descriptions(&file);
+        let text = serde_json::to_string(&stripped).unwrap();
         assert_eq!(*data, foxglove::minify(&text), "{}", s.topic);
         let parsed: Value = serde_json::from_slice(data).unwrap();
-        assert_eq!(parsed, file, "{}", s.topic);
+        assert_eq!(parsed, stripped, "{}", s.topic);
     }
     // navrec's own topics keep their channels.
     for t in navrec::frame::topics::ALL {

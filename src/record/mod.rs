@@ -13,7 +13,7 @@ mod writer;
 
 pub use reader::{read_mcap_messages, RawMcap, RawMessage, Recording};
 pub use validate::Problem;
-pub use writer::{McapSink, McapWriter, TopicSpec};
+pub use writer::{without_descriptions, McapSink, McapWriter, TopicSpec};
 
 use std::path::PathBuf;
 

@@ -53,6 +53,36 @@ impl Out {
     }
 }
 
+/// A JSON Schema as a recording embeds it: without its `description` annotations. The MCAP
+/// format keeps a copy of every schema in the summary, uncompressed; the descriptions were two
+/// thirds of a short run's file. The full schemas, descriptions included, are `navrec
+/// schemas` (committed in `schemas/`), and a recording's messages validate against both.
+/// Keys of `properties`, `patternProperties`, `$defs` and `definitions` are names, not
+/// annotations: a field called `description` stays.
+pub fn without_descriptions(schema: &serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    fn walk(v: &Value, names: bool) -> Value {
+        match v {
+            Value::Object(m) => Value::Object(
+                m.iter()
+                    .filter(|(k, x)| names || !(k.as_str() == "description" && x.is_string()))
+                    .map(|(k, x)| {
+                        let holds_names = !names
+                            && matches!(
+                                k.as_str(),
+                                "properties" | "patternProperties" | "$defs" | "definitions"
+                            );
+                        (k.clone(), walk(x, holds_names))
+                    })
+                    .collect(),
+            ),
+            Value::Array(a) => Value::Array(a.iter().map(|x| walk(x, false)).collect()),
+            other => other.clone(),
+        }
+    }
+    walk(schema, false)
+}
+
 /// A topic to declare: name, schema name, JSON Schema.
 pub struct TopicSpec {
     pub topic: String,
@@ -105,7 +135,8 @@ impl McapWriter {
         };
         w.writer = Some(write_options().disable_seeking(stream).create(out)?);
         for t in topics {
-            w.declare(&t.topic, &t.schema_name, &serde_json::to_vec(&t.schema)?)?;
+            let embedded = without_descriptions(&t.schema);
+            w.declare(&t.topic, &t.schema_name, &serde_json::to_vec(&embedded)?)?;
         }
         Ok(w)
     }

@@ -81,12 +81,7 @@ pub fn paired_bootstrap(diffs: &[f64], resamples: usize, seed: u64) -> Option<In
         .map(|_| (0..n).map(|_| diffs[rng.random_range(0..n)]).sum::<f64>() / n as f64)
         .collect();
     means.sort_by(f64::total_cmp);
-    let at = |q: f64| {
-        // The percentile by the nearest-rank rule on the sorted means.
-        let k = ((q * means.len() as f64).ceil() as usize).clamp(1, means.len()) - 1;
-        means[k]
-    };
-    let (lo, hi) = (at(0.025), at(0.975));
+    let (lo, hi) = (nearest_rank(&means, 0.025), nearest_rank(&means, 0.975));
     Some(Interval {
         n,
         mean_s: mean,
@@ -94,6 +89,13 @@ pub fn paired_bootstrap(diffs: &[f64], resamples: usize, seed: u64) -> Option<In
         hi_s: hi,
         verdict: Verdict::of(lo, hi),
     })
+}
+
+/// The `q` quantile (0 < q <= 1) of non-empty sorted values by the nearest-rank rule: the value of
+/// rank ceil(q n), counting from 1.
+pub fn nearest_rank(sorted: &[f64], q: f64) -> f64 {
+    let k = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1;
+    sorted[k]
 }
 
 /// One comparison of a report.
@@ -179,6 +181,18 @@ pub fn percentile(sorted: &[u64], p: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_nearest_rank_of_a_known_list() {
+        // 1, 2, ..., 40: the 2.5 % point is rank 1, the 97.5 % point rank 39, the median
+        // rank 20, the top rank 40.
+        let v: Vec<f64> = (1..=40).map(f64::from).collect();
+        assert_eq!(nearest_rank(&v, 0.025), 1.0);
+        assert_eq!(nearest_rank(&v, 0.975), 39.0);
+        assert_eq!(nearest_rank(&v, 0.5), 20.0);
+        assert_eq!(nearest_rank(&v, 1.0), 40.0);
+        assert_eq!(nearest_rank(&[7.0], 0.025), 7.0);
+    }
 
     #[test]
     fn identical_runs_give_an_interval_of_zero_width() {

@@ -42,10 +42,19 @@ pub const SCHEMAS: [FoxgloveSchema; 4] = [
     },
 ];
 
-/// The schema data of each entry of [`SCHEMAS`]: the file minified (computed once).
+/// The schema data of each entry of [`SCHEMAS`]: the file without its descriptions
+/// ([`crate::record::writer::without_descriptions`]), minified (computed once).
 pub fn schema_data() -> &'static [Vec<u8>; 4] {
     static DATA: std::sync::OnceLock<[Vec<u8>; 4]> = std::sync::OnceLock::new();
-    DATA.get_or_init(|| SCHEMAS.map(|s| minify(s.text)))
+    DATA.get_or_init(|| {
+        SCHEMAS.map(|s| {
+            let full: serde_json::Value =
+                serde_json::from_str(s.text).expect("a vendored schema is JSON (a unit test)");
+            let text = serde_json::to_string(&super::super::writer::without_descriptions(&full))
+                .expect("a JSON value serialises");
+            minify(&text)
+        })
+    })
 }
 
 /// JSON text without the whitespace between tokens (strings, escapes included, untouched):
@@ -82,7 +91,12 @@ mod tests {
         for (s, data) in SCHEMAS.iter().zip(schema_data()) {
             let a: serde_json::Value = serde_json::from_str(s.text).unwrap();
             let b: serde_json::Value = serde_json::from_slice(data).unwrap();
-            assert_eq!(a, b, "{}", s.file);
+            assert_eq!(
+                crate::record::writer::without_descriptions(&a),
+                b,
+                "{}",
+                s.file
+            );
             assert_eq!(a["title"], s.name, "{}", s.file);
             assert!(data.len() < s.text.len(), "{}", s.file);
         }

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Mutation testing of one module or of a change (docs/TESTING.md), not part of the README's test
+# command: installs cargo-mutants (crates.io, pinned) when it is missing, then runs it on a
+# throw-away git worktree of HEAD with --in-place, sharing this checkout's target folder so
+# that only navrec is rebuilt per mutant (the Rerun SDK and the other dependencies are not).
+# navrec is built there with 16 codegen units instead of 1 (a mutant builds in about a minute
+# instead of two; the tests' answers do not depend on it).
+#
+#   .ci/mutants.sh src/experiment/report/stats.rs -- --lib --test=experiment
+#   git diff main > /tmp/change.diff && .ci/mutants.sh --in-diff /tmp/change.diff -- --lib
+#
+# Everything before `--` goes to cargo mutants (a file to mutate, or --in-diff FILE), everything
+# after it to cargo's build and test of each mutant (which test binaries to build and run: every
+# mutant builds only those). Results: mutants.out/ in the worktree, copied to out/mutants/<name>/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+VERSION=27.1.0
+if ! cargo mutants --version 2>/dev/null | grep -q "$VERSION"; then
+    cargo install cargo-mutants --locked --version "$VERSION"
+fi
+mutants_args=()
+while [ $# -gt 0 ] && [ "$1" != "--" ]; do
+    case "$1" in
+        --in-diff) mutants_args+=("--in-diff" "$(realpath "$2")"); shift 2 ;;
+        -*) mutants_args+=("$1"); shift ;;
+        *) mutants_args+=("-f" "$1"); shift ;;
+    esac
+done
+[ "${1:-}" = "--" ] && shift
+for a in "$@"; do mutants_args+=("-C" "$a"); done
+name=$(printf '%s' "${mutants_args[*]}" | tr -c 'A-Za-z0-9._-' '_' | tail -c 60)
+WT=$(mktemp -d /tmp/navrec-mutants.XXXX)
+trap 'git -C "$ROOT" worktree remove --force "$WT" >/dev/null 2>&1 || true' EXIT
+git worktree add --detach "$WT" HEAD >/dev/null
+status=0
+(cd "$WT" && CARGO_TARGET_DIR="$ROOT/target" cargo mutants --in-place --profile release \
+    --timeout 300 -C --config=profile.release.package.navrec.codegen-units=16 \
+    "${mutants_args[@]}") || status=$?
+mkdir -p "out/mutants/$name"
+cp -r "$WT/mutants.out/." "out/mutants/$name/" 2>/dev/null || true
+echo "results: out/mutants/$name/ (caught.txt, missed.txt, unviable.txt, timeout.txt)"
+# cargo mutants exits 2 when mutants were missed: that is a finding, not a failure to run.
+exit $status
