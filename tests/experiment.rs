@@ -160,7 +160,7 @@ fn report_of_a_partial_experiment_names_what_is_missing() {
     );
 }
 
-/// The paper's Table 2 (SPEC 14), typed in again here rather than taken from the code under
+/// The paper's Table 2 (docs/FIDELITY.md), typed in again here rather than taken from the code under
 /// test: (mean, std) by approach 1-6 for N = 4 and 8.
 const PAPER_N4: [(f64, f64); 6] = [
     (193.015, 71.205),

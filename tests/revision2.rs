@@ -1,4 +1,4 @@
-//! Model revision 2 (SPEC 6, 7, 9, 13, 15): the `single` avoidance scheme, the contact
+//! Model revision 2 (docs/MODEL.md, Revision 2): the `single` avoidance scheme, the contact
 //! policies and the `all` view the report derives from `paper` recordings, and recordings of
 //! format 1 still reading with the options they ran under.
 
