@@ -121,7 +121,7 @@ fn scenario_outside_the_field() {
 #[test]
 fn scenario_with_non_finite_numbers() {
     // JSON has no infinities: 1e999 is refused by the JSON parser, before the scenario's
-    // own check (issue 26: the test expected "scenario", which the file name matched).
+    // own check (not the word "scenario", which the file name also holds).
     let d = tmpdir();
     let text =
         valid_scenario_json()
@@ -340,7 +340,7 @@ fn impossible_velocity_obstacle_parameters() {
 #[test]
 fn an_error_says_each_cause_once() {
     // An error that formats its source into its own message must not print it again as a
-    // cause (issue 20: "Is a directory (os error 21): Is a directory (os error 21)").
+    // cause, not "Is a directory (os error 21): Is a directory (os error 21)".
     let d = tempfile::tempdir().unwrap();
     let missing = d.path().join("missing.mcap");
     let no_dir = d.path().join("nodir").join("x.mcap");

@@ -1,4 +1,4 @@
-//! The commands of issue 2 through the binary: record, inspect, fuzzy, scenario.
+//! The basic commands through the binary: record, inspect, fuzzy, scenario.
 
 mod common;
 use common::*;
@@ -33,7 +33,7 @@ fn record_then_inspect() {
     assert_eq!(v["approach_number"], 6);
     assert_eq!(v["obstacles"], 8);
     assert_eq!(v["seed"], 11);
-    // The summary is the recording's own (issue 26: any outcome passed), read through the
+    // The summary is the recording's own (not any outcome), read through the
     // library, and the text names the same outcome and step count.
     let r = navrec::record::Recording::read(&p).unwrap();
     assert_eq!(v["summary"], serde_json::to_value(&r.summary).unwrap());
@@ -124,7 +124,7 @@ fn navrec_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
 #[test]
 fn record_writes_to_its_default_path() {
     // recordings/<approach>-n<N>-s<seed>.mcap under the working directory (created), or
-    // -custom for a scenario file without a seed (issue 26: never tested).
+    // -custom for a scenario file without a seed.
     let d = tmpdir();
     let o = navrec_in(d.path(), &["record", "-a", "flc", "-n", "4", "-s", "3"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -163,7 +163,7 @@ fn config_of(path: &std::path::Path) -> navrec::frame::RunConfig {
 
 #[test]
 fn record_puts_a_knowledge_base_mismatch_into_run_config() {
-    // Issue 26: only the warning on stderr was checked.
+    // Not only the warning on stderr: the recording says it too.
     let d = tmpdir();
     let p = d.path().join("critical.mcap");
     let o = navrec(&[
@@ -203,7 +203,7 @@ fn record_puts_a_knowledge_base_mismatch_into_run_config() {
 }
 
 /// `--prediction`, `--contacts` and `--accel-anchor` on record's command line reach the
-/// recording and do what they say (issue 26: set only through the library before).
+/// recording and do what they say, set through the command line.
 #[test]
 fn record_model_options_reach_the_recording() {
     let d = tmpdir();
@@ -269,7 +269,7 @@ fn config_json(r: &navrec::record::Recording) -> serde_json::Value {
     serde_json::to_value(&r.config).unwrap()
 }
 
-/// `navrec demo` end to end at a small size (issue 26: never run in a test): every approach
+/// `navrec demo` end to end at a small size: every approach
 /// recorded for every test scenario, the report over them, the overlay `.rrd` holding every
 /// approach, and a second demo into the same directory replacing its own files only.
 #[test]
@@ -342,7 +342,7 @@ fn demo_writes_runs_report_and_overlay() {
     assert!(rrd.exists());
 }
 
-/// `navrec bench --json` (issue 26: never run in a test): every group of figures is there
+/// `navrec bench --json`: every group of figures is there
 /// with a finite, positive value and a unit, and its scratch directory is gone afterwards.
 /// No figure is compared with a time (STYLE: no timed assertions).
 #[test]

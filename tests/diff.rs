@@ -329,7 +329,7 @@ fn diff_json_matches_its_schema() {
 }
 
 /// `diff --json` names each topic's first differing message by its index on the topic and
-/// its time (issue 37): one message of every topic but the config and the summary altered at
+/// its time: one message of every topic but the config and the summary altered at
 /// a known index, every other message the same.
 #[test]
 fn diff_json_gives_each_topics_first_differing_message_at_its_index() {

@@ -375,8 +375,8 @@ fn sha256(path: &std::path::Path) -> String {
 }
 
 /// `--retrain` at a tiny budget (`--train 2`) with `--fitness travel-time` and an early-end
-/// penalty, then `--kb-dir` with the knowledge base it wrote, then `--force` (issue 26: none
-/// of these ran in a test; `FitnessKind::TravelTime` had no test).
+/// penalty, then `--kb-dir` with the knowledge base it wrote, then `--force`, each of them
+/// through the binary, `FitnessKind::TravelTime` included.
 #[test]
 fn retrain_with_travel_time_then_kb_dir_then_force() {
     let d = tmpdir();
@@ -477,7 +477,7 @@ fn retrain_with_travel_time_then_kb_dir_then_force() {
     assert!(b.join("ga-flc-n4-s1000000.mcap").exists());
 }
 
-/// `experiment.json`, the plan an experiment writes first (issue 26: never read), names
+/// `experiment.json`, the plan an experiment writes first, read back, names
 /// exactly the recordings it wrote, with the seeds and options asked for, and the model
 /// options reach every run's /run/config, with a learned approach's mismatch recorded.
 #[test]
@@ -580,7 +580,7 @@ fn experiment_refuses_bad_case_approach_and_budget_values() {
 }
 
 /// The paired bootstrap's interval is the 2.5 % and 97.5 % points of its resampled means
-/// (issue 37): of fifty zeros and fifty ones, every resample's mean is a Binomial(100, 1/2)
+/// (a 90 % interval must not pass as 95 %): of fifty zeros and fifty ones, every resample's mean is a Binomial(100, 1/2)
 /// count over 100, whose 2.5 % and 97.5 % points (the smallest k with P(X <= k) at least
 /// the share) are 0.40 and 0.60 (the 5 % and 95 % points are 0.42 and 0.58). With 100,000
 /// resamples each point is more than six standard errors from the next value.

@@ -181,8 +181,8 @@ fn collision_names_obstacle_side_motion_and_prediction() {
 }
 
 /// The words on the avoidance's prediction say what the step's recorded decision holds
-/// (issue 26: "predicted" alone is in both "predicted the conflict" and "predicted no
-/// conflict"): exactly one of the four accounts, chosen from the decision, not the account.
+/// ("predicted" alone is in both "predicted the conflict" and "predicted no conflict",
+/// so a word match cannot tell them): exactly one of the four accounts, chosen from the decision, not the account.
 fn assert_prediction_words(a: &explain::CollisionAccount, d: &navrec::frame::DecisionMsg) {
     let checked = d.avoidance.checked.contains(&a.obstacle);
     let predicted = d.avoidance.conflicts.contains(&a.obstacle);

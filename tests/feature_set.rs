@@ -1,5 +1,5 @@
 //! `cargo run` and `cargo test` must build the dependencies with one feature set, or a fresh
-//! clone compiles the Rerun SDK twice (issue 10). Cargo.toml switches on, in the normal
+//! clone compiles the Rerun SDK twice. Cargo.toml switches on, in the normal
 //! dependencies, the features the test-only dependencies would add; this test compares the
 //! two resolved feature sets package by package (`cargo tree` with and without dev edges).
 

@@ -1,4 +1,4 @@
-//! The Foxglove topics of a recording (issue 21), checked on a recording of every approach
+//! The Foxglove topics of a recording, checked on a recording of every approach
 //! (the learned ones with the shipped knowledge bases), including a collision, a timeout,
 //! stalls, deadlocks and avoidance corrections: every message validates against the vendored
 //! official schemas, the schemas are written under their titles, entity ids are stable, the

@@ -166,8 +166,8 @@ fn a_changed_parameter_makes_the_golden_diff_fail() {
     assert!(err.contains("model.pf_xi_rep"), "{err}");
 }
 
-/// `golden list`, `bless`, `bless -a` and `check` on a scratch golden directory (issue 26:
-/// only the real set's passing check and a failing bless were tested): list names the grid
+/// `golden list`, `bless`, `bless -a` and `check` on a scratch golden directory
+/// (not only the real set's passing check and a failing bless): list names the grid
 /// and the extra runs, bless writes exactly what `record --no-cpu-time` writes and rewrites
 /// the manifest, check passes on them and exits 1 naming the golden whose recorded value
 /// changed, and `bless -a` adds an approach without touching the others.

@@ -1,4 +1,4 @@
-//! Regression tests of issue 12 (hardening): recover, report over damaged directories,
+//! Hardening: recover, report over damaged directories,
 //! semantic validation, checked seeds, atomic outputs and Ctrl-C.
 
 mod common;
@@ -157,7 +157,7 @@ fn report_lists_unreadable_recordings_and_counts_a_run_once() {
         "{md}"
     );
     // CSV through the csv crate: the file name with a comma and a quote reads back whole
-    // (issue 26: this was checked by line count, with the comma in a skipped file's name).
+    // (parsed as CSV, not counted by lines: a skipped file's name holds a comma).
     let mut r = csv::Reader::from_path(d.path().join("runs.csv")).unwrap();
     assert_eq!(&r.headers().unwrap()[0], "file");
     let files: Vec<String> = r
@@ -322,7 +322,7 @@ fn ctrl_c_during_a_retraining_experiment_records_nothing_and_leaves_no_temporary
     );
 }
 
-/// A write that fails part-way, as on a full disk (issue 37; here the process's file size
+/// A write that fails part-way, as on a full disk (here the process's file size
 /// limit, so that every write past 4 KiB fails with "File too large"): exit 2 naming the
 /// file, and neither the recording nor its temporary file is left.
 #[test]
@@ -379,7 +379,7 @@ fn golden_bless_replaces_all_goldens_or_none() {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names.len(), 2, "{names:?}");
-    // All (issue 26: only "none" was tested): with every entry recordable, the old golden,
+    // All: with every entry recordable, the old golden,
     // the missing one and the manifest are all replaced, and nothing else is left.
     let manifest = r#"{"approaches": ["flc", "ga-anfis"], "obstacles": [4], "seeds": [1000000]}"#;
     std::fs::write(d.path().join("manifest.json"), manifest).unwrap();
@@ -448,7 +448,7 @@ fn wait_until(child: &mut std::process::Child, what: &str, ready: impl Fn() -> b
     }
 }
 
-/// Ctrl-C during `golden bless` (issue 26): exit 130, the staged recordings removed, the
+/// Ctrl-C during `golden bless`: exit 130, the staged recordings removed, the
 /// goldens and the manifest untouched.
 #[test]
 fn ctrl_c_during_golden_bless_leaves_goldens_and_no_temporary_file() {
@@ -492,7 +492,7 @@ fn ctrl_c_during_golden_bless_leaves_goldens_and_no_temporary_file() {
     assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 2);
 }
 
-/// Ctrl-C during an experiment's runs (issue 26): the runs in progress finish, exit 130, no
+/// Ctrl-C during an experiment's runs: the runs in progress finish, exit 130, no
 /// temporary file, every written recording readable, and the report names what is missing.
 #[test]
 fn ctrl_c_during_the_experiments_runs_keeps_a_partial_report() {
@@ -550,7 +550,7 @@ fn ctrl_c_during_the_experiments_runs_keeps_a_partial_report() {
     );
 }
 
-/// A second Ctrl-C (issue 26): the first one inside a training asks it to finish the
+/// A second Ctrl-C: the first one inside a training asks it to finish the
 /// current generation (seen on stderr), the second quits at once with 130 and removes the
 /// temporary files.
 #[test]

@@ -293,8 +293,8 @@ fn the_check_sees_an_upward_import() {
 
 #[test]
 fn the_check_reads_on_after_a_test_item() {
-    // Regression (issue 26): the scanner stopped at the first `#[cfg(test)]`, so in
-    // src/sim/mod.rs (`#[cfg(test)] mod fixtures;` on line 9) nothing after it was checked.
+    // A scanner that stops at the first `#[cfg(test)]` would check nothing after
+    // `#[cfg(test)] mod fixtures;` in src/sim/mod.rs.
     // Only the guarded item is skipped: a one-line `mod x;`, a helper with attributes, a
     // test module whose strings and chars hold unbalanced braces.
     let text = "#[cfg(test)]\nmod fixtures;\nuse crate::cli::out;\n\
@@ -310,8 +310,7 @@ fn the_check_reads_on_after_a_test_item() {
 
 #[test]
 fn the_check_reads_grouped_imports() {
-    // Regression (issue 26): `use crate::{a, b}` gave an empty module name and was never
-    // checked. Every top-level part of a group counts, on its own line; `self` does not.
+    // `use crate::{a, b}` must not read as an empty module name, left unchecked. Every top-level part of a group counts, on its own line; `self` does not.
     let text = "use crate::{\n    cli::out,\n    sim::{self, run},\n    self,\n    replay,\n};\nuse crate::*;\n";
     assert_eq!(
         crate_paths(text),
@@ -324,9 +323,9 @@ fn the_check_reads_grouped_imports() {
     );
 }
 
-/// The longest non-test function a module may have, in lines (issue 20).
+/// The longest non-test function a module may have, in lines (a reader's page).
 const MAX_FN_LINES: usize = 80;
-/// The most lines a source file may have outside its test items (issue 20).
+/// The most lines a source file may have outside its test items.
 const MAX_FILE_LINES: usize = 500;
 
 /// Lines of `text` outside its `#[cfg(test)]` items (comments and blank lines count).
@@ -435,7 +434,7 @@ fn no_function_over_80_lines_and_no_file_over_500() {
     let found = oversized();
     assert!(
         found.is_empty(),
-        "split these (issue 20's limits):\n{}",
+        "split these (the limits above):\n{}",
         found.join("\n")
     );
 }

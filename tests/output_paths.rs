@@ -1,4 +1,4 @@
-//! `-o` onto what is not a regular file (issue 20): standard output, a FIFO, a symbolic link,
+//! `-o` onto what is not a regular file: standard output, a FIFO, a symbolic link,
 //! a full device. Nothing that is not a regular file is replaced, and a failed write is an
 //! error (exit 2).
 

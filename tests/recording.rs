@@ -140,8 +140,8 @@ fn every_recorded_message_validates_against_its_schema() {
 }
 
 /// The schema files users read: `schemas/<topic with dots>.schema.json`, parsed from the
-/// repository (issue 26: the test above checks against schemas generated from the same types
-/// that wrote the messages).
+/// repository (the test above checks against schemas generated from the same types that
+/// wrote the messages, which cannot disagree with them).
 fn committed_schema(topic: &str) -> serde_json::Value {
     let name = format!(
         "{}.schema.json",

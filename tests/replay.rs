@@ -446,8 +446,8 @@ fn issue_14_event_labels_show_only_at_their_step() {
             .map(|t| t.as_str().to_string())
             .filter(|t| !t.is_empty())
             .collect();
-        // A row shows some of its step's labels, never another step's (issue 26: the text
-        // was never compared with the events); the last row of a step shows them all.
+        // A row shows some of its step's labels, never another step's (the text
+        // compared with the events); the last row of a step shows them all.
         let mut left = of_step.clone();
         for t in &shown {
             let at = left.iter().position(|x| x == t);
@@ -696,7 +696,7 @@ fn wait_until_same(rerun: &Path, recv: &Path, local: &Path) -> Result<(), String
     }
 }
 
-/// `replay --connect` to a real receiver (issue 26: only failures were tested): what arrives
+/// `replay --connect` to a real receiver, not only its failures: what arrives
 /// is exactly what `--save` writes, compared chunk by chunk by Rerun itself, and the
 /// comparison fails on another run's replay (so it can fail).
 #[test]

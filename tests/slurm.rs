@@ -1,4 +1,4 @@
-//! A sweep through a real Slurm (issue 22): the single-node cluster that
+//! A sweep through a real Slurm: the single-node cluster that
 //! `tests/slurm/cluster.sh` brings up (the README's test command and `.ci/run` run it, with
 //! MaxArraySize = 4). Five points in five tasks are split into two arrays; one point fails
 //! on purpose (its knowledge-base folder does not exist yet), is reported with its rerun

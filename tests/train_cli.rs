@@ -371,8 +371,8 @@ fn ctrl_c_keeps_the_best_knowledge_base_and_a_readable_recording() {
         );
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    // Into its generations: the recording grows by one chunk per generation (issue 26: a
-    // fixed sleep stood here); a few generations, so that "best" has a choice.
+    // Into its generations: the recording grows by one chunk per generation (watched,
+    // not a fixed sleep, which races); a few generations, so that "best" has a choice.
     let size = || -> u64 {
         std::fs::read_dir(d)
             .unwrap()
@@ -409,7 +409,7 @@ fn ctrl_c_keeps_the_best_knowledge_base_and_a_readable_recording() {
     assert!(s.interrupted);
     assert!(!progress.is_empty());
     assert_eq!(s.iterations_run, progress.len());
-    // The kept knowledge base is the best one found (issue 26: "best" was never checked): its
+    // The kept knowledge base is the best one found, checked, not assumed: its
     // generation has the lowest best fitness of all, the first to reach it, and the file holds
     // that generation's best memberships and fitness.
     let lowest = progress

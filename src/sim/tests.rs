@@ -374,7 +374,8 @@ fn paper_contact_policy_ignores_an_obstacle_hitting_a_stationary_robot() {
 
 #[test]
 fn the_robot_stops_at_g_within_a_millimetre() {
-    // Issue 12: the final approach without a turn stopped up to ~3 cm beside G.
+    // The final approach without a turn must stop at G, not a few cm beside it (the
+    // heading residue below the turn threshold is absorbed).
     let m = ModelParams::default();
     let mut reached = 0;
     for seed in 0..24 {
@@ -402,7 +403,7 @@ fn the_robot_stops_at_g_within_a_millimetre() {
 
 #[test]
 fn after_a_collision_the_last_state_is_the_state_at_contact() {
-    // Issue 12: the last /robot/state kept the step's starting heading and speed.
+    // The last /robot/state is the robot's state at the contact, not the step's start.
     let m = ModelParams::default();
     let mut checked = 0;
     for seed in 0..40 {
@@ -436,8 +437,7 @@ fn after_a_collision_the_last_state_is_the_state_at_contact() {
 
 #[test]
 fn a_no_free_direction_stall_records_its_plan_as_rejected() {
-    // Issue 12: the checks of the plan a stall did not run were recorded with
-    // plan_rejected = false.
+    // The checks of the plan a stall did not run are recorded with plan_rejected = true.
     let m = ModelParams::default();
     let mut stalls = 0;
     for seed in 0..30 {
