@@ -137,56 +137,47 @@ def ranked(source):
     return sorted(scored, key=rank_key)
 
 
+def write_sweep(name, comment, approaches, models, extra=()):
+    """Writes sweeps/<name>.toml: an experiment sweep of `approaches` (and the `extra` TOML
+    lines of its [base]) over the zipped `models` (one value of every axis each), held out on
+    seed offset 100 (scenarios 1000100-1000139)."""
+    lines = [f"# {c}" for c in comment] + [
+        f"#   navrec sweep run sweeps/{name}.toml -o out/{name}",
+        f'name = "{name}"',
+        'job = "experiment"',
+        "",
+        "[base]",
+        f'approaches = "{approaches}"',
+        "test = 40",
+        "seed = 100",
+        *extra,
+        "",
+        "[zip.model]",
+    ]
+    for k in AXES:
+        lines.append(f"{k} = [" + ", ".join(json.dumps(m[k]) for m in models) + "]")
+    out = ROOT / "sweeps" / f"{name}.toml"
+    out.write_text("\n".join(lines) + "\n")
+    print(f"wrote {out.relative_to(ROOT)} ({len(models)} models)")
+
+
 def select(sweep_dir):
     rows = ranked(sweep_dir)
-    best = [axes for axes, *_ in rows[:TOP]]
-    if DEFAULT not in best:
-        best.append(DEFAULT)
-    lines = [
-        "# The held-out stage of the calibration (docs/CALIBRATION.md), written by",
-        "# `python3 docs/calibration.py select out/calibration` from the selection sweep's ranking:",
-        f"# its {TOP} best models and the default, on 40 test scenarios per N that the selection never",
-        "# saw (seed offset 100: scenarios 1000100-1000139).",
-        "#   navrec sweep run sweeps/calibration-holdout.toml -o out/calibration-holdout",
-        'name = "calibration-holdout"',
-        'job = "experiment"',
-        "",
-        "[base]",
-        'approaches = "default,flc,potential-field"',
-        "test = 40",
-        "seed = 100",
-        "",
-        "[zip.model]",
-    ]
-    for k in AXES:
-        lines.append(f"{k} = [" + ", ".join(json.dumps(b[k]) for b in best) + "]")
-    out = ROOT / "sweeps" / "calibration-holdout.toml"
-    out.write_text("\n".join(lines) + "\n")
-    print(f"wrote {out.relative_to(ROOT)} ({len(best)} models)")
+    top = [axes for axes, *_ in rows[:TOP]]
+    best = top + ([] if DEFAULT in top else [DEFAULT])
+    write_sweep("calibration-holdout", [
+        "The held-out stage of the calibration (docs/CALIBRATION.md), written by",
+        "`python3 docs/calibration.py select out/calibration` from the selection sweep's ranking:",
+        f"its {TOP} best models and the default, on 40 test scenarios per N that the selection never",
+        "saw (seed offset 100: scenarios 1000100-1000139).",
+    ], "default,flc,potential-field", best)
     # The learned approaches retrained (paper budgets, training seed 101) at the best models,
     # all six approaches on the held-out scenarios.
-    top = [axes for axes, *_ in rows[:TOP]]
-    lines = [
-        "# The learned approaches retrained at the calibration's best models (docs/CALIBRATION.md),",
-        "# written by `python3 docs/calibration.py select out/calibration`: all six approaches on the",
-        "# held-out scenarios, the learned ones trained under each model at the paper's budgets.",
-        "#   navrec sweep run sweeps/calibration-retrain.toml -o out/calibration-retrain",
-        'name = "calibration-retrain"',
-        'job = "experiment"',
-        "",
-        "[base]",
-        'approaches = "default,flc,nn-flc,ga-flc,ga-anfis,potential-field"',
-        "test = 40",
-        "seed = 100",
-        "retrain = true",
-        "",
-        "[zip.model]",
-    ]
-    for k in AXES:
-        lines.append(f"{k} = [" + ", ".join(json.dumps(b[k]) for b in top) + "]")
-    out = ROOT / "sweeps" / "calibration-retrain.toml"
-    out.write_text("\n".join(lines) + "\n")
-    print(f"wrote {out.relative_to(ROOT)} ({len(top)} models)")
+    write_sweep("calibration-retrain", [
+        "The learned approaches retrained at the calibration's best models (docs/CALIBRATION.md),",
+        "written by `python3 docs/calibration.py select out/calibration`: all six approaches on the",
+        "held-out scenarios, the learned ones trained under each model at the paper's budgets.",
+    ], "default,flc,nn-flc,ga-flc,ga-anfis,potential-field", top, extra=["retrain = true"])
 
 
 def model_text(axes):

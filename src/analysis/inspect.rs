@@ -47,11 +47,14 @@ fn open_rules_text(m: &crate::params::ModelParams) -> Option<String> {
     use crate::params::{ConflictTest, DistanceInput};
     let mut parts = Vec::new();
     if !m.accel_rules.is_ours() {
-        let rows: Vec<String> = (0..4).map(|d| m.accel_rules.row_text(d)).collect();
-        parts.push(match m.accel_rules.preset_name() {
-            Some(p) => format!("acceleration rules {p}"),
-            None => format!("acceleration rules {}", rows.join(" / ")),
-        });
+        let table = m.accel_rules.preset_name().map_or_else(
+            || {
+                let rows: Vec<String> = (0..4).map(|d| m.accel_rules.row_text(d)).collect();
+                rows.join(" / ")
+            },
+            str::to_string,
+        );
+        parts.push(format!("acceleration rules {table}"));
     }
     if m.conflict != ConflictTest::Clearance {
         parts.push(format!(

@@ -204,6 +204,15 @@ impl ModelParams {
         robot.cruise_speed(robot.accel_max_mps2) * robot.dt_secs
     }
 
+    /// The largest correction the avoidance scheme tries, deg: none under `none`.
+    pub fn largest_correction_deg(&self) -> f64 {
+        if self.avoidance == AvoidanceMode::NoCorrection {
+            0.0
+        } else {
+            self.avoidance_max_deg
+        }
+    }
+
     /// Time limit of a run: the alignment plus `max_steps` steps (324 s by default).
     pub fn time_limit(&self, robot: &RobotParams) -> f64 {
         robot.dt_secs / 4.0 + self.max_steps as f64 * robot.dt_secs

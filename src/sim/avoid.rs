@@ -50,17 +50,6 @@ pub fn conflicts_of(
     model: &ModelParams,
     need_min: bool,
 ) -> (Conflicts, f64) {
-    if model.conflict == ConflictTest::SamePoint {
-        return same_point_conflicts(
-            plan,
-            start,
-            snapshot,
-            checked,
-            robot_radius,
-            model,
-            need_min,
-        );
-    }
     let mut check = ConflictCheck {
         plan,
         start,
@@ -75,60 +64,21 @@ pub fn conflicts_of(
         samples: Samples::new(),
         sweep: None,
     };
-    if need_min {
-        check.conflicts_and_min(checked)
-    } else {
-        (check.conflicts(checked), f64::INFINITY)
+    match (model.conflict, need_min) {
+        (ConflictTest::Clearance, true) => check.conflicts_and_min(checked),
+        (ConflictTest::Clearance, false) => (check.conflicts(checked), f64::INFINITY),
+        // The paper's same-point test decides the conflicts; the smallest clearance
+        // (recorded, and the tie-break between two free sides) stays the clearance test's.
+        (ConflictTest::SamePoint, _) => {
+            let min = if need_min {
+                check.conflicts_and_min(checked).1
+            } else {
+                f64::INFINITY
+            };
+            let tolerance = model.same_point_tolerance_s;
+            (check.same_point_conflicts(checked, tolerance), min)
+        }
     }
-}
-
-/// [`conflicts_of`] under the paper's same-point test: the conflicts are the obstacles whose
-/// predicted path crosses the robot's at a point both reach within the model's tolerance;
-/// the smallest clearance (recorded, and the tie-break between two free sides) is the
-/// clearance test's.
-fn same_point_conflicts(
-    plan: &StepPlan,
-    start: Vec2,
-    snapshot: &[ObstacleSnapshot],
-    checked: &[usize],
-    robot_radius: f64,
-    model: &ModelParams,
-    need_min: bool,
-) -> (Conflicts, f64) {
-    let clearance_model = ModelParams {
-        conflict: ConflictTest::Clearance,
-        ..model.clone()
-    };
-    let min_clear = if need_min {
-        conflicts_of(
-            plan,
-            start,
-            snapshot,
-            checked,
-            robot_radius,
-            &clearance_model,
-            true,
-        )
-        .1
-    } else {
-        f64::INFINITY
-    };
-    let pred = Predictor::new(model, plan.t0);
-    let samples = plan.samples(model.prediction_sample_secs);
-    let conflicts = checked
-        .iter()
-        .copied()
-        .filter(|&i| {
-            same_point_conflict(
-                &pred,
-                &samples,
-                &snapshot[i],
-                robot_radius,
-                model.same_point_tolerance_s,
-            )
-        })
-        .collect();
-    (conflicts, min_clear)
 }
 
 /// One direction's plan checked against the sensed obstacles, with the proofs of clearance
@@ -185,6 +135,26 @@ impl ConflictCheck<'_> {
         let plan = self.plan;
         let sweep = self.sweep.get_or_insert_with(|| robot_sweep(plan));
         sweeps_clear(sweep, &self.pred, o, self.t_end, need)
+    }
+
+    /// The obstacles of `checked` whose predicted path crosses the robot's at a point both
+    /// reach less than `tolerance_s` apart ([`same_point_conflict`]), in the order of
+    /// `checked`.
+    fn same_point_conflicts(&mut self, checked: &[usize], tolerance_s: f64) -> Conflicts {
+        let samples = sampled(&mut self.samples, self.plan, self.sample_secs);
+        checked
+            .iter()
+            .copied()
+            .filter(|&i| {
+                same_point_conflict(
+                    &self.pred,
+                    samples,
+                    &self.snapshot[i],
+                    self.robot_radius,
+                    tolerance_s,
+                )
+            })
+            .collect()
     }
 
     /// The conflicts alone, in the order of `checked`.

@@ -55,7 +55,7 @@ pub enum TrainError {
         "ga-anfis --init manual starts at the TSK equivalent of the default acceleration rule \
          table; it cannot start from another one (--accel-rules)"
     )]
-    AccelRulesNotTrained,
+    ManualTskStartNeedsDefaultRules,
     #[error("CMA-ES's initial step size {value} must be in (0, 1] (a fraction of each range)")]
     BadSigma { value: f64 },
     #[error("learning rate {value} must be a positive finite number")]
@@ -583,7 +583,7 @@ mod tests {
         o.init = Init::Manual;
         assert!(matches!(
             o.validate(),
-            Err(TrainError::AccelRulesNotTrained)
+            Err(TrainError::ManualTskStartNeedsDefaultRules)
         ));
     }
 

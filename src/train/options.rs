@@ -204,7 +204,7 @@ impl TrainOptions {
             && self.init == Init::Manual
             && !self.model.accel_rules.is_ours()
         {
-            return Err(TrainError::AccelRulesNotTrained);
+            return Err(TrainError::ManualTskStartNeedsDefaultRules);
         }
         if self.scenarios == 0 {
             return Err(TrainError::ZeroBudget {

@@ -27,7 +27,7 @@ impl Ctx<'_> {
                 infeasible.push(b.correction_deg);
             }
         }
-        let allowed = 2 * (m.avoidance_max_deg / m.avoidance_step_deg).floor() as usize + 1;
+        let allowed = 2 * (m.largest_correction_deg() / m.avoidance_step_deg).floor() as usize + 1;
         let violated: Vec<String> = self
             .constraints
             .get(&d.step)

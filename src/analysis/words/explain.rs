@@ -210,7 +210,7 @@ pub(crate) fn stall_step_text(
             format!(
                 "step {}: every direction within +-{:.0} deg of the planned deviation {:.1} deg was blocked ({} of {} tried): {}",
                 d.step,
-                m.avoidance_max_deg,
+                m.largest_correction_deg(),
                 d.outputs.deviation_deg,
                 d.avoidance.blocked.len(),
                 allowed,

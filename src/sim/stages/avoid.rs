@@ -239,9 +239,9 @@ impl Sim<'_> {
         (None, conflicts0)
     }
 
-    /// Avoidance `tangent` (docs/MODEL.md, Revision 3; `sim::tangent`): the uncorrected direction if it clears
-    /// the critical obstacle, else the one computed correction; no other direction is
-    /// planned. Returns the choice (None: the correction does not exist, leaves the field or
+    /// Avoidance `tangent` (docs/MODEL.md, Revision 3; `sim::tangent`): the uncorrected
+    /// direction if it clears the critical obstacle, else the one computed correction; no
+    /// other direction is planned. Returns the choice (None: the correction does not exist, leaves the field or
     /// is infeasible) and the uncorrected direction's conflicts with the critical obstacle.
     fn tangent<'p>(
         &self,

@@ -169,14 +169,7 @@ impl Sim<'_> {
         sensed.event(
             ids.first().copied().or(sensed.critical_id()),
             EventData::StallNoFreeDirection {
-                // Avoidance `none` tries no correction.
-                max_correction_deg: if self.setup.model.avoidance
-                    == crate::params::AvoidanceMode::NoCorrection
-                {
-                    0.0
-                } else {
-                    self.setup.model.avoidance_max_deg
-                },
+                max_correction_deg: self.setup.model.largest_correction_deg(),
                 deviation_deg: planned.deviation_deg,
                 blocked_by: ids,
                 field,
