@@ -6,7 +6,7 @@
 # navrec is built there with 16 codegen units instead of 1 (a mutant builds in about a minute
 # instead of two; the tests' answers do not depend on it).
 #
-#   .ci/mutants.sh src/experiment/report/stats.rs -- --lib --test=experiment
+#   .ci/mutants.sh src/experiment/report/stats.rs -- --lib --test=suite
 #   git diff main > /tmp/change.diff && .ci/mutants.sh --in-diff /tmp/change.diff -- --lib
 #
 # Everything before `--` goes to cargo mutants (a file to mutate, or --in-diff FILE), everything

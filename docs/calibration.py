@@ -10,7 +10,7 @@ own outputs. The stages, run by docs/calibration.sh:
       (committed);
   python3 docs/calibration.py page      writes docs/CALIBRATION.md from docs/calibration/data.json;
   python3 docs/calibration.py check     exits 1 when docs/CALIBRATION.md is not what `page` writes
-      (tests/docs_generated.rs runs it).
+      (tests/suite/docs_generated.rs runs it).
 
 A model's score (computed here, from each point's report.json):
   - orderings: of the paper's 12 orderings among A1, A2 and A6 (at each N: A1 slower than A2,

@@ -5,7 +5,7 @@
   python3 docs/fidelity_tables.py page                   rewrites the generated part of
       docs/FIDELITY.md from docs/fidelity/data.json;
   python3 docs/fidelity_tables.py check                  exits 1 when docs/FIDELITY.md's
-      generated part is not what `page` writes (tests/docs_generated.rs runs it).
+      generated part is not what `page` writes (tests/suite/docs_generated.rs runs it).
 
 Every sentence in the generated part is computed here: a claim "holds" where its paired 95 %
 interval excludes 0 in the paper's direction, is "contradicted" where it excludes 0 the other

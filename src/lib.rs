@@ -1,7 +1,7 @@
 //! navrec: a log-first simulator of the car-like robot of Hui, Mahendar and Pratihar (2006)
 //! navigating among moving obstacles with the paper's six approaches and a velocity-obstacle planner (Approach 7), recording every decision to MCAP.
 //!
-//! The layers, lowest first, one per line (`src/layers.txt`, which `tests/layers.rs` checks
+//! The layers, lowest first, one per line (`src/layers.txt`, which `tests/suite/layers.rs` checks
 //! against every `crate::` path outside test code): a module may use modules of its own
 //! line or of lines above it, never of a line below.
 //!

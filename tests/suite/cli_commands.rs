@@ -1,6 +1,6 @@
 //! The basic commands through the binary: record, inspect, fuzzy, scenario.
 
-mod common;
+use crate::common;
 use common::*;
 
 #[test]

@@ -3,7 +3,7 @@
 //! (`recordings/golden/manifest.json`, `extra`), so a behaviour change shows up in the
 //! golden test as well.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 

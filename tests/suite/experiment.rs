@@ -1,7 +1,7 @@
 //! The experiment and its report: numbers recomputed from the recordings, valid plots, bad
 //! input.
 
-mod common;
+use crate::common;
 use common::*;
 
 use navrec::frame::Outcome;

@@ -2,7 +2,7 @@
 //! row, the CSV equals the Parquet, docs/EXPORT.md's pandas snippet reproduces an experiment's
 //! Table 2, and bad input (unreadable files, an existing output) is handled as documented.
 
-mod common;
+use crate::common;
 use common::*;
 
 use std::path::{Path, PathBuf};

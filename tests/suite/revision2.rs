@@ -2,7 +2,7 @@
 //! policies and the `all` view the report derives from `paper` recordings, and recordings of
 //! format 1 still reading with the options they ran under.
 
-mod common;
+use crate::common;
 use common::*;
 
 use navrec::control::Approach;

@@ -3,7 +3,7 @@
 //! committed file (`schemas/`, `schemas/foxglove/`) with the descriptions taken out, nothing
 //! else, and the recording still validates against the full files.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -5,7 +5,7 @@
 //! log has one message per event with its sentence, and every log time is that of the state
 //! shown. And navrec's own commands do not see the Foxglove topics.
 
-mod common;
+use crate::common;
 use common::*;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -121,7 +121,7 @@ fn schemas_are_the_vendored_files_under_their_titles() {
         assert_eq!(encoding, "json", "{}", s.topic);
         assert_eq!(schema_encoding, "jsonschema", "{}", s.topic);
         assert_eq!(name, file["title"].as_str().unwrap(), "{}", s.topic);
-        // The vendored file without its descriptions, minified (tests/embedded_schemas.rs).
+        // The vendored file without its descriptions, minified (tests/suite/embedded_schemas.rs).
         let stripped = navrec::record::without_descriptions(&file);
         let text = serde_json::to_string(&stripped).unwrap();
         assert_eq!(*data, foxglove::minify(&text), "{}", s.topic);

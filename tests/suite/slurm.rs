@@ -8,7 +8,7 @@
 //! Without a running Slurm this test fails and says how to start one; set
 //! NAVREC_NO_SLURM=1 to leave it out on a machine that cannot run Slurm (it says so).
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;

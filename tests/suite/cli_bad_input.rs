@@ -1,7 +1,7 @@
 //! Every bad input gets a clear message and a non-zero exit, never a panic, and never
 //! damages an existing recording.
 
-mod common;
+use crate::common;
 use common::*;
 
 fn assert_fails(o: &std::process::Output, needle: &str) {

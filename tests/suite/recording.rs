@@ -1,6 +1,6 @@
 //! Recordings: MCAP round trip, schema validation, physics invariants on real runs.
 
-mod common;
+use crate::common;
 use common::*;
 
 use navrec::control::Approach;
@@ -117,7 +117,7 @@ fn every_recorded_message_validates_against_its_schema() {
             );
         }
         let mut seen = 0;
-        // The Foxglove topics have Foxglove's schemas (tests/foxglove.rs).
+        // The Foxglove topics have Foxglove's schemas (tests/suite/foxglove.rs).
         let own = raw
             .messages
             .iter()

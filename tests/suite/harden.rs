@@ -1,7 +1,7 @@
 //! Hardening: recover, report over damaged directories,
 //! semantic validation, checked seeds, atomic outputs and Ctrl-C.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Stdio};

@@ -1,8 +1,8 @@
 //! `navrec sweep` on this machine: a small experiment sweep runs, resumes, grows, reports
 //! and refuses bad input; the world options reach the recordings; `sweep slurm --dry-run`
-//! writes the scripts. (The real Slurm round trip is tests/slurm.rs.)
+//! writes the scripts. (The real Slurm round trip is tests/suite/slurm.rs.)
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -1,7 +1,7 @@
 //! `navrec diff` on hand-built recording pairs with a known first divergence, on two
 //! approaches of one scenario, and on bad input (exit 2, never a panic).
 
-mod common;
+use crate::common;
 
 use common::*;
 use navrec::control::Approach;

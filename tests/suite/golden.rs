@@ -2,7 +2,7 @@
 //! (CPU time off) and diffed against its golden by decoded messages, with --fail-on-change
 //! semantics. Bless intended changes with `navrec golden bless` (docs/GOLDEN.md).
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

@@ -2,7 +2,7 @@
 //! a full device. Nothing that is not a regular file is replaced, and a failed write is an
 //! error (exit 2).
 
-mod common;
+use crate::common;
 
 use std::process::{Command, Stdio};
 
