@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Mutation testing of one module or of a change (docs/TESTING.md), not part of the README's test
 # command: installs cargo-mutants (crates.io, pinned) when it is missing, then runs it on a
-# throw-away git worktree of HEAD with --in-place, sharing this checkout's target folder so
-# that only navrec is rebuilt per mutant (the Rerun SDK and the other dependencies are not).
-# navrec is built there with 16 codegen units instead of 1 (a mutant builds in about a minute
-# instead of two; the tests' answers do not depend on it).
+# throw-away git worktree of HEAD with --in-place, in a target folder of its own
+# (NAVREC_MUTANTS_TARGET, default target-mutants/ beside target/: seeded once from target/ when it
+# does not exist yet), so that only navrec is rebuilt per mutant (the Rerun SDK and the other
+# dependencies are not) and a build in the checkout can go on meanwhile. navrec is built there
+# with 16 codegen units and opt-level 1 instead of 1 and 3 (a mutant builds in well under a
+# minute; the tests' answers do not depend on it: Rust does not reorder floating-point maths).
 #
 #   .ci/mutants.sh src/experiment/report/stats.rs -- --lib --test=suite
 #   git diff main > /tmp/change.diff && .ci/mutants.sh --in-diff /tmp/change.diff -- --lib
@@ -33,9 +35,14 @@ name=$(printf '%s' "${mutants_args[*]}" | tr -c 'A-Za-z0-9._-' '_' | tail -c 60)
 WT=$(mktemp -d /tmp/navrec-mutants.XXXX)
 trap 'git -C "$ROOT" worktree remove --force "$WT" >/dev/null 2>&1 || true' EXIT
 git worktree add --detach "$WT" HEAD >/dev/null
+TARGET=${NAVREC_MUTANTS_TARGET:-$ROOT/target-mutants}
+if [ ! -d "$TARGET" ] && [ -d "$ROOT/target/release" ]; then
+    mkdir -p "$TARGET" && cp -a "$ROOT/target/release" "$TARGET/"
+fi
 status=0
-(cd "$WT" && CARGO_TARGET_DIR="$ROOT/target" cargo mutants --in-place --profile release \
+(cd "$WT" && CARGO_TARGET_DIR="$TARGET" cargo mutants --in-place --profile release \
     --timeout 300 -C --config=profile.release.package.navrec.codegen-units=16 \
+    -C --config=profile.release.package.navrec.opt-level=1 \
     "${mutants_args[@]}") || status=$?
 mkdir -p "out/mutants/$name"
 cp -r "$WT/mutants.out/." "out/mutants/$name/" 2>/dev/null || true

@@ -1,30 +1,20 @@
 //! `navrec bench`'s sweep figures: planning, status and report of 10,000 points, the
-//! runner's overhead per point, and CPU/wall of a small sweep of trainings. The jobs are run
-//! by the caller's [`JobRunner`] (the CLI's).
+//! runner's overhead per point, and CPU/wall of a small sweep of trainings. The points are
+//! parsed by the caller's [`JobSyntax`] (the CLI's).
 
-use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
 use super::{figure, Figure};
-use crate::sweep::{self, Job, JobRunner, Manifest, OptValue};
+use crate::experiment::{Observer, Silent};
+use crate::sweep::{self, JobSyntax, Manifest, Work};
 
-/// A runner that does no work, to measure the sweep's own cost per point; it checks and
-/// describes points as the runner it wraps does.
-struct Idle<'a>(&'a dyn JobRunner);
+/// Work that does nothing, to measure the sweep's own cost per point.
+struct Idle;
 
-impl JobRunner for Idle<'_> {
-    fn options(&self, job: Job) -> Vec<String> {
-        self.0.options(job)
-    }
-    fn check(&self, job: Job, options: &BTreeMap<String, OptValue>) -> anyhow::Result<()> {
-        self.0.check(job, options)
-    }
-    fn run(&self, _: Job, _: &BTreeMap<String, OptValue>, _: &Path, _: bool) -> anyhow::Result<()> {
+impl Work for Idle {
+    fn run(&self, _: &Path, _: bool, _: &dyn Observer) -> anyhow::Result<()> {
         Ok(())
-    }
-    fn command(&self, job: Job, options: &BTreeMap<String, OptValue>, dir: &Path) -> String {
-        self.0.command(job, options, dir)
     }
 }
 
@@ -41,20 +31,20 @@ fn timed<T>(f: impl FnOnce() -> T) -> (f64, T) {
 }
 
 /// Plans an experiment sweep of 100 seeds x 100 test counts.
-fn plan_big(out: &mut Vec<Figure>, runner: &dyn JobRunner) -> anyhow::Result<Manifest> {
+fn plan_big(out: &mut Vec<Figure>, syntax: &dyn JobSyntax) -> anyhow::Result<Manifest> {
     let big = format!(
         "job = \"experiment\"\n[base]\nobstacles = \"4\"\napproaches = \"default,flc\"\n[axes]\nseed = [{}]\ntest = [{}]\n",
         numbers(0..100),
         numbers(1..101)
     );
-    let (plan_s, m) = timed(|| sweep::plan(&big, runner));
+    let (plan_s, planned) = timed(|| sweep::plan(&big, syntax));
     out.push(figure(
         "sweep: plan 10,000 points",
         plan_s * 1e3,
         "ms",
         "an experiment sweep of 100 seeds x 100 test counts, every point's options parsed and checked".into(),
     ));
-    m
+    Ok(planned?.manifest)
 }
 
 /// A sweep folder `dir` of the manifest `m` whose points are all done, each with a real
@@ -63,14 +53,22 @@ fn fill_done(
     dir: &Path,
     m: &Manifest,
     scratch: &Path,
-    runner: &dyn JobRunner,
+    syntax: &dyn JobSyntax,
 ) -> anyhow::Result<()> {
     let one =
         "job = \"experiment\"\n[base]\nobstacles = \"4\"\ntest = 2\napproaches = \"default,flc\"\n";
-    let small = sweep::plan(one, runner)?;
-    sweep::write_manifest(scratch, &small, false)?;
-    sweep::run_points(scratch, &small, &[0], runner, false, &|_, _| {})?;
-    let report = std::fs::read(sweep::point_dir(scratch, &small.points[0].id).join("report.json"))?;
+    let small = sweep::plan(one, syntax)?;
+    sweep::write_manifest(scratch, &small.manifest, false)?;
+    sweep::run_points(
+        scratch,
+        &small.manifest,
+        &small.all_jobs(),
+        false,
+        &Silent,
+        &|_, _| {},
+    )?;
+    let id = &small.manifest.points[0].id;
+    let report = std::fs::read(sweep::point_dir(scratch, id).join("report.json"))?;
     sweep::write_manifest(dir, m, false)?;
     for p in &m.points {
         let d = sweep::point_dir(dir, &p.id);
@@ -89,7 +87,7 @@ fn status_and_report(
     out: &mut Vec<Figure>,
     dir: &Path,
     m: &Manifest,
-    runner: &dyn JobRunner,
+    syntax: &dyn JobSyntax,
 ) -> anyhow::Result<()> {
     let (status_s, st) = timed(|| sweep::status(dir, m));
     out.push(figure(
@@ -98,7 +96,7 @@ fn status_and_report(
         "ms",
         format!("{} done, read from the markers", st.done.len()),
     ));
-    let (report_s, r) = timed(|| sweep::report::write(dir, m, runner, None));
+    let (report_s, r) = timed(|| sweep::report::write(dir, m, syntax, None));
     out.push(figure(
         "sweep: report of 10,000 points",
         report_s * 1e3,
@@ -115,17 +113,18 @@ fn status_and_report(
 fn runner_overhead(
     out: &mut Vec<Figure>,
     dir: &Path,
-    runner: &dyn JobRunner,
+    syntax: &dyn JobSyntax,
 ) -> anyhow::Result<()> {
-    let idle = Idle(runner);
     let text = format!(
         "job = \"experiment\"\n[axes]\nseed = [{}]\n",
         numbers(0..1000)
     );
-    let m = sweep::plan(&text, &idle)?;
+    let m = sweep::plan(&text, syntax)?.manifest;
     sweep::write_manifest(dir, &m, false)?;
-    let all: Vec<usize> = (0..m.points.len()).collect();
-    let (secs, ran) = timed(|| sweep::run_points(dir, &m, &all, &idle, false, &|_, _| {}));
+    let all: Vec<(usize, &dyn Work)> = (0..m.points.len())
+        .map(|i| (i, &Idle as &dyn Work))
+        .collect();
+    let (secs, ran) = timed(|| sweep::run_points(dir, &m, &all, false, &Silent, &|_, _| {}));
     ran?;
     out.push(figure(
         "sweep: runner overhead per point",
@@ -138,12 +137,18 @@ fn runner_overhead(
 }
 
 /// CPU/wall of a sweep of four small trainings.
-fn training_sweep(out: &mut Vec<Figure>, dir: &Path, runner: &dyn JobRunner) -> anyhow::Result<()> {
+fn training_sweep(out: &mut Vec<Figure>, dir: &Path, syntax: &dyn JobSyntax) -> anyhow::Result<()> {
     let train = "job = \"train\"\n[base]\napproach = \"ga-flc\"\nobstacles = 4\ngenerations = 4\n[axes]\nseed = [1, 2, 3, 4]\n";
-    let m = sweep::plan(train, runner)?;
-    sweep::write_manifest(dir, &m, false)?;
-    let all: Vec<usize> = (0..m.points.len()).collect();
-    let ran = sweep::run_points(dir, &m, &all, runner, false, &|_, _| {})?;
+    let planned = sweep::plan(train, syntax)?;
+    sweep::write_manifest(dir, &planned.manifest, false)?;
+    let ran = sweep::run_points(
+        dir,
+        &planned.manifest,
+        &planned.all_jobs(),
+        false,
+        &Silent,
+        &|_, _| {},
+    )?;
     if let Some(cpu) = ran.cpu_s {
         out.push(figure(
             "sweep: CPU/wall of a sweep of trainings",
@@ -159,14 +164,14 @@ fn training_sweep(out: &mut Vec<Figure>, dir: &Path, runner: &dyn JobRunner) -> 
     Ok(())
 }
 
-/// The sweep figures; `dir` holds the temporary folders, `runner` runs the jobs.
-pub fn figures(dir: &Path, runner: &dyn JobRunner) -> anyhow::Result<Vec<Figure>> {
+/// The sweep figures; `dir` holds the temporary folders, `syntax` parses the points.
+pub fn figures(dir: &Path, syntax: &dyn JobSyntax) -> anyhow::Result<Vec<Figure>> {
     let mut out = Vec::new();
-    let big = plan_big(&mut out, runner)?;
+    let big = plan_big(&mut out, syntax)?;
     let big_dir = dir.join("big");
-    fill_done(&big_dir, &big, &dir.join("one"), runner)?;
-    status_and_report(&mut out, &big_dir, &big, runner)?;
-    runner_overhead(&mut out, &dir.join("idle"), runner)?;
-    training_sweep(&mut out, &dir.join("train"), runner)?;
+    fill_done(&big_dir, &big, &dir.join("one"), syntax)?;
+    status_and_report(&mut out, &big_dir, &big, syntax)?;
+    runner_overhead(&mut out, &dir.join("idle"), syntax)?;
+    training_sweep(&mut out, &dir.join("train"), syntax)?;
     Ok(out)
 }

@@ -20,7 +20,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         .and_then(|mut f| {
             f.extend(crate::bench::sweep::figures(
                 &dir.join("sweep"),
-                &super::sweep::CliRunner,
+                &super::sweep::CliSyntax,
             )?);
             Ok(f)
         });

@@ -128,42 +128,27 @@ impl ExperimentArgs {
     }
 }
 
-/// What an experiment shows on stderr as it goes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Show {
-    /// Trainings, a progress bar of the runs, warnings and a summary line.
-    Progress,
-    /// Warnings only (a sweep's points).
-    WarningsOnly,
-}
-
 /// The experiment's progress on stderr: a bar of the runs, the trainings and warnings.
 struct Progress {
-    show: Show,
     bar: indicatif::ProgressBar,
 }
 
 impl Progress {
-    fn new(show: Show) -> Self {
-        let bar = match show {
-            Show::Progress => indicatif::ProgressBar::new(0),
-            Show::WarningsOnly => indicatif::ProgressBar::hidden(),
-        };
+    fn new() -> Self {
+        let bar = indicatif::ProgressBar::new(0);
         bar.set_style(
             indicatif::ProgressStyle::with_template(
                 "{msg:>12} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, {eta} left",
             )
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
-        Self { show, bar }
+        Self { bar }
     }
 }
 
 impl experiment::Observer for Progress {
     fn training(&self, approach: Approach, n: usize, scenarios: u64) {
-        if self.show == Show::Progress {
-            eprintln!("training {approach} for N = {n} on {scenarios} scenarios ...");
-        }
+        eprintln!("training {approach} for N = {n} on {scenarios} scenarios ...");
     }
     fn warning(&self, message: &str) {
         eprintln!("{message}");
@@ -183,34 +168,28 @@ impl experiment::Observer for Progress {
 /// Runs an experiment; returns (report, interrupted). Ctrl-C stops it cleanly: during a
 /// training (`--retrain`) before any run is recorded with the cut-short knowledge base,
 /// during the runs after the runs in progress; the report covers what was recorded.
-pub fn run(
-    a: &ExperimentArgs,
-    existing: Existing,
-    show: Show,
-) -> anyhow::Result<(report::Report, bool)> {
+fn run(a: &ExperimentArgs, existing: Existing) -> anyhow::Result<(report::Report, bool)> {
     let spec = a.spec(existing)?;
-    let progress = Progress::new(show);
+    let progress = Progress::new();
     let done = experiment::run(&spec, &progress)?;
     progress.bar.finish_and_clear();
-    if show == Show::Progress {
+    eprintln!(
+        "recorded {} of {} runs into {} in {:.2} s",
+        done.executed.written.len(),
+        done.plan.runs.len(),
+        a.out.display(),
+        done.recording_s
+    );
+    if done.executed.interrupted {
         eprintln!(
-            "recorded {} of {} runs into {} in {:.2} s",
-            done.executed.written.len(),
-            done.plan.runs.len(),
-            a.out.display(),
-            done.recording_s
+            "interrupted: the report below covers what was recorded and lists what is missing"
         );
-        if done.executed.interrupted {
-            eprintln!(
-                "interrupted: the report below covers what was recorded and lists what is missing"
-            );
-        }
     }
     Ok((done.report, done.executed.interrupted))
 }
 
 pub fn experiment(a: ExperimentArgs) -> anyhow::Result<Status> {
-    let (r, interrupted) = run(&a, Existing::Refuse, Show::Progress)?;
+    let (r, interrupted) = run(&a, Existing::Refuse)?;
     out(&format!("report: {}\n", a.out.join("report.md").display()))?;
     summarise(&r)?;
     Ok(if interrupted {
@@ -294,7 +273,7 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
         out: a.out.clone(),
         force: false,
     };
-    let (r, interrupted) = run(&args, Existing::ReplaceOwn, Show::Progress)?;
+    let (r, interrupted) = run(&args, Existing::ReplaceOwn)?;
     summarise(&r)?;
     if interrupted {
         return Ok(Status::Interrupted);

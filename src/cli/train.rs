@@ -162,20 +162,6 @@ fn progress_bar(total: usize, quiet: bool) -> ProgressBar {
     bar
 }
 
-/// Trains as `run` does, with no progress and nothing on stdout (a sweep's point); an
-/// interrupted training is an error.
-pub fn train_quietly(a: &Args) -> anyhow::Result<()> {
-    let opts = options(a)?;
-    let Some(kb_path) = &a.output else {
-        bail!("a sweep's training needs an output file");
-    };
-    let files = crate::train::files::train_to_files(&opts, kb_path, a.threads, |_| {})?;
-    if files.trained.summary.interrupted {
-        bail!("interrupted");
-    }
-    Ok(())
-}
-
 pub fn run(a: Args) -> anyhow::Result<Status> {
     let opts = options(&a)?;
     let kb_path = match &a.output {

@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use super::{Axis, Job, OptValue, SweepError, SweepSpec};
+use super::{Axis, Job, JobSyntax, OptValue, SweepError, SweepSpec};
 
 /// The top-level keys a sweep file may have.
 const TOP_KEYS: [&str; 5] = ["name", "job", "base", "axes", "zip"];
@@ -155,18 +155,18 @@ fn name(doc: &toml::Table, text: &str) -> Result<Option<String>, SweepError> {
 
 /// The option keys a sweep file may set for its job, and the keys set so far: each key at
 /// most once, in `[base]` or on one axis.
-struct Keys<'a> {
+struct Keys {
     job: Job,
     options: Vec<String>,
-    reserved: &'a [&'a str],
+    reserved: Vec<String>,
     /// Each axis key and the table that holds it.
     on_axes: BTreeMap<String, String>,
 }
 
-impl Keys<'_> {
+impl Keys {
     /// Checks that `key` is one of the job's options and not one the sweep sets itself.
     fn check(&self, key: &str, line: usize) -> Result<(), SweepError> {
-        if self.reserved.contains(&key) {
+        if self.reserved.iter().any(|r| r == key) {
             return Err(SweepError::File {
                 line,
                 message: format!(
@@ -303,20 +303,16 @@ fn zip_axis(
     })
 }
 
-/// Parses a sweep file's text; `allowed` lists the option names of each job (the keys a
-/// file may use), `reserved` the options the sweep sets itself.
-pub fn parse(
-    text: &str,
-    allowed: &dyn Fn(Job) -> Vec<String>,
-    reserved: &[&str],
-) -> Result<SweepSpec, SweepError> {
+/// Parses a sweep file's text; `syntax` lists the option names of each job (the keys a
+/// file may use) and the options the sweep sets itself.
+pub fn parse(text: &str, syntax: &dyn JobSyntax) -> Result<SweepSpec, SweepError> {
     let doc = document(text)?;
     let job = job(&doc, text)?;
     let name = name(&doc, text)?;
     let mut keys = Keys {
         job,
-        options: allowed(job),
-        reserved,
+        options: syntax.options(job),
+        reserved: syntax.reserved(job),
         on_axes: BTreeMap::new(),
     };
     let base = base(&doc, text, &keys)?;

@@ -4,11 +4,15 @@
 //! index), with atomic `done` and `failed` markers, a manifest `DIR/sweep.json` mapping
 //! points, tasks and arrays to each other, and one merged report.
 //!
-//! The sweep knows nothing of the jobs' command lines: a [`JobRunner`] (the CLI's) lists a
-//! job's options, checks a point's options and runs a point.
+//! The sweep knows nothing of the jobs' command lines: a [`JobSyntax`] (the CLI's) lists a
+//! job's options, parses a point's options once into the library's own job type
+//! ([`PointJob`]: an [`experiment::Spec`](crate::experiment::Spec) or the
+//! [`TrainOptions`](crate::train::TrainOptions) of a training) and writes the command that
+//! reproduces a point; the sweep runs the typed jobs itself.
 
 pub mod file;
 mod folder;
+mod job;
 mod lock;
 mod plan;
 pub mod report;
@@ -24,7 +28,8 @@ pub use folder::{
     point_dir, point_index, read_manifest, state, status, task_points, write_manifest, DoneMarker,
     FailedMarker, PointState, Status,
 };
-pub use plan::{axes_text, plan, plan_file, point_id, points, spec_hash};
+pub use job::{jobs_of, PointJob, Work, TRAINED_KB};
+pub use plan::{axes_text, plan, plan_file, point_id, points, spec_hash, Planned};
 pub use run::{process_cpu_s, remove_run_recordings, run_point, run_points, PointRun, Ran};
 
 /// The manifest's file name in a sweep folder.
@@ -159,27 +164,20 @@ pub enum SweepError {
     Folder(String),
 }
 
-/// Runs the jobs of a sweep's points: the CLI's knowledge of each job's options.
-pub trait JobRunner: Sync {
+/// The text of a sweep's jobs: the options a sweep file may give each job, a point's options
+/// parsed into its typed job, and the command a person would type to run a point (the CLI's
+/// knowledge of the command lines).
+pub trait JobSyntax: Sync {
     /// The long option names of `job` (the keys a sweep file may use).
     fn options(&self, job: Job) -> Vec<String>;
-    /// Checks the options of a point without running it.
-    fn check(&self, job: Job, options: &BTreeMap<String, OptValue>) -> anyhow::Result<()>;
-    /// Runs a point into the empty folder `dir`; `keep_recordings` keeps its per-run MCAP
-    /// recordings.
-    fn run(
-        &self,
-        job: Job,
-        options: &BTreeMap<String, OptValue>,
-        dir: &Path,
-        keep_recordings: bool,
-    ) -> anyhow::Result<()>;
+    /// The names the sweep gives values itself (the output, progress, threads), which a sweep
+    /// file may not set.
+    fn reserved(&self, job: Job) -> Vec<String>;
+    /// Parses the options of a point into its job, with every check that needs no run.
+    fn parse(&self, job: Job, options: &BTreeMap<String, OptValue>) -> anyhow::Result<PointJob>;
     /// The command line that reproduces a point's job outside the sweep.
     fn command(&self, job: Job, options: &BTreeMap<String, OptValue>, dir: &Path) -> String;
 }
-
-/// The options the sweep sets itself, which a sweep file may not.
-pub const RESERVED: [&str; 6] = ["out", "output", "force", "quiet", "threads", "help"];
 
 #[cfg(test)]
 mod tests;

@@ -1,16 +1,15 @@
-//! Planning a sweep: its points (the product of its axes, each with its id), checked by the
-//! job runner before anything runs, into a manifest of one task per point.
+//! Planning a sweep: its points (the product of its axes, each with its id), each parsed into
+//! its typed job (and so checked) before anything runs, into a manifest of one task per point.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::Context;
-use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 
 use super::{
-    file, slurm, Job, JobRunner, Manifest, OptValue, Point, SweepError, SweepSpec, MANIFEST_FORMAT,
-    MANIFEST_VERSION, RESERVED,
+    file, jobs_of, slurm, Job, JobSyntax, Manifest, OptValue, Point, PointJob, SweepError,
+    SweepSpec, Work, MANIFEST_FORMAT, MANIFEST_VERSION,
 };
 
 /// The id of a point: the first 16 hex digits of SHA-256 over the job and its options in
@@ -84,21 +83,29 @@ pub fn axes_text(axes: &BTreeMap<String, String>) -> String {
         .join(", ")
 }
 
-/// Reads and plans a sweep file: its points, each checked by the runner before anything
-/// runs, one task per point and arrays of at most `max_array` tasks.
-pub fn plan(text: &str, runner: &dyn JobRunner) -> anyhow::Result<Manifest> {
-    let spec = file::parse(text, &|j| runner.options(j), &RESERVED)?;
+/// A planned sweep: its manifest and the job of every point (`jobs[i]` is point `i`'s).
+#[derive(Debug)]
+pub struct Planned {
+    pub manifest: Manifest,
+    pub jobs: Vec<PointJob>,
+}
+
+impl Planned {
+    /// Every point's index with its job, to run them all.
+    pub fn all_jobs(&self) -> Vec<(usize, &dyn Work)> {
+        self.jobs
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (i, j as &dyn Work))
+            .collect()
+    }
+}
+
+/// Reads and plans a sweep file: its points, each parsed into its job by `syntax` before
+/// anything runs, one task per point and arrays of at most `max_array` tasks.
+pub fn plan(text: &str, syntax: &dyn JobSyntax) -> anyhow::Result<Planned> {
+    let spec = file::parse(text, syntax)?;
     let points = points(&spec)?;
-    // Checking is parsing each point's options (cheap); in parallel for large grids.
-    points.par_iter().try_for_each(|p| {
-        runner
-            .check(spec.job, &p.options)
-            .map_err(|e| SweepError::Point {
-                id: p.id.clone(),
-                axes: axes_text(&p.axes),
-                message: format!("{e:#}"),
-            })
-    })?;
     let tasks = (0..points.len()).map(|i| vec![i]).collect();
     let mut m = Manifest {
         format: MANIFEST_FORMAT.into(),
@@ -111,12 +118,14 @@ pub fn plan(text: &str, runner: &dyn JobRunner) -> anyhow::Result<Manifest> {
         arrays: Vec::new(),
     };
     m.arrays = slurm::blocks(m.tasks.len(), usize::MAX);
-    Ok(m)
+    let all: Vec<usize> = (0..m.points.len()).collect();
+    let jobs = jobs_of(&m, &all, syntax)?;
+    Ok(Planned { manifest: m, jobs })
 }
 
 /// Reads and plans the sweep file `path` ([`plan`]).
-pub fn plan_file(path: &Path, runner: &dyn JobRunner) -> anyhow::Result<Manifest> {
+pub fn plan_file(path: &Path, syntax: &dyn JobSyntax) -> anyhow::Result<Planned> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read sweep file {}", path.display()))?;
-    plan(&text, runner).with_context(|| format!("sweep file {}", path.display()))
+    plan(&text, syntax).with_context(|| format!("sweep file {}", path.display()))
 }

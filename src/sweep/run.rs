@@ -9,9 +9,9 @@ use rayon::prelude::*;
 
 use super::lock::PointLock;
 use super::{
-    point_dir, state, DoneMarker, FailedMarker, JobRunner, Manifest, Point, PointState, DONE,
-    FAILED,
+    point_dir, state, DoneMarker, FailedMarker, Manifest, Point, PointState, Work, DONE, FAILED,
 };
+use crate::experiment::Observer;
 
 /// What happened to one point in a run of the runner.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,15 +30,17 @@ pub enum PointRun {
     Busy,
 }
 
-/// Runs one point: its folder emptied, the job run into it, then the `done` marker (or the
-/// `failed` one with the error) written atomically. A point already done is skipped; a
-/// point another live process is running is left to it (not run here).
+/// Runs point `index` of the manifest, whose job is `job` (its [`PointJob`](super::PointJob)): its folder emptied, the job run
+/// into it, then the `done` marker (or the `failed` one with the error) written atomically.
+/// A point already done is skipped; a point another live process is running is left to it
+/// (not run here).
 pub fn run_point(
     dir: &Path,
     m: &Manifest,
     index: usize,
-    runner: &dyn JobRunner,
+    job: &dyn Work,
     keep_recordings: bool,
+    observer: &dyn Observer,
 ) -> anyhow::Result<PointRun> {
     let p = &m.points[index];
     if matches!(state(dir, &p.id), PointState::Done(_)) {
@@ -67,7 +69,7 @@ pub fn run_point(
         (serde_json::to_string_pretty(p)? + "\n").as_bytes(),
     )?;
     let started = Instant::now();
-    let result = runner.run(m.spec.job, &p.options, &d, keep_recordings);
+    let result = job.run(&d, keep_recordings, observer);
     let wall_s = started.elapsed().as_secs_f64();
     if crate::interrupt::requested() {
         // Stopped by a second Ctrl-C: neither done nor failed, so it runs again next time.
@@ -119,25 +121,26 @@ pub fn process_cpu_s() -> Option<f64> {
     Some(ticks / 100.0)
 }
 
-/// Runs the points `indices` of the manifest on the current rayon pool (all of them at once
-/// as the pool allows; each point's own work shares the pool), calling `progress` after
-/// each. Ctrl-C: no new point starts; a second Ctrl-C stops the running ones.
+/// Runs the points `jobs` (each a point's index in the manifest and its job) on the current
+/// rayon pool (all of them at once as the pool allows; each point's own work shares the
+/// pool), calling `progress` after each. Ctrl-C: no new point starts; a second Ctrl-C stops
+/// the running ones.
 pub fn run_points(
     dir: &Path,
     m: &Manifest,
-    indices: &[usize],
-    runner: &dyn JobRunner,
+    jobs: &[(usize, &dyn Work)],
     keep_recordings: bool,
+    observer: &dyn Observer,
     progress: &(dyn Fn(&Point, &PointRun) + Sync),
 ) -> anyhow::Result<Ran> {
     let _drain = crate::interrupt::Drain::begin();
     let started = Instant::now();
     let cpu0 = process_cpu_s();
-    let results: Vec<anyhow::Result<PointRun>> = indices
+    let results: Vec<anyhow::Result<PointRun>> = jobs
         .par_iter()
         .with_max_len(1)
-        .map(|&i| {
-            let r = run_point(dir, m, i, runner, keep_recordings);
+        .map(|&(i, job)| {
+            let r = run_point(dir, m, i, job, keep_recordings, observer);
             if let Ok(pr) = &r {
                 progress(&m.points[i], pr);
             }
@@ -145,7 +148,7 @@ pub fn run_points(
         })
         .collect();
     let mut ran = Ran::default();
-    for (r, &i) in results.into_iter().zip(indices) {
+    for (r, &(i, _)) in results.into_iter().zip(jobs) {
         match r? {
             PointRun::Skipped => ran.skipped += 1,
             PointRun::Done { .. } => ran.done += 1,

@@ -10,7 +10,7 @@ use std::process::Command;
 use anyhow::{bail, Context};
 use serde::{Deserialize, Serialize};
 
-use super::{ArrayBlock, Job, JobRunner, Manifest, OptValue};
+use super::{ArrayBlock, Job, JobSyntax, Manifest, OptValue};
 use crate::control::Approach;
 
 /// The arrays of `tasks` tasks: consecutive blocks of at most `max` tasks.
@@ -416,12 +416,12 @@ fn absolute(dir: &Path) -> anyhow::Result<PathBuf> {
 pub fn submit_file(
     file: &Path,
     dir: &Path,
-    runner: &dyn JobRunner,
+    syntax: &dyn JobSyntax,
     packing: Packing,
     force: bool,
     o: &SubmitOptions,
 ) -> anyhow::Result<Submitted> {
-    let mut m = super::plan_file(file, runner)?;
+    let mut m = super::plan_file(file, syntax)?.manifest;
     m.tasks = pack(&m, packing);
     let max_array = array_limit(o)?;
     m.arrays = blocks(m.tasks.len(), max_array);

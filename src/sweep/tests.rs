@@ -5,35 +5,25 @@ use std::sync::Mutex;
 use super::lock::host;
 use super::*;
 
-/// A runner whose jobs have the options `a`, `b`, `c` (values) and `flag`; a point fails
-/// when `b` is "fail"; it writes `out.txt` with its options.
-struct Fake {
-    ran: Mutex<Vec<String>>,
-}
+/// The syntax of a job with the options `a`, `b`, `c` (values) and `flag`: `c = "bad"` does
+/// not parse; every other point parses into the same small training (never run here).
+struct Fake;
 
-impl JobRunner for Fake {
+impl JobSyntax for Fake {
     fn options(&self, _: Job) -> Vec<String> {
         ["a", "b", "c", "flag", "out"].map(String::from).to_vec()
     }
-    fn check(&self, _: Job, o: &BTreeMap<String, OptValue>) -> anyhow::Result<()> {
+    fn reserved(&self, _: Job) -> Vec<String> {
+        ["out", "output", "force", "quiet", "threads", "help"]
+            .map(String::from)
+            .to_vec()
+    }
+    fn parse(&self, _: Job, o: &BTreeMap<String, OptValue>) -> anyhow::Result<PointJob> {
         if o.get("c") == Some(&OptValue::Text("bad".into())) {
             anyhow::bail!("c must not be bad");
         }
-        Ok(())
-    }
-    fn run(
-        &self,
-        _: Job,
-        o: &BTreeMap<String, OptValue>,
-        dir: &Path,
-        _: bool,
-    ) -> anyhow::Result<()> {
-        self.ran.lock().unwrap().push(point_id(Job::Train, o));
-        if o.get("b") == Some(&OptValue::Text("fail".into())) {
-            anyhow::bail!("b said fail");
-        }
-        std::fs::write(dir.join("out.txt"), format!("{o:?}"))?;
-        Ok(())
+        let t = crate::train::TrainOptions::paper(crate::control::Approach::GaFlc, 0, 1);
+        Ok(PointJob::Train(Box::new(t)))
     }
     fn command(&self, _: Job, _: &BTreeMap<String, OptValue>, _: &Path) -> String {
         "fake".into()
@@ -41,13 +31,48 @@ impl JobRunner for Fake {
 }
 
 fn fake() -> Fake {
-    Fake {
-        ran: Mutex::new(Vec::new()),
+    Fake
+}
+
+/// The work of one point: fails when its `b` is "fail", else writes `out.txt` with its
+/// options; each run is counted in `ran`.
+struct Writes<'a> {
+    options: &'a BTreeMap<String, OptValue>,
+    ran: &'a Mutex<Vec<String>>,
+}
+
+impl Work for Writes<'_> {
+    fn run(&self, dir: &Path, _: bool, _: &dyn crate::experiment::Observer) -> anyhow::Result<()> {
+        self.ran
+            .lock()
+            .unwrap()
+            .push(point_id(Job::Train, self.options));
+        if self.options.get("b") == Some(&OptValue::Text("fail".into())) {
+            anyhow::bail!("b said fail");
+        }
+        std::fs::write(dir.join("out.txt"), format!("{:?}", self.options))?;
+        Ok(())
     }
 }
 
+/// The work of every point of `m`.
+fn works<'a>(m: &'a Manifest, ran: &'a Mutex<Vec<String>>) -> Vec<Writes<'a>> {
+    m.points
+        .iter()
+        .map(|p| Writes {
+            options: &p.options,
+            ran,
+        })
+        .collect()
+}
+
+/// The points `indices` with their work, to run.
+fn jobs<'a>(w: &'a [Writes<'a>], indices: &[usize]) -> Vec<(usize, &'a dyn Work)> {
+    indices.iter().map(|&i| (i, &w[i] as &dyn Work)).collect()
+}
+
 fn parse(text: &str) -> Result<SweepSpec, SweepError> {
-    file::parse(text, &|_| fake().options(Job::Train), &RESERVED)
+    file::parse(text, &fake())
 }
 
 #[test]
@@ -151,15 +176,18 @@ fn an_invalid_value_stops_the_plan_before_anything_runs() {
 #[test]
 fn points_resume_and_a_failure_does_not_stop_the_rest() {
     let dir = tempfile::tempdir().unwrap();
-    let f = fake();
     let m = plan(
         "job = \"train\"\n[axes]\nb = [\"1\", \"fail\", \"3\"]\n",
-        &f,
+        &fake(),
     )
-    .unwrap();
+    .unwrap()
+    .manifest;
     write_manifest(dir.path(), &m, false).unwrap();
-    let all: Vec<usize> = (0..m.points.len()).collect();
-    let ran = run_points(dir.path(), &m, &all, &f, false, &|_, _| {}).unwrap();
+    let ran_list = Mutex::new(Vec::new());
+    let w = works(&m, &ran_list);
+    let all = jobs(&w, &[0, 1, 2]);
+    let silent = crate::experiment::Silent;
+    let ran = run_points(dir.path(), &m, &all, false, &silent, &|_, _| {}).unwrap();
     assert_eq!((ran.done, ran.failed.len(), ran.skipped), (2, 1, 0));
     let st = status(dir.path(), &m);
     assert_eq!(
@@ -173,10 +201,10 @@ fn points_resume_and_a_failure_does_not_stop_the_rest() {
         "one task per point; the failed one reruns"
     );
     // A second run reruns only the failed point.
-    f.ran.lock().unwrap().clear();
-    let ran = run_points(dir.path(), &m, &all, &f, false, &|_, _| {}).unwrap();
+    ran_list.lock().unwrap().clear();
+    let ran = run_points(dir.path(), &m, &all, false, &silent, &|_, _| {}).unwrap();
     assert_eq!((ran.done, ran.failed.len(), ran.skipped), (0, 1, 2));
-    assert_eq!(f.ran.lock().unwrap().len(), 1);
+    assert_eq!(*ran_list.lock().unwrap(), vec![m.points[1].id.clone()]);
     // A marker removed by hand makes the point missing, and it runs again.
     std::fs::remove_file(point_dir(dir.path(), &m.points[0].id).join(DONE)).unwrap();
     assert_eq!(status(dir.path(), &m).missing, vec![m.points[0].id.clone()]);
@@ -186,8 +214,12 @@ fn points_resume_and_a_failure_does_not_stop_the_rest() {
 fn a_folder_of_another_sweep_is_refused_unless_forced() {
     let dir = tempfile::tempdir().unwrap();
     let f = fake();
-    let a = plan("job = \"train\"\n[axes]\na = [1, 2]\n", &f).unwrap();
-    let b = plan("job = \"train\"\n[axes]\na = [1, 2, 3]\n", &f).unwrap();
+    let a = plan("job = \"train\"\n[axes]\na = [1, 2]\n", &f)
+        .unwrap()
+        .manifest;
+    let b = plan("job = \"train\"\n[axes]\na = [1, 2, 3]\n", &f)
+        .unwrap()
+        .manifest;
     write_manifest(dir.path(), &a, false).unwrap();
     write_manifest(dir.path(), &a, false).unwrap();
     let e = write_manifest(dir.path(), &b, false).unwrap_err();
@@ -225,8 +257,9 @@ fn arrays_split_at_the_max_size_and_lists_compress() {
 
 #[test]
 fn packing_by_minutes_keeps_cheap_points_together() {
-    let f = fake();
-    let m = plan("job = \"train\"\n[axes]\na = [1, 2, 3, 4, 5]\n", &f).unwrap();
+    let m = plan("job = \"train\"\n[axes]\na = [1, 2, 3, 4, 5]\n", &fake())
+        .unwrap()
+        .manifest;
     assert_eq!(
         slurm::pack(&m, slurm::Packing::PointsPerTask(2)),
         vec![vec![0, 1], vec![2, 3], vec![4]]
@@ -258,8 +291,12 @@ fn packing_by_minutes_keeps_cheap_points_together() {
 #[test]
 fn a_point_locked_by_a_live_process_is_left_to_it_and_a_stale_lock_is_taken_over() {
     let dir = tempfile::tempdir().unwrap();
-    let f = fake();
-    let m = plan("job = \"train\"\n[axes]\nb = [\"1\", \"2\"]\n", &f).unwrap();
+    let m = plan("job = \"train\"\n[axes]\nb = [\"1\", \"2\"]\n", &fake())
+        .unwrap()
+        .manifest;
+    let ran_list = Mutex::new(Vec::new());
+    let w = works(&m, &ran_list);
+    let silent = crate::experiment::Silent;
     write_manifest(dir.path(), &m, false).unwrap();
     // This test's own process holds point 0 (as another runner would); point 1 has the lock
     // of a process that is gone.
@@ -268,14 +305,24 @@ fn a_point_locked_by_a_live_process_is_left_to_it_and_a_stale_lock_is_taken_over
             .join("points")
             .join(format!("{}.lock", m.points[i].id))
     };
+    let run = || {
+        run_points(
+            dir.path(),
+            &m,
+            &jobs(&w, &[0, 1]),
+            false,
+            &silent,
+            &|_, _| {},
+        )
+    };
     std::fs::write(lock(0), format!("{} {}", host(), std::process::id())).unwrap();
     std::fs::write(lock(1), format!("{} 4294967294", host())).unwrap();
-    let ran = run_points(dir.path(), &m, &[0, 1], &f, false, &|_, _| {}).unwrap();
+    let ran = run().unwrap();
     assert_eq!((ran.busy, ran.done), (1, 1), "{ran:?}");
     assert_eq!(status(dir.path(), &m).missing, vec![m.points[0].id.clone()]);
     assert!(lock(0).exists(), "another runner's lock is never removed");
     assert!(!lock(1).exists(), "a lock is removed when its point ends");
     std::fs::remove_file(lock(0)).unwrap();
-    let ran = run_points(dir.path(), &m, &[0, 1], &f, false, &|_, _| {}).unwrap();
+    let ran = run().unwrap();
     assert_eq!((ran.done, ran.skipped, ran.busy), (1, 1, 0));
 }

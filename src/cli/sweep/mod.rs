@@ -12,7 +12,7 @@ use crate::sweep::{self, PointRun};
 
 mod runner;
 
-pub use runner::CliRunner;
+pub use runner::CliSyntax;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -170,8 +170,9 @@ fn ran_summary(ran: &sweep::Ran) -> String {
 }
 
 fn run_local(a: RunArgs) -> anyhow::Result<Status> {
-    let m = sweep::plan_file(&a.file, &CliRunner)?;
-    sweep::write_manifest(&a.out, &m, a.force)?;
+    let planned = sweep::plan_file(&a.file, &CliSyntax)?;
+    let m = &planned.manifest;
+    sweep::write_manifest(&a.out, m, a.force)?;
     let bar = if a.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -182,14 +183,13 @@ fn run_local(a: RunArgs) -> anyhow::Result<Status> {
     ) {
         bar.set_style(style.progress_chars("=> "));
     }
-    let indices: Vec<usize> = (0..m.points.len()).collect();
     let ran = pool(a.threads)?.install(|| {
         sweep::run_points(
             &a.out,
-            &m,
-            &indices,
-            &CliRunner,
+            m,
+            &planned.all_jobs(),
             a.keep_recordings,
+            &Warnings,
             &|p, r| {
                 if let PointRun::Failed { error } = r {
                     bar.println(format!(
@@ -203,7 +203,7 @@ fn run_local(a: RunArgs) -> anyhow::Result<Status> {
         )
     })?;
     bar.finish_and_clear();
-    let r = sweep::report::write(&a.out, &m, &CliRunner, None)?;
+    let r = sweep::report::write(&a.out, m, &CliSyntax, None)?;
     out(&format!(
         "{}\nreport: {} ({} of {} points done)\n",
         ran_summary(&ran),
@@ -212,6 +212,16 @@ fn run_local(a: RunArgs) -> anyhow::Result<Status> {
         r.points
     ))?;
     finish(&ran)
+}
+
+/// What a sweep's points show while they run: warnings only (the sweep shows its own
+/// progress).
+struct Warnings;
+
+impl crate::experiment::Observer for Warnings {
+    fn warning(&self, message: &str) {
+        eprintln!("{message}");
+    }
 }
 
 fn finish(ran: &sweep::Ran) -> anyhow::Result<Status> {
@@ -274,7 +284,7 @@ fn slurm(a: SlurmArgs) -> anyhow::Result<Status> {
         let Some(dir) = &a.out else {
             bail!("navrec sweep slurm needs -o DIR (the sweep folder)");
         };
-        let submitted = slurm::submit_file(&a.file, dir, &CliRunner, packing, a.force, &o)?;
+        let submitted = slurm::submit_file(&a.file, dir, &CliSyntax, packing, a.force, &o)?;
         (dir, submitted)
     };
     out(&submitted_text(dir, &submitted))?;
@@ -335,13 +345,19 @@ fn task(a: TaskArgs) -> anyhow::Result<Status> {
             .ok()
             .and_then(|v| v.parse().ok())
     });
+    let jobs = sweep::jobs_of(&m, &indices, &CliSyntax)?;
+    let jobs: Vec<(usize, &dyn sweep::Work)> = indices
+        .iter()
+        .zip(&jobs)
+        .map(|(&i, j)| (i, j as &dyn sweep::Work))
+        .collect();
     let ran = pool(threads)?.install(|| {
         sweep::run_points(
             &a.dir,
             &m,
-            &indices,
-            &CliRunner,
+            &jobs,
             a.keep_recordings,
+            &Warnings,
             &|p, r| match r {
                 PointRun::Done { wall_s } => eprintln!("point {} done in {wall_s:.1} s", p.id),
                 PointRun::Failed { error } => eprintln!("point {} failed: {error}", p.id),
@@ -397,7 +413,7 @@ fn status(a: StatusArgs) -> anyhow::Result<Status> {
 
 fn report(a: ReportArgs) -> anyhow::Result<Status> {
     let m = sweep::read_manifest(&a.dir)?;
-    let r = sweep::report::write(&a.dir, &m, &CliRunner, a.metric.as_deref())?;
+    let r = sweep::report::write(&a.dir, &m, &CliSyntax, a.metric.as_deref())?;
     out(&format!(
         "wrote {}/report/sweep.md, sweep.csv, sweep.json ({} of {} points done, {} rows)\n",
         a.dir.display(),

@@ -1,6 +1,7 @@
-//! The CLI's knowledge of a sweep's jobs: a point's options become the command-line words of
-//! `navrec experiment` or `navrec train`, parsed by the same clap types as the command line,
-//! in-process, and the job is run as that command runs it.
+//! The CLI's knowledge of a sweep's jobs: a point's options are the command-line words of
+//! `navrec experiment` or `navrec train`, parsed once by the same clap types as the command
+//! line into the library's job (an experiment's spec or a training's options), which the
+//! sweep runs itself; and a point as the command a person would type.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -9,7 +10,8 @@ use anyhow::{bail, Context};
 use clap::{Args as _, Parser as _};
 
 use crate::cli::{experiment, train};
-use crate::sweep::{self, Job, JobRunner, OptValue};
+use crate::experiment::Existing;
+use crate::sweep::{Job, JobSyntax, OptValue, PointJob, TRAINED_KB};
 
 /// The experiment's arguments as a parser of their own.
 #[derive(Debug, clap::Parser)]
@@ -36,8 +38,12 @@ fn job_command(job: Job) -> clap::Command {
     }
 }
 
-/// The CLI's knowledge of the jobs.
-pub struct CliRunner;
+/// The CLI's knowledge of the jobs' text.
+pub struct CliSyntax;
+
+/// The options the sweep sets itself (each point writes into its own folder, quietly, on the
+/// sweep's threads), which a sweep file may not.
+const RESERVED: [&str; 6] = ["out", "output", "force", "quiet", "threads", "help"];
 
 /// A job's long options and whether each is a flag (read from its clap command once).
 fn option_kinds(job: Job) -> &'static BTreeMap<String, bool> {
@@ -103,69 +109,30 @@ fn first_line(e: &clap::Error) -> String {
         .to_string()
 }
 
-impl JobRunner for CliRunner {
+impl JobSyntax for CliSyntax {
     fn options(&self, job: Job) -> Vec<String> {
         option_kinds(job).keys().cloned().collect()
     }
 
-    fn check(&self, job: Job, options: &BTreeMap<String, OptValue>) -> anyhow::Result<()> {
-        match job {
-            Job::Experiment => {
-                let a = experiment_args(options)?;
-                let model = a.model.model();
-                for &n in &a.obstacles {
-                    model.world.check(n, model.field_m)?;
-                }
-                Ok(())
-            }
-            Job::Train => {
-                let a = train_args(options)?;
-                let o = train::options(&a)?;
-                o.model.world.check(o.case, o.model.field_m)?;
-                Ok(())
-            }
-        }
+    fn reserved(&self, _job: Job) -> Vec<String> {
+        RESERVED.map(String::from).to_vec()
     }
 
-    fn run(
-        &self,
-        job: Job,
-        options: &BTreeMap<String, OptValue>,
-        dir: &Path,
-        keep_recordings: bool,
-    ) -> anyhow::Result<()> {
-        match job {
+    fn parse(&self, job: Job, options: &BTreeMap<String, OptValue>) -> anyhow::Result<PointJob> {
+        Ok(match job {
+            // The spec's output folder is the point's, given when it runs.
             Job::Experiment => {
-                let mut a = experiment_args(options)?;
-                a.out = dir.to_path_buf();
-                a.force = true;
-                let (_, interrupted) = experiment::run(
-                    &a,
-                    crate::experiment::Existing::Refuse,
-                    experiment::Show::WarningsOnly,
-                )?;
-                if interrupted {
-                    bail!("interrupted");
-                }
-                if !keep_recordings {
-                    sweep::remove_run_recordings(dir)?;
-                }
-                Ok(())
+                PointJob::Experiment(Box::new(experiment_args(options)?.spec(Existing::Refuse)?))
             }
-            Job::Train => {
-                let mut a = train_args(options)?;
-                a.output = Some(dir.join("kb.json"));
-                a.quiet = true;
-                train::train_quietly(&a)
-            }
-        }
+            Job::Train => PointJob::Train(Box::new(train::options(&train_args(options)?)?)),
+        })
     }
 
     fn command(&self, job: Job, options: &BTreeMap<String, OptValue>, dir: &Path) -> String {
         let mut words = argv(job, options).unwrap_or_default();
         match job {
             Job::Experiment => words.push(format!("-o {}", dir.display())),
-            Job::Train => words.push(format!("-o {}", dir.join("kb.json").display())),
+            Job::Train => words.push(format!("-o {}", dir.join(TRAINED_KB).display())),
         }
         words.join(" ")
     }

@@ -17,16 +17,16 @@ pub use self::model::{
     build, default_metric, AxisSummary, CompRow, NotDone, NotDoneState, PointCommand, Row,
     SweepReport,
 };
-use super::{JobRunner, Manifest};
+use super::{JobSyntax, Manifest};
 
 /// Builds and writes the merged report into `DIR/report/`.
 pub fn write(
     dir: &Path,
     m: &Manifest,
-    runner: &dyn JobRunner,
+    syntax: &dyn JobSyntax,
     metric: Option<&str>,
 ) -> anyhow::Result<SweepReport> {
-    let r = build(dir, m, runner)?;
+    let r = build(dir, m, syntax)?;
     let out = dir.join("report");
     std::fs::create_dir_all(&out)
         .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", out.display()))?;

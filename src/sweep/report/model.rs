@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use crate::experiment::stats::Verdict;
 use crate::params::{ModelParams, WorldParams};
-use crate::sweep::{point_dir, state, Job, JobRunner, Manifest, OptValue, Point, PointState};
+use crate::sweep::{point_dir, state, Job, JobSyntax, Manifest, OptValue, Point, PointState};
 
 /// One row: a point's result for one (N, approach) cell, or its training.
 #[derive(Debug, Clone, Serialize)]
@@ -284,7 +284,7 @@ enum PointPart {
 }
 
 /// Reads the point `i`'s markers and, when done, its rows.
-fn point_part(dir: &Path, m: &Manifest, runner: &dyn JobRunner, i: usize) -> PointPart {
+fn point_part(dir: &Path, m: &Manifest, syntax: &dyn JobSyntax, i: usize) -> PointPart {
     let p = &m.points[i];
     let not_done = |state: NotDoneState, error: Option<String>| {
         PointPart::NotDone(NotDone {
@@ -304,7 +304,7 @@ fn point_part(dir: &Path, m: &Manifest, runner: &dyn JobRunner, i: usize) -> Poi
                 comparisons,
                 command: PointCommand {
                     point: p.id.clone(),
-                    command: runner.command(
+                    command: syntax.command(
                         m.spec.job,
                         &p.options,
                         &Path::new("points").join(&p.id),
@@ -333,10 +333,10 @@ fn axis_summaries(m: &Manifest) -> Vec<AxisSummary> {
 }
 
 /// Builds the merged report of a sweep folder.
-pub fn build(dir: &Path, m: &Manifest, runner: &dyn JobRunner) -> anyhow::Result<SweepReport> {
+pub fn build(dir: &Path, m: &Manifest, syntax: &dyn JobSyntax) -> anyhow::Result<SweepReport> {
     let parts: Vec<PointPart> = (0..m.points.len())
         .into_par_iter()
-        .map(|i| point_part(dir, m, runner, i))
+        .map(|i| point_part(dir, m, syntax, i))
         .collect();
     let mut r = SweepReport {
         name: m.spec.name.clone(),
