@@ -87,12 +87,7 @@ impl ExperimentArgs {
         let knowledge = if self.retrain {
             let seed = match self.train_seed {
                 Some(s) => s,
-                None => self.seed.checked_add(1).with_context(|| {
-                    format!(
-                        "--seed {} is too large (the training seed is seed + 1)",
-                        self.seed
-                    )
-                })?,
+                None => Retrain::default_seed(self.seed).context("--seed")?,
             };
             Knowledge::Retrain(Retrain {
                 scenarios: self.train,

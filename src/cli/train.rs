@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::{out, Status};
 use crate::control::Approach;
-use crate::train::{kb, TrainOptions};
+use crate::train::{kb, Budgets, TrainError, TrainOptions, TrainRequest};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -71,78 +71,61 @@ pub struct Args {
 
 pub use crate::train::files::recording_path;
 
-/// The training options of the arguments.
+/// The training the arguments ask for.
+fn request(a: &Args) -> TrainRequest {
+    TrainRequest {
+        approach: a.approach,
+        case: a.obstacles,
+        seed: a.seed,
+        scenarios: a.scenarios,
+        model: a.model.model(),
+        fitness: a.fitness.into(),
+        early_end_penalty: a.early_end_penalty,
+        budgets: Budgets {
+            generations: a.generations,
+            population: a.population,
+            crossover_prob: a.crossover_prob,
+            mutation_prob: a.mutation_prob,
+            epochs: a.epochs,
+            learning_rate: a.learning_rate,
+        },
+        search: a.search.search(),
+    }
+}
+
+/// The flag of a training budget the library names in words.
+fn budget_flag(what: &str) -> &str {
+    match what {
+        "crossover probability" => "crossover-prob",
+        "mutation probability" => "mutation-prob",
+        "learning rate" => "learning-rate",
+        other => other,
+    }
+}
+
+/// The training options of the arguments (the library's errors in the command line's words).
 pub fn options(a: &Args) -> anyhow::Result<TrainOptions> {
     if a.output.as_deref() == Some(std::path::Path::new(crate::atomic::STDOUT)) {
         bail!("-o - is not possible for train: it writes two files, the knowledge base and its training recording <KB>.train.mcap next to it");
     }
-    if !a.approach.is_learned() {
-        bail!(
-            "approach {} is not trained; train nn-flc, ga-flc or ga-anfis",
-            a.approach
-        );
-    }
-    let ga_flags = [
-        ("--generations", a.generations.is_some()),
-        ("--population", a.population.is_some()),
-        ("--crossover-prob", a.crossover_prob.is_some()),
-        ("--mutation-prob", a.mutation_prob.is_some()),
-    ];
-    let bp_flags = [
-        ("--epochs", a.epochs.is_some()),
-        ("--learning-rate", a.learning_rate.is_some()),
-    ];
-    let (wrong, for_what) = if a.approach == Approach::NnFlc {
-        (&ga_flags[..], "the GA approaches (ga-flc, ga-anfis)")
-    } else {
-        (&bp_flags[..], "nn-flc (back-propagation)")
-    };
-    if let Some((flag, _)) = wrong.iter().find(|f| f.1) {
-        bail!("{flag} is only for {for_what}, not {}", a.approach);
-    }
-    if a.obstacles > crate::world::MAX_OBSTACLES {
-        bail!(
-            "{} obstacles requested; N must be between 0 and {}",
-            a.obstacles,
-            crate::world::MAX_OBSTACLES
-        );
-    }
-    let mut o = TrainOptions::paper(a.approach, a.obstacles, a.seed);
-    o.scenarios = a.scenarios;
-    o.model = a.model.model();
-    o.fitness = a.fitness.into();
-    if !(a.early_end_penalty.is_finite() && a.early_end_penalty >= 0.0) {
-        bail!(
-            "--early-end-penalty {} must be a finite number >= 0",
-            a.early_end_penalty
-        );
-    }
-    o.early_end_penalty = a.early_end_penalty;
-    if let Some(v) = a.generations {
-        o.ga.generations = v;
-    }
-    if let Some(v) = a.population {
-        o.ga.population = v;
-    }
-    if let Some(v) = a.crossover_prob {
-        o.ga.crossover_prob = v;
-    }
-    if let Some(v) = a.mutation_prob {
-        o.ga.mutation_prob = v;
-    }
-    if let Some(v) = a.epochs {
-        o.bp.epochs = v;
-    }
-    if let Some(v) = a.learning_rate {
-        o.bp.learning_rate = v;
-    }
-    o.cmaes.evaluations = o.ga.population * o.ga.generations;
     if a.approach == Approach::NnFlc && a.search.search().changes_the_search() {
         bail!("--init and --optimizer are only for the GA approaches (ga-flc, ga-anfis): nn-flc's back-propagation starts at the manual FLC");
     }
-    a.search.search().apply(&mut o);
-    o.validate()?;
-    Ok(o)
+    request(a).options().map_err(|e| match e {
+        TrainError::ForeignBudget { what, approach } => anyhow::anyhow!(
+            "--{} is only for {}, not {approach}",
+            budget_flag(what),
+            if approach == Approach::NnFlc {
+                "the GA approaches (ga-flc, ga-anfis)"
+            } else {
+                "nn-flc (back-propagation)"
+            }
+        ),
+        TrainError::BadPenalty { value } => {
+            anyhow::anyhow!("--early-end-penalty {value} must be a finite number >= 0")
+        }
+        e => e.into(),
+    })
 }
 
 fn progress_bar(total: usize, quiet: bool) -> ProgressBar {

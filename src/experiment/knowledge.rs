@@ -9,7 +9,7 @@ use crate::control::Approach;
 use crate::interrupt::Interrupted;
 use crate::params::{ModelParams, RobotParams};
 use crate::setup::ApproachTemplate;
-use crate::train::TrainOptions;
+use crate::train::TrainRequest;
 
 /// The controllers of an experiment: one per approach and N.
 pub struct Controllers(Vec<(Approach, usize, ApproachTemplate)>);
@@ -65,13 +65,15 @@ fn train(
     trained: &[String],
     observer: &dyn Observer,
 ) -> anyhow::Result<()> {
-    let mut opts = TrainOptions::paper(ap, n, r.seed);
-    opts.scenarios = usize::try_from(r.scenarios).context("--train is too large")?;
-    opts.model = model.clone();
-    opts.fitness = r.fitness;
-    opts.early_end_penalty = r.early_end_penalty;
-    r.search.apply(&mut opts);
-    opts.validate()?;
+    let opts = TrainRequest {
+        scenarios: usize::try_from(r.scenarios).context("too many training scenarios")?,
+        model: model.clone(),
+        fitness: r.fitness,
+        early_end_penalty: r.early_end_penalty,
+        search: r.search,
+        ..TrainRequest::paper(ap, n, r.seed)
+    }
+    .options()?;
     observer.training(ap, n, r.scenarios);
     let files = crate::train::files::train_to_files(&opts, kb, None, |_| {})?;
     if files.trained.summary.interrupted || crate::interrupt::requested() {

@@ -80,6 +80,16 @@ pub struct Retrain {
     pub search: Search,
 }
 
+impl Retrain {
+    /// The trainings' seed when none is given: the test seeds' offset + 1 (so that the
+    /// trainings and the test scenarios never share a stream).
+    pub fn default_seed(test_seed: u64) -> anyhow::Result<u64> {
+        test_seed.checked_add(1).ok_or_else(|| {
+            anyhow::anyhow!("seed {test_seed} is too large (the training seed is seed + 1)")
+        })
+    }
+}
+
 /// What an experiment tells whoever runs it, as it goes. Every method has a default that
 /// does nothing, so a caller implements only what it shows.
 pub trait Observer: Sync {

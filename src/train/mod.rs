@@ -21,7 +21,7 @@ pub mod options;
 mod search;
 
 pub use messages::*;
-pub use options::{Optimizer, Search, TrainOptions};
+pub use options::{Budgets, Optimizer, Search, TrainOptions, TrainRequest};
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -56,6 +56,13 @@ pub enum TrainError {
          table; it cannot start from another one (--accel-rules)"
     )]
     ManualTskStartNeedsDefaultRules,
+    #[error("the {what} is a budget of {}, not of {approach}", if *approach == Approach::NnFlc { "the GA approaches (ga-flc, ga-anfis)" } else { "nn-flc (back-propagation)" })]
+    ForeignBudget {
+        what: &'static str,
+        approach: Approach,
+    },
+    #[error("Eq. 20's early-end penalty {value} must be a finite number >= 0")]
+    BadPenalty { value: f64 },
     #[error("CMA-ES's initial step size {value} must be in (0, 1] (a fraction of each range)")]
     BadSigma { value: f64 },
     #[error("learning rate {value} must be a positive finite number")]
@@ -601,5 +608,48 @@ mod tests {
         ));
         let o = tiny(Approach::Flc);
         assert!(matches!(o.validate(), Err(TrainError::NotLearned { .. })));
+    }
+
+    #[test]
+    fn a_request_changes_the_papers_budgets_and_refuses_those_of_another_method() {
+        let paper = TrainRequest::paper(Approach::GaFlc, 4, 1)
+            .options()
+            .unwrap();
+        assert_eq!(paper, TrainOptions::paper(Approach::GaFlc, 4, 1));
+        let mut r = TrainRequest::paper(Approach::GaFlc, 4, 1);
+        r.budgets.population = Some(10);
+        r.budgets.generations = Some(3);
+        r.budgets.mutation_prob = Some(0.5);
+        let o = r.options().unwrap();
+        assert_eq!((o.ga.population, o.ga.generations), (10, 3));
+        assert_eq!(o.ga.mutation_prob, 0.5);
+        assert_eq!(o.cmaes.evaluations, 30, "CMA-ES gets the GA's evaluations");
+        r.search.budget = 2;
+        let o = r.options().unwrap();
+        assert_eq!((o.ga.generations, o.cmaes.evaluations), (6, 60));
+        let mut bp = TrainRequest::paper(Approach::NnFlc, 4, 1);
+        bp.budgets.generations = Some(3);
+        assert!(matches!(
+            bp.options(),
+            Err(TrainError::ForeignBudget {
+                what: "generations",
+                ..
+            })
+        ));
+        let mut ga = TrainRequest::paper(Approach::GaAnfis, 4, 1);
+        ga.budgets.epochs = Some(3);
+        assert!(matches!(
+            ga.options(),
+            Err(TrainError::ForeignBudget { what: "epochs", .. })
+        ));
+        let mut pen = TrainRequest::paper(Approach::GaFlc, 4, 1);
+        pen.early_end_penalty = f64::NAN;
+        assert!(matches!(pen.options(), Err(TrainError::BadPenalty { .. })));
+        pen.early_end_penalty = -1.0;
+        assert!(matches!(pen.options(), Err(TrainError::BadPenalty { .. })));
+        let far = TrainRequest::paper(Approach::GaFlc, crate::world::MAX_OBSTACLES + 1, 1);
+        assert!(matches!(far.options(), Err(TrainError::Scenario(_))));
+        let not = TrainRequest::paper(Approach::Flc, 4, 1);
+        assert!(matches!(not.options(), Err(TrainError::NotLearned { .. })));
     }
 }

@@ -100,6 +100,117 @@ impl Search {
     }
 }
 
+/// Changes to the paper's budgets of one training, each `None` keeping the paper's value: the
+/// GA's for ga-flc and ga-anfis, back-propagation's for nn-flc.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Budgets {
+    pub generations: Option<usize>,
+    pub population: Option<usize>,
+    pub crossover_prob: Option<f64>,
+    pub mutation_prob: Option<f64>,
+    pub epochs: Option<usize>,
+    pub learning_rate: Option<f64>,
+}
+
+impl Budgets {
+    /// The name of the first budget set that `approach`'s method does not have.
+    fn foreign_to(&self, approach: Approach) -> Option<&'static str> {
+        let ga = [
+            ("generations", self.generations.is_some()),
+            ("population", self.population.is_some()),
+            ("crossover probability", self.crossover_prob.is_some()),
+            ("mutation probability", self.mutation_prob.is_some()),
+        ];
+        let bp = [
+            ("epochs", self.epochs.is_some()),
+            ("learning rate", self.learning_rate.is_some()),
+        ];
+        let foreign = if approach == Approach::NnFlc {
+            &ga[..]
+        } else {
+            &bp[..]
+        };
+        foreign.iter().find(|f| f.1).map(|f| f.0)
+    }
+}
+
+/// A training as asked for (by `navrec train`, an experiment's retraining or a sweep's
+/// point): the one place that turns a request into [`TrainOptions`], the paper's budgets
+/// changed by the request and checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainRequest {
+    pub approach: Approach,
+    /// Number of obstacles N.
+    pub case: usize,
+    pub seed: u64,
+    pub scenarios: usize,
+    pub model: ModelParams,
+    pub fitness: FitnessKind,
+    /// Eq. 20's penalty per step not completed by a run that ends before G.
+    pub early_end_penalty: f64,
+    pub budgets: Budgets,
+    pub search: Search,
+}
+
+impl TrainRequest {
+    /// The paper's training of `approach` at N = `case` with `seed`.
+    pub fn paper(approach: Approach, case: usize, seed: u64) -> Self {
+        Self {
+            approach,
+            case,
+            seed,
+            scenarios: crate::world::TRAINING_SCENARIOS as usize,
+            model: ModelParams::default(),
+            fitness: FitnessKind::Eq20,
+            early_end_penalty: EARLY_END_PENALTY,
+            budgets: Budgets::default(),
+            search: Search::default(),
+        }
+    }
+
+    /// The training's options: the paper's budgets, changed by the request's, CMA-ES given
+    /// as many evaluations as the GA's population x generations, then the search applied
+    /// (its start and optimiser only to the GA approaches, as [`Search::apply`] does), and
+    /// every check made.
+    pub fn options(&self) -> Result<TrainOptions, TrainError> {
+        if !self.approach.is_learned() {
+            return Err(TrainError::NotLearned {
+                approach: self.approach,
+            });
+        }
+        if let Some(what) = self.budgets.foreign_to(self.approach) {
+            return Err(TrainError::ForeignBudget {
+                what,
+                approach: self.approach,
+            });
+        }
+        if self.case > crate::world::MAX_OBSTACLES {
+            return Err(crate::world::ScenarioError::TooManyObstacles { n: self.case }.into());
+        }
+        if !(self.early_end_penalty.is_finite() && self.early_end_penalty >= 0.0) {
+            return Err(TrainError::BadPenalty {
+                value: self.early_end_penalty,
+            });
+        }
+        let mut o = TrainOptions::paper(self.approach, self.case, self.seed);
+        o.scenarios = self.scenarios;
+        o.model = self.model.clone();
+        o.fitness = self.fitness;
+        o.early_end_penalty = self.early_end_penalty;
+        let b = &self.budgets;
+        o.ga.generations = b.generations.unwrap_or(o.ga.generations);
+        o.ga.population = b.population.unwrap_or(o.ga.population);
+        o.ga.crossover_prob = b.crossover_prob.unwrap_or(o.ga.crossover_prob);
+        o.ga.mutation_prob = b.mutation_prob.unwrap_or(o.ga.mutation_prob);
+        o.bp.epochs = b.epochs.unwrap_or(o.bp.epochs);
+        o.bp.learning_rate = b.learning_rate.unwrap_or(o.bp.learning_rate);
+        o.cmaes.evaluations = o.ga.population * o.ga.generations;
+        self.search.apply(&mut o);
+        o.validate()?;
+        Ok(o)
+    }
+}
+
 impl TrainOptions {
     /// The paper's budgets for an approach (docs/TRAINING.md, What each method does).
     pub fn paper(approach: Approach, case: usize, seed: u64) -> Self {
@@ -180,11 +291,13 @@ impl TrainOptions {
         }
         if self.approach == Approach::NnFlc {
             if self.init != Init::Random {
-                return Err(TrainError::NotForBackPropagation { what: "--init" });
+                return Err(TrainError::NotForBackPropagation {
+                    what: "a start other than random",
+                });
             }
             if self.optimizer != Optimizer::Ga {
                 return Err(TrainError::NotForBackPropagation {
-                    what: "--optimizer",
+                    what: "an optimiser other than the GA",
                 });
             }
         }
