@@ -3,7 +3,7 @@
 # the official Python MCAP reader (tests/requirements.txt) and a single-node Slurm from
 # Debian's packages for the real-Slurm sweep test (tests/slurm/cluster.sh; needs root or
 # sudo; on a machine that cannot run Slurm, set NAVREC_NO_SLURM=1 and the test says it is
-# left out).
+# left out), and Debian's Chromium for the browser test (NAVREC_NO_BROWSER=1 likewise).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # The Python packages, installed only when one is missing or at another version than the
@@ -32,4 +32,14 @@ then
 fi
 if [ -z "${NAVREC_NO_SLURM:-}" ]; then
     tests/slurm/cluster.sh
+fi
+# Debian's Chromium and its WebDriver for the browser test of the report's and the sweep's
+# pages (tests/browser.rs), installed only when missing; NAVREC_NO_BROWSER=1 leaves them out
+# (and the test says it is left out).
+if [ -z "${NAVREC_NO_BROWSER:-}" ] && ! { [ -x /usr/bin/chromium ] && [ -x /usr/bin/chromedriver ]; }; then
+    sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    echo "installing chromium and chromium-driver" >&2
+    $sudo apt-get update -qq
+    $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver
 fi

@@ -1,8 +1,9 @@
-//! The report's renderings: Markdown, CSV and plots, and the writing of them into the
-//! experiment's folder. They depend on the report's model ([`super::report`]), never the
-//! reverse.
+//! The report's renderings: Markdown, CSV, plots and the web page, and the writing of them
+//! into the experiment's folder. They depend on the report's model ([`super::report`]),
+//! never the reverse.
 
 pub mod csv;
+pub mod html;
 pub mod markdown;
 pub mod plots;
 
@@ -25,8 +26,8 @@ pub(crate) fn approach_label(approach: Approach) -> String {
     }
 }
 
-/// Writes `report.md`, `report.json`, `table2.csv`, `runs.csv` and the plots into `dir`,
-/// each file atomically.
+/// Writes `report.md`, `report.json`, `table2.csv`, `runs.csv`, the plots and `report.html`
+/// into `dir`, each file atomically.
 pub fn write(dir: &Path, report: &Report, recs: &[Recording]) -> anyhow::Result<()> {
     let plots = plots::write_all(dir, report, recs)?;
     let atomic = |name: &str, bytes: &[u8]| crate::atomic::write(&dir.join(name), bytes);
@@ -37,5 +38,6 @@ pub fn write(dir: &Path, report: &Report, recs: &[Recording]) -> anyhow::Result<
     )?;
     atomic("table2.csv", &csv::table2(report)?)?;
     atomic("runs.csv", &csv::runs(report)?)?;
+    atomic("report.html", html::report_html(report, recs)?.as_bytes())?;
     Ok(())
 }

@@ -2,9 +2,11 @@
 //! cell (`sweep.csv`, `sweep.json`, `sweep.md`) and plots of a metric over the axes (a
 //! heatmap over two axes, a line over one), written to `DIR/report/`. Read from the points'
 //! own reports and markers only, so it is the same bytes wherever the points ran, apart
-//! from the wall and CPU times. The model is built first; the renderings (CSV, markdown, plots) read it.
+//! from the wall and CPU times. The model is built first; the renderings (CSV, markdown,
+//! plots, the page `sweep.html`) read it.
 
 mod csv;
+mod html;
 mod markdown;
 mod model;
 mod plots;
@@ -12,6 +14,7 @@ mod plots;
 use std::path::Path;
 
 pub use self::csv::{comparisons_csv, csv, verdict_text};
+pub use self::html::sweep_html;
 pub use self::markdown::markdown;
 pub use self::model::{
     build, default_metric, AxisSummary, CompRow, NotDone, NotDoneState, PointCommand, Row,
@@ -45,5 +48,6 @@ pub fn write(
         &out.join("sweep.md"),
         markdown(&r, metric, &names).as_bytes(),
     )?;
+    crate::atomic::write(&out.join("sweep.html"), sweep_html(&r, metric)?.as_bytes())?;
     Ok(r)
 }

@@ -6,6 +6,8 @@
 
 mod paths;
 
+pub(crate) use paths::robot_path;
+
 use std::path::Path;
 use std::sync::Once;
 
@@ -16,6 +18,7 @@ use crate::control::Approach;
 use crate::experiment::report::Report;
 use crate::frame::Outcome;
 use crate::record::Recording;
+use crate::train::files::TrainingRecording;
 use crate::train::TrainProgressMsg;
 
 static FONT: Once = Once::new();
@@ -112,23 +115,8 @@ pub fn write_all(dir: &Path, report: &Report, recs: &[Recording]) -> anyhow::Res
         |root| cpu(root, report)
     )?);
     for &n in &ns {
-        for a in [Approach::NnFlc, Approach::GaFlc, Approach::GaAnfis] {
-            // The knowledge base the runs used; without runs of the approach, the shipped one.
-            let digest = recs
-                .iter()
-                .filter(|r| r.approach == a && r.config.obstacles == n)
-                .find_map(|r| r.config.kb_digest.clone())
-                .or_else(|| {
-                    let kb = crate::train::kb::find_shipped(a, n).ok()?;
-                    Some(crate::train::kb::digest(&std::fs::read(kb).ok()?))
-                });
-            let found = digest.and_then(|d| {
-                report
-                    .trainings
-                    .iter()
-                    .find(|t| t.result.kb_digest == d && !t.progress.is_empty())
-            });
-            if let Some(t) = found {
+        for a in LEARNED {
+            if let Some(t) = training_of(report, recs, a, n) {
                 let stem = format!("training_{}_n{n}", a.name());
                 let source = t.path.display().to_string();
                 out.push(plot_both!(dir, &stem, (820, 760), |root| training(
@@ -144,6 +132,31 @@ pub fn write_all(dir: &Path, report: &Report, recs: &[Recording]) -> anyhow::Res
     Ok(out)
 }
 
+/// The approaches that learn, whose training curves are shown.
+pub(crate) const LEARNED: [Approach; 3] = [Approach::NnFlc, Approach::GaFlc, Approach::GaAnfis];
+
+/// The training (with its progress) of the knowledge base that approach `a`'s runs at N =
+/// `n` used; without runs of the approach, of the shipped one.
+pub(crate) fn training_of<'a>(
+    report: &'a Report,
+    recs: &[Recording],
+    a: Approach,
+    n: usize,
+) -> Option<&'a TrainingRecording> {
+    let digest = recs
+        .iter()
+        .filter(|r| r.approach == a && r.config.obstacles == n)
+        .find_map(|r| r.config.kb_digest.clone())
+        .or_else(|| {
+            let kb = crate::train::kb::find_shipped(a, n).ok()?;
+            Some(crate::train::kb::digest(&std::fs::read(kb).ok()?))
+        })?;
+    report
+        .trainings
+        .iter()
+        .find(|t| t.result.kb_digest == digest && !t.progress.is_empty())
+}
+
 /// The test scenarios' seeds at N, once each, in order.
 fn seeds_at(report: &Report, n: usize) -> Vec<u64> {
     let mut seeds: Vec<u64> = report
@@ -157,7 +170,9 @@ fn seeds_at(report: &Report, n: usize) -> Vec<u64> {
     seeds
 }
 
-fn most_varied_scenario(report: &Report, n: usize) -> Option<u64> {
+/// The seed of the scenario at N whose travel times differ most between approaches (the
+/// one whose paths are drawn).
+pub(crate) fn most_varied_scenario(report: &Report, n: usize) -> Option<u64> {
     let seeds = seeds_at(report, n);
     seeds.into_iter().max_by(|a, b| {
         let spread = |s: u64| {
