@@ -55,12 +55,14 @@ class Browser:
         o.binary_location = CHROMIUM
         for a in FLAGS + [f"--window-size={width},{height}", f"--user-data-dir={self.profile}"]:
             o.add_argument(a)
-        o.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+        # The console for errors, and the DevTools' network events for anything fetched.
+        o.set_capability("goog:loggingPrefs", {"browser": "ALL", "performance": "ALL"})
         self.d = webdriver.Chrome(service=Service(executable_path=CHROMEDRIVER), options=o)
 
     def open(self, page, timeout=30):
         """Opens `page` from file:// and waits until its scripts have run; returns the
         page's ready time in ms (`window.navrecReady`, performance.now() at the end)."""
+        self.d.get_log("performance")  # what the browser did before: its new-tab page
         self.d.get(Path(page).resolve().as_uri())
         return self.wait_ready(timeout)
 
@@ -91,7 +93,15 @@ def no_console_errors_and_nothing_fetched(b):
     logs = b.d.get_log("browser")
     errors = [e for e in logs if e.get("level") == "SEVERE"]
     check(not errors, "no errors in the browser console", errors)
-    fetched = b.js("return performance.getEntriesByType('resource').map(e => e.name)")
+    page = b.d.current_url.split("#")[0]
+    fetched = []
+    for e in b.d.get_log("performance"):
+        m = json.loads(e["message"])["message"]
+        if m.get("method") == "Network.requestWillBeSent":
+            url = m["params"]["request"]["url"]
+            by_page = m["params"].get("documentURL", "").split("#")[0] == page
+            if by_page and url.split("#")[0] != page and not url.startswith("data:"):
+                fetched.append(url)
     check(not fetched, "the page fetched nothing", fetched)
 
 
@@ -153,7 +163,8 @@ def forest(b, report):
         side = (cx < zero) if i["mean_s"] < 0 else (cx > zero) if i["mean_s"] > 0 else abs(cx - zero) < 0.5
         check(side, f"{name}: its mean ({i['mean_s']:+.1f} s) is on the correct side of zero", f"cx {cx}, zero {zero}")
         where = {"first-faster": hi < zero, "second-faster": lo > zero, "cannot-tell": lo <= zero <= hi}[i["verdict"]]
-        check(where and g.get_attribute("data-verdict") == i["verdict"], f"{name}: its interval and colour say {i['verdict']}", f"[{lo}, {hi}] zero {zero}")
+        colour = f"v-{i['verdict']}" in g.get_attribute("class").split()
+        check(where and colour, f"{name}: its interval and colour say {i['verdict']}", f"[{lo}, {hi}] zero {zero}, {g.get_attribute('class')}")
     g = marks[0]
     ActionChains(b.d).move_to_element(g.find_element(By.CSS_SELECTOR, "circle.mean")).perform()
     c = report["comparisons"][0]
@@ -242,9 +253,9 @@ def training(b, _report):
 
 
 def skipped(b, report):
-    text = b.js("const p = document.getElementById('problems'); return p ? p.innerText : ''")
+    listed = b.js("return Array.from(document.querySelectorAll('#problems li > code:first-child')).map(c => c.textContent)")
     for s in report["skipped"]:
-        check(s["file"] in text, f"the page lists the unreadable recording {s['file']}", text[:300])
+        check(s["file"] in listed, f"the page lists the unreadable recording {s['file']}", listed)
 
 
 def run_checks(page, beside, checks):
@@ -295,11 +306,15 @@ def heatmap_hover_and_click(b, sweep):
         ActionChains(b.d).move_to_element(cell).perform()
         check(n["rerun"] in tooltip(b), "a failed cell's tooltip has its rerun command", tooltip(b))
     cell = b.d.find_element(By.CSS_SELECTOR, f"rect.cell[data-point='{done['point']}']")
+    before = b.d.current_url
     ActionChains(b.d).move_to_element(cell).click().perform()
-    b.wait_ready()
+    t0 = time.time()
+    while b.d.current_url == before and time.time() - t0 < 10:
+        time.sleep(0.05)
     url = b.d.current_url
-    check(url.endswith(f"/points/{done['point']}/report.html") and b.d.title == "navrec experiment report",
-          "clicking a cell opens its point's report.html", url)
+    check(url.endswith(f"/points/{done['point']}/report.html"), "clicking a cell opens its point's report.html", url)
+    b.wait_ready(10)
+    check(b.d.title == "navrec experiment report", "which is the point's experiment report", b.d.title)
     b.d.back()
     b.wait_ready()
 

@@ -1,7 +1,8 @@
 //! `navrec bench`: what navrec's speed targets are measured with (docs/PERFORMANCE.md), on this
 //! machine, in about a minute: fuzzy inference, the whole decision, one run unrecorded and
-//! recorded, training throughput, replay throughput and the export of an experiment's 560
-//! runs. Each figure names the scenario and the repetition count it used.
+//! recorded, training throughput, replay throughput, the export of an experiment's 560
+//! runs and the size of their report page. Each figure names the scenario and the
+//! repetition count it used.
 //! Wall-clock figures, so they vary from run to run and with the machine's load; never
 //! asserted by a test. The sweep's own figures are in [`sweep`].
 
@@ -48,6 +49,8 @@ pub enum BenchError {
     Builtin(#[from] crate::control::BuiltinError),
     #[error("cannot export the benchmark recordings: {0}")]
     Export(#[from] crate::export::ExportError),
+    #[error("cannot build the report of the benchmark recordings: {0:#}")]
+    Report(anyhow::Error),
     #[error("cannot use the temporary directory {dir}: {source}")]
     Io { dir: String, source: std::io::Error },
 }
@@ -307,6 +310,7 @@ fn export(out: &mut Vec<Figure>, dir: &Path) -> Result<(), BenchError> {
         .filter_map(|f| std::fs::metadata(f).ok())
         .map(|m| m.len())
         .sum();
+    report_page(out, &runs, count)?;
     for format in [crate::export::Format::Parquet, crate::export::Format::Csv] {
         let target = dir.join(format!("export-{}", format.extension()));
         let t = Instant::now();
@@ -324,6 +328,26 @@ fn export(out: &mut Vec<Figure>, dir: &Path) -> Result<(), BenchError> {
             ),
         ));
     }
+    Ok(())
+}
+
+/// The size of `report.html` of the `count` runs recorded in `runs` (the paper's experiment
+/// has as many: 4 cases x 7 approaches x 20 scenarios), and the time to build it.
+fn report_page(out: &mut Vec<Figure>, runs: &Path, count: usize) -> Result<(), BenchError> {
+    let t = Instant::now();
+    let (report, recs) = crate::experiment::report::build(runs).map_err(BenchError::Report)?;
+    let page =
+        crate::experiment::render::html::report_html(&report, &recs).map_err(BenchError::Report)?;
+    let secs = t.elapsed().as_secs_f64();
+    out.push(figure(
+        &format!("report.html of {count} runs: size"),
+        page.len() as f64 / 1e6,
+        "MB",
+        format!(
+            "the runs of the export figure (4 approaches x N 4-16 x 35 test scenarios): Table 2, {} comparisons, every run's path and row inline (target: under 3 MB); report and page built in {secs:.2} s",
+            report.comparisons.len()
+        ),
+    ));
     Ok(())
 }
 

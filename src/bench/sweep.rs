@@ -102,9 +102,19 @@ fn status_and_report(
         report_s * 1e3,
         "ms",
         format!(
-            "{} rows: sweep.md, .csv, .json and the plots",
+            "{} rows: sweep.md, .html, .csv, .json and the plots",
             r?.rows.len()
         ),
+    ));
+    let page = dir.join("report").join("sweep.html");
+    let bytes = std::fs::metadata(&page)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", page.display()))?
+        .len();
+    out.push(figure(
+        "sweep: size of the page sweep.html of 10,000 points",
+        bytes as f64 / 1e6,
+        "MB",
+        "the same report: every point's axes, outcomes, comparison and command inline, its heatmap, parallel coordinates and points table (target: under 10 MB)".into(),
     ));
     Ok(())
 }

@@ -185,7 +185,11 @@ fn run(a: &ExperimentArgs, existing: Existing) -> anyhow::Result<(report::Report
 
 pub fn experiment(a: ExperimentArgs) -> anyhow::Result<Status> {
     let (r, interrupted) = run(&a, Existing::Refuse)?;
-    out(&format!("report: {}\n", a.out.join("report.md").display()))?;
+    out(&format!(
+        "report: {} (and {})\n",
+        a.out.join("report.md").display(),
+        a.out.join("report.html").display()
+    ))?;
     summarise(&r)?;
     Ok(if interrupted {
         Status::Interrupted
@@ -242,7 +246,7 @@ pub fn report(a: ReportArgs) -> anyhow::Result<Status> {
         out(&(serde_json::to_string_pretty(&r)? + "\n"))?;
     } else {
         out(&format!(
-            "wrote {}/report.md, report.json, table2.csv, runs.csv and plots\n",
+            "wrote {}/report.md, report.html, report.json, table2.csv, runs.csv and plots\n",
             a.dir.display()
         ))?;
         summarise(&r)?;
@@ -290,6 +294,7 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
         started.elapsed().as_secs_f64()
     );
     guide += &format!("  *.mcap         one recording per run ({} runs): open them in Foxglove or `navrec inspect`\n", r.runs.len());
+    guide += "  report.html    the report as one page for a browser: Table 2 beside the paper's, the comparisons, the paths, every run\n";
     guide += "  report.md      the paper's Table 2 for these runs, next to the paper's numbers, and runs worth a look\n";
     guide += "  report.json, table2.csv, runs.csv, *.png, *.svg   the same as data and plots\n";
     guide += &format!(
@@ -298,6 +303,7 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
         rrd.display()
     );
     guide += "\nWhat to run next:\n";
+    guide += &format!("  open {d}/report.html in a browser              (it needs no network)\n");
     guide += &format!("  navrec inspect {d}/flc-n{n}-s{seed}.mcap\n");
     guide += &format!("  navrec explain {d}/default-n{n}-s{seed}.mcap\n");
     guide += &format!("  navrec diff {d}/default-n{n}-s{seed}.mcap {d}/ga-flc-n{n}-s{seed}.mcap\n");

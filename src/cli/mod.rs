@@ -49,7 +49,7 @@ pub enum Command {
     Train(train::Args),
     /// Parameter studies: a sweep file's points on all local cores or as Slurm job arrays.
     Sweep(sweep::Args),
-    /// Write the report (Table 2, CSVs, plots) of a directory of recordings.
+    /// Write the report (Table 2, CSVs, plots, the page report.html) of a directory of recordings.
     Report(experiment::ReportArgs),
     /// Stream recordings to a Rerun viewer (spawned, or at a URL) or save them as an .rrd.
     Replay(replay::Args),

@@ -31,7 +31,7 @@ pub enum SweepCommand {
     Task(TaskArgs),
     /// Done, failed and missing points of a sweep folder, from the markers alone.
     Status(StatusArgs),
-    /// The merged report of a sweep folder (DIR/report/sweep.md, .csv, .json, plots).
+    /// The merged report of a sweep folder (DIR/report/sweep.md, sweep.html, .csv, .json, plots).
     Report(ReportArgs),
 }
 
@@ -415,7 +415,7 @@ fn report(a: ReportArgs) -> anyhow::Result<Status> {
     let m = sweep::read_manifest(&a.dir)?;
     let r = sweep::report::write(&a.dir, &m, &CliSyntax, a.metric.as_deref())?;
     out(&format!(
-        "wrote {}/report/sweep.md, sweep.csv, sweep.json ({} of {} points done, {} rows)\n",
+        "wrote {}/report/sweep.md, sweep.html, sweep.csv, sweep.json ({} of {} points done, {} rows)\n",
         a.dir.display(),
         r.done,
         r.points,
