@@ -54,12 +54,7 @@ pub struct Entry {
 impl Entry {
     /// File name inside the golden directory: `<approach>-n<N>-s<seed>.mcap`.
     pub fn file_name(&self) -> String {
-        format!(
-            "{}-n{}-s{}.mcap",
-            self.approach.name(),
-            self.obstacles,
-            self.seed
-        )
+        crate::experiment::run_file_name(self.approach, self.obstacles, self.seed)
     }
 }
 

@@ -74,10 +74,11 @@ pub fn make_setup(
 
 /// Default output path of a run.
 pub fn default_output(approach: Approach, n: usize, seed: Option<u64>) -> PathBuf {
-    let seed = seed
-        .map(|s| format!("s{s}"))
-        .unwrap_or_else(|| "custom".into());
-    PathBuf::from("recordings").join(format!("{}-n{n}-{seed}.mcap", approach.name()))
+    let name = match seed {
+        Some(s) => crate::experiment::run_file_name(approach, n, s),
+        None => format!("{}-n{n}-custom.mcap", approach.name()),
+    };
+    PathBuf::from("recordings").join(name)
 }
 
 /// One-line summary.

@@ -35,9 +35,9 @@ pub fn build(prepared: &Prepared, observer: &dyn Observer) -> anyhow::Result<Con
             let kb = match &spec.knowledge {
                 _ if !ap.is_learned() => None,
                 Knowledge::Shipped => None,
-                Knowledge::Dir(d) => Some(d.join(format!("{}-n{n}.json", ap.name()))),
+                Knowledge::Dir(d) => Some(d.join(crate::train::kb::file_name(ap, n))),
                 Knowledge::Retrain(r) => {
-                    let kb = spec.out.join(format!("{}-n{n}.json", ap.name()));
+                    let kb = spec.out.join(crate::train::kb::file_name(ap, n));
                     train(r, ap, n, &spec.model, &kb, &trained, observer)?;
                     trained.push(format!("{ap} N={n}"));
                     Some(kb)

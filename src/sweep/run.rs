@@ -170,11 +170,7 @@ pub fn run_points(
 pub fn remove_run_recordings(dir: &Path) -> anyhow::Result<()> {
     for e in std::fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display()))? {
         let p = e?.path();
-        let name = p
-            .file_name()
-            .map(|n| n.to_string_lossy().to_string())
-            .unwrap_or_default();
-        if name.ends_with(".mcap") && !name.ends_with(".train.mcap") {
+        if crate::train::files::is_run_recording(&p) {
             std::fs::remove_file(&p).with_context(|| format!("cannot remove {}", p.display()))?;
         }
     }

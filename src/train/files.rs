@@ -9,6 +9,19 @@ use anyhow::{bail, Context};
 use super::{kb, topics, TrainConfigMsg, TrainOptions, TrainProgressMsg, TrainResultMsg, Trained};
 use crate::record::{McapWriter, TopicSpec};
 
+/// How a training recording's name ends.
+const TRAINING_SUFFIX: &str = ".train.mcap";
+
+/// Whether `path` names a training recording (`*.train.mcap`), not a run's recording.
+pub fn is_training_recording(path: &Path) -> bool {
+    path.to_string_lossy().ends_with(TRAINING_SUFFIX)
+}
+
+/// Whether `path` names a run's recording: `*.mcap` but not a training recording.
+pub fn is_run_recording(path: &Path) -> bool {
+    path.extension().is_some_and(|x| x == "mcap") && !is_training_recording(path)
+}
+
 /// The training recording's path for a knowledge-base path: `X.json` -> `X.train.mcap`.
 pub fn recording_path(kb: &Path) -> PathBuf {
     let stem = match kb.extension() {
@@ -16,7 +29,7 @@ pub fn recording_path(kb: &Path) -> PathBuf {
         _ => kb.to_path_buf(),
     };
     let mut s = stem.into_os_string();
-    s.push(".train.mcap");
+    s.push(TRAINING_SUFFIX);
     PathBuf::from(s)
 }
 
@@ -165,7 +178,7 @@ pub fn training_recordings_for(dir: &Path) -> Vec<TrainingRecording> {
         };
         let mut paths: Vec<PathBuf> = entries
             .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.to_string_lossy().ends_with(".train.mcap"))
+            .filter(|p| is_training_recording(p))
             .collect();
         paths.sort();
         for path in paths {

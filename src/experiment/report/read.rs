@@ -103,10 +103,7 @@ pub fn recordings_in(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
         .with_context(|| format!("cannot read directory {}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.extension().is_some_and(|x| x == "mcap")
-                && !p.to_string_lossy().ends_with(".train.mcap")
-        })
+        .filter(|p| crate::train::files::is_run_recording(p))
         .collect();
     v.sort();
     Ok(v)

@@ -315,7 +315,13 @@ pub fn load(path: &Path, approach: Approach) -> Result<Loaded, KbError> {
 pub fn shipped_path(approach: Approach, n: usize) -> PathBuf {
     PathBuf::from("recordings")
         .join("kb")
-        .join(format!("{}-n{n}.json", approach.name()))
+        .join(file_name(approach, n))
+}
+
+/// The file name of `approach`'s knowledge base for N = `n` in a folder of them:
+/// `<approach>-n<N>.json`.
+pub fn file_name(approach: Approach, n: usize) -> String {
+    format!("{}-n{n}.json", approach.name())
 }
 
 /// The folder of the shipped knowledge bases: `recordings/kb` under the current directory if
