@@ -435,6 +435,13 @@ mod tests {
     }
 
     #[test]
+    fn a_bare_file_name_is_in_the_current_folder() {
+        assert_eq!(dir_of(Path::new("out.mcap")), PathBuf::from("."));
+        assert_eq!(dir_of(Path::new("a/out.mcap")), PathBuf::from("a"));
+        assert_eq!(dir_of(Path::new("/out.mcap")), PathBuf::from("/"));
+    }
+
+    #[test]
     fn stale_partials_of_dead_processes_are_removed() {
         let d = tempfile::tempdir().unwrap();
         // pid 4194304 is above Linux's pid_max, so never a live process.
@@ -444,12 +451,19 @@ mod tests {
             .path()
             .join(format!(".c.{}.9.partial", std::process::id()));
         let other = d.path().join(".notes.partial");
-        for p in [&dead, &dead_ext, &mine, &other] {
+        // pid 1 (init) is alive for as long as the system is: its file is another live
+        // writer's, never removed.
+        let live = d.path().join(".d.mcap.1.0.partial");
+        for p in [&dead, &dead_ext, &mine, &other, &live] {
             std::fs::write(p, b"x").unwrap();
         }
         write(&d.path().join("out.txt"), b"y").unwrap();
         assert!(!dead.exists() && !dead_ext.exists());
         assert!(mine.exists() && other.exists());
+        assert!(
+            live.exists(),
+            "a live process's temporary file is left alone"
+        );
         assert_eq!(partial_pid(".a.mcap.12.0.partial"), Some(12));
         assert_eq!(partial_pid(".x.12.0.partial.rrd"), Some(12));
         assert_eq!(partial_pid(".12.0.partial"), None);

@@ -155,6 +155,23 @@ fn record_writes_to_its_default_path() {
         .map(|e| e.unwrap().file_name())
         .collect();
     assert_eq!(names.len(), 2, "{names:?}");
+    // A bare file name is written in the working directory.
+    let o = navrec_in(
+        d.path(),
+        &[
+            "record",
+            "-a",
+            "flc",
+            "-n",
+            "4",
+            "-s",
+            "3",
+            "-o",
+            "here.mcap",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    navrec::record::Recording::read(&d.path().join("here.mcap")).expect("a bare -o name");
 }
 
 fn config_of(path: &std::path::Path) -> navrec::frame::RunConfig {
