@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Opens navrec's pages (report.html, sweep.html) in headless Chromium and checks what a
-person would see, against the JSON the same command wrote beside them (tests/browser.rs
+person would see, against the JSON the same command wrote beside them (tests/suite/browser.rs
 runs it; docs/screenshots.sh and docs/pages_bench.py use its browser).
 
     browser_check.py report DIR/report.html      every check of the experiment page

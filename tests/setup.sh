@@ -34,7 +34,7 @@ if [ -z "${NAVREC_NO_SLURM:-}" ]; then
     tests/slurm/cluster.sh
 fi
 # Debian's Chromium and its WebDriver for the browser test of the report's and the sweep's
-# pages (tests/browser.rs), installed only when missing; NAVREC_NO_BROWSER=1 leaves them out
+# pages (tests/suite/browser.rs), installed only when missing; NAVREC_NO_BROWSER=1 leaves them out
 # (and the test says it is left out).
 if [ -z "${NAVREC_NO_BROWSER:-}" ] && ! { [ -x /usr/bin/chromium ] && [ -x /usr/bin/chromedriver ]; }; then
     sudo=""

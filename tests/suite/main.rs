@@ -9,6 +9,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod browser;
 mod cli_bad_input;
 mod cli_commands;
 mod diff;

@@ -10,7 +10,7 @@
 //! Without Chromium this test fails and says how to install it; set NAVREC_NO_BROWSER=1 to
 //! leave it out on a machine that cannot run a browser (it says so).
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 
