@@ -84,7 +84,8 @@ pub fn kb_mismatch(trained: &ModelParams, run: &ModelParams) -> Vec<String> {
 }
 
 /// Loads and validates the knowledge base of a learned approach from `path`, or the one
-/// shipped for N in `recordings/kb/<approach>-n<N>.json` when `path` is None.
+/// shipped for N (`recordings/kb/<approach>-n<N>.json`, compiled into the binary) when `path`
+/// is None.
 pub fn load_kb(
     approach: Approach,
     n: usize,
@@ -93,11 +94,10 @@ pub fn load_kb(
     if !approach.is_learned() {
         return Err(TemplateError::KbForBuiltin { approach });
     }
-    let path = match path {
-        Some(p) => p.to_path_buf(),
-        None => crate::train::kb::find_shipped(approach, n)?,
+    let loaded = match path {
+        Some(p) => crate::train::kb::load(p, approach)?,
+        None => crate::train::kb::load_shipped(approach, n)?,
     };
-    let loaded = crate::train::kb::load(&path, approach)?;
     Ok(LoadedKb {
         controller: loaded.controller,
         model: loaded.kb.training.model.clone(),

@@ -33,11 +33,11 @@ pub fn schemas() -> Vec<(String, serde_json::Value)> {
     vec![
         (
             "diff.schema.json".to_string(),
-            serde_json::to_value(schemars::schema_for!(DiffReport)).unwrap_or_default(),
+            schemars::schema_for!(DiffReport).to_value(),
         ),
         (
             "explain.schema.json".to_string(),
-            serde_json::to_value(schemars::schema_for!(Explanation)).unwrap_or_default(),
+            schemars::schema_for!(Explanation).to_value(),
         ),
     ]
 }

@@ -137,7 +137,7 @@ pub fn schemas() -> Vec<(&'static str, &'static str, serde_json::Value)> {
         std::sync::OnceLock::new();
     SCHEMAS
         .get_or_init(|| {
-            let v = |s: schemars::Schema| serde_json::to_value(s).unwrap_or_default();
+            let v = schemars::Schema::to_value;
             vec![
                 (
                     topics::CONFIG,

@@ -11,7 +11,7 @@ pub mod scan;
 pub mod validate;
 mod writer;
 
-pub use reader::{read_mcap_messages, RawMcap, RawMessage, Recording};
+pub use reader::{mcap_messages_of, read_mcap_messages, RawMcap, RawMessage, Recording};
 pub use validate::Problem;
 pub use writer::{without_descriptions, McapSink, McapWriter, TopicSpec};
 

@@ -39,8 +39,30 @@ fn read_messages_keeping(
     kind: &'static str,
     keep: &dyn Fn(&str) -> bool,
 ) -> Result<RawMcap, RecordingError> {
+    let bytes = std::fs::read(path).map_err(|source| RecordingError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_messages_keeping(&bytes, path, kind, keep)
+}
+
+/// Validates the navrec MCAP file held in `bytes` (one compiled into the binary), as
+/// [`read_mcap_messages`] does a file; `path` names it in errors and in the result.
+pub fn mcap_messages_of(
+    bytes: &[u8],
+    path: &Path,
+    kind: &'static str,
+) -> Result<RawMcap, RecordingError> {
+    parse_messages_keeping(bytes, path, kind, &|_| true)
+}
+
+fn parse_messages_keeping(
+    bytes: &[u8],
+    path: &Path,
+    kind: &'static str,
+    keep: &dyn Fn(&str) -> bool,
+) -> Result<RawMcap, RecordingError> {
     let p = || path.to_path_buf();
-    let bytes = std::fs::read(path).map_err(|source| RecordingError::Io { path: p(), source })?;
     if bytes.len() < mcap::MAGIC.len() || !bytes.starts_with(mcap::MAGIC) {
         return Err(RecordingError::NotMcap { path: p() });
     }
@@ -55,7 +77,7 @@ fn read_messages_keeping(
     }
     // One linear pass reads the data and the summary section (every record checked before
     // the mcap crate parses it), through footer and closing magic.
-    let scan = super::scan::scan_keeping(&bytes, super::scan::FileEnd::Closed, keep);
+    let scan = super::scan::scan_keeping(bytes, super::scan::FileEnd::Closed, keep);
     if scan.profile != PROFILE {
         // A reader error before the header is a broken file, not a foreign one.
         if let (Some((e, _)), true) = (&scan.error, scan.profile.is_empty()) {

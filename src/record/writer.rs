@@ -95,10 +95,10 @@ pub struct TopicSpec {
 /// file alone. A process killed while writing leaves the partial file, whose complete chunks
 /// `navrec recover` keeps (see [`McapWriter::flush`]).
 pub struct McapWriter {
-    writer: Option<mcap::Writer<Out>>,
+    writer: mcap::Writer<Out>,
     channels: BTreeMap<String, u16>,
     sequence: u32,
-    tmp: Option<TempFile>,
+    tmp: TempFile,
     path: PathBuf,
 }
 
@@ -120,20 +120,19 @@ impl McapWriter {
         };
         let tmp = TempFile::new(path).map_err(|e| io(e.source))?;
         let file = tmp.create().map_err(|e| io(e.source))?;
-        let mut w = Self {
-            writer: None,
-            channels: BTreeMap::new(),
-            sequence: 0,
-            tmp: Some(tmp),
-            path: path.to_path_buf(),
-        };
-        let stream = w.tmp.as_ref().is_some_and(TempFile::is_stream);
+        let stream = tmp.is_stream();
         let out = if stream {
             Out::Stream(mcap::write::NoSeek::new(BufWriter::new(file)))
         } else {
             Out::File(BufWriter::new(file))
         };
-        w.writer = Some(write_options().disable_seeking(stream).create(out)?);
+        let mut w = Self {
+            writer: write_options().disable_seeking(stream).create(out)?,
+            channels: BTreeMap::new(),
+            sequence: 0,
+            tmp,
+            path: path.to_path_buf(),
+        };
         for t in topics {
             let embedded = without_descriptions(&t.schema);
             w.declare(&t.topic, &t.schema_name, &serde_json::to_vec(&embedded)?)?;
@@ -148,11 +147,11 @@ impl McapWriter {
         schema_name: &str,
         schema: &[u8],
     ) -> Result<(), RecordingError> {
-        if let Some(writer) = self.writer.as_mut() {
-            let sid = writer.add_schema(schema_name, "jsonschema", schema)?;
-            let cid = writer.add_channel(sid, topic, "json", &BTreeMap::new())?;
-            self.channels.insert(topic.to_string(), cid);
-        }
+        let sid = self.writer.add_schema(schema_name, "jsonschema", schema)?;
+        let cid = self
+            .writer
+            .add_channel(sid, topic, "json", &BTreeMap::new())?;
+        self.channels.insert(topic.to_string(), cid);
         Ok(())
     }
 
@@ -174,26 +173,22 @@ impl McapWriter {
             .ok_or_else(|| RecordingError::UnknownTopic(topic.to_string()))?;
         let seq = self.sequence;
         self.sequence = self.sequence.wrapping_add(1);
-        if let Some(w) = self.writer.as_mut() {
-            w.write_to_known_channel(
-                &mcap::records::MessageHeader {
-                    channel_id: cid,
-                    sequence: seq,
-                    log_time,
-                    publish_time: log_time,
-                },
-                data,
-            )?;
-        }
+        self.writer.write_to_known_channel(
+            &mcap::records::MessageHeader {
+                channel_id: cid,
+                sequence: seq,
+                log_time,
+                publish_time: log_time,
+            },
+            data,
+        )?;
         Ok(())
     }
 
     /// Closes the current chunk and writes it to the file, so that what was written so far
     /// survives the process being killed (`navrec recover` reads it back).
     pub fn flush(&mut self) -> Result<(), RecordingError> {
-        if let Some(w) = self.writer.as_mut() {
-            w.flush()?;
-        }
+        self.writer.flush()?;
         Ok(())
     }
 
@@ -204,15 +199,13 @@ impl McapWriter {
         media_type: &str,
         data: &[u8],
     ) -> Result<(), RecordingError> {
-        if let Some(w) = self.writer.as_mut() {
-            w.attach(&mcap::Attachment {
-                log_time: 0,
-                create_time: 0,
-                name: name.to_string(),
-                media_type: media_type.to_string(),
-                data: std::borrow::Cow::Borrowed(data),
-            })?;
-        }
+        self.writer.attach(&mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: name.to_string(),
+            media_type: media_type.to_string(),
+            data: std::borrow::Cow::Borrowed(data),
+        })?;
         Ok(())
     }
 
@@ -222,32 +215,34 @@ impl McapWriter {
         name: &str,
         entries: BTreeMap<String, String>,
     ) -> Result<(), RecordingError> {
-        if let Some(w) = self.writer.as_mut() {
-            w.write_metadata(&mcap::records::Metadata {
-                name: name.to_string(),
-                metadata: entries,
-            })?;
-        }
+        self.writer.write_metadata(&mcap::records::Metadata {
+            name: name.to_string(),
+            metadata: entries,
+        })?;
         Ok(())
     }
 
     /// Finishes the file and renames it into place; returns the final path.
-    pub fn finish(mut self) -> Result<PathBuf, RecordingError> {
-        let tmp = self.tmp.take();
-        if let (Some(mut w), Some(tmp)) = (self.writer.take(), tmp) {
-            w.finish()?;
-            w.into_inner()
-                .into_file()
-                .map_err(|source| RecordingError::Io {
-                    path: tmp.path().to_path_buf(),
-                    source,
-                })?;
-            tmp.commit().map_err(|e| RecordingError::Io {
-                path: e.path,
-                source: e.source,
+    pub fn finish(self) -> Result<PathBuf, RecordingError> {
+        let Self {
+            mut writer,
+            tmp,
+            path,
+            ..
+        } = self;
+        writer.finish()?;
+        writer
+            .into_inner()
+            .into_file()
+            .map_err(|source| RecordingError::Io {
+                path: tmp.path().to_path_buf(),
+                source,
             })?;
-        }
-        Ok(self.path.clone())
+        tmp.commit().map_err(|e| RecordingError::Io {
+            path: e.path,
+            source: e.source,
+        })?;
+        Ok(path)
     }
 }
 
@@ -287,11 +282,6 @@ impl McapSink {
             self.writer.write_at_ns(m.topic, m.log_time, &m.data)?;
         }
         Ok(())
-    }
-
-    /// Access to the underlying writer (attachments, metadata).
-    pub fn writer(&mut self) -> &mut McapWriter {
-        &mut self.writer
     }
 
     /// Finishes and renames into place.

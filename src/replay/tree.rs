@@ -82,7 +82,8 @@ impl Tree {
 }
 
 /// What makes two runs share a world: the scenario (obstacles and seed) and the model (the
-/// field the obstacles bounce in, S and G).
+/// field the obstacles bounce in, S and G). Both are plain data with string keys: writing
+/// them as JSON cannot fail.
 fn scenario_key(r: &Recording) -> String {
     serde_json::to_string(&(&r.config.scenario, &r.config.model)).unwrap_or_default()
 }

@@ -35,6 +35,7 @@ fn hex(bytes: &[u8]) -> String {
 
 /// The hash of a sweep's content (job, name, base, axes).
 pub fn spec_hash(spec: &SweepSpec) -> String {
+    // A spec is plain data with string keys: writing it as JSON cannot fail.
     let text = serde_json::to_string(spec).unwrap_or_default();
     hex(&Sha256::digest(text.as_bytes()))[..16].to_string()
 }

@@ -166,43 +166,45 @@ pub struct TrainingRecording {
 
 /// Every readable training recording (`*.train.mcap` with a config and a result) that may
 /// belong to the runs in `dir`: those in `dir` (written by `experiment --retrain`), then the
-/// shipped ones (`recordings/kb/` and `recordings/kb/travel-time/`). Callers match them to
-/// runs by the `kb_digest` of `/run/config`.
+/// shipped ones (compiled into the binary: [`kb::shipped`]). Callers match them to runs by the
+/// `kb_digest` of `/run/config`.
 pub fn training_recordings_for(dir: &Path) -> Vec<TrainingRecording> {
-    let shipped = kb::shipped_dir();
-    let dirs = [dir.to_path_buf(), shipped.join("travel-time"), shipped];
-    let mut out = Vec::new();
-    for d in dirs {
-        let Ok(entries) = std::fs::read_dir(&d) else {
-            continue;
-        };
-        let mut paths: Vec<PathBuf> = entries
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| is_training_recording(p))
-            .collect();
-        paths.sort();
-        for path in paths {
-            let Ok(raw) = crate::record::read_mcap_messages(&path, "training") else {
-                continue;
-            };
-            let on = |t: &'static str| raw.messages.iter().filter(move |m| m.topic == t);
-            let config: Option<TrainConfigMsg> =
-                on(topics::CONFIG).find_map(|m| serde_json::from_slice(&m.data).ok());
-            let result: Option<TrainResultMsg> =
-                on(topics::RESULT).find_map(|m| serde_json::from_slice(&m.data).ok());
-            let (Some(config), Some(result)) = (config, result) else {
-                continue;
-            };
-            let progress = on(topics::PROGRESS)
-                .filter_map(|m| serde_json::from_slice(&m.data).ok())
-                .collect();
-            out.push(TrainingRecording {
-                path,
-                config,
-                result,
-                progress,
-            });
-        }
-    }
-    out
+    // A folder that cannot be listed holds no training recording this can read (the report
+    // that asks says why the folder cannot be read).
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| is_training_recording(p))
+                .collect()
+        })
+        .unwrap_or_default();
+    paths.sort();
+    let in_dir = paths.into_iter().filter_map(|path| {
+        let raw = crate::record::read_mcap_messages(&path, "training").ok()?;
+        training_of(raw)
+    });
+    let shipped = kb::shipped::all().filter_map(|s| {
+        let raw = crate::record::mcap_messages_of(s.training, &s.training_path(), "training");
+        training_of(raw.ok()?)
+    });
+    in_dir.chain(shipped).collect()
+}
+
+/// A training recording's config, result and progress, if it has a config and a result.
+fn training_of(raw: crate::record::RawMcap) -> Option<TrainingRecording> {
+    let on = |t: &'static str| raw.messages.iter().filter(move |m| m.topic == t);
+    let config: TrainConfigMsg =
+        on(topics::CONFIG).find_map(|m| serde_json::from_slice(&m.data).ok())?;
+    let result: TrainResultMsg =
+        on(topics::RESULT).find_map(|m| serde_json::from_slice(&m.data).ok())?;
+    let progress = on(topics::PROGRESS)
+        .filter_map(|m| serde_json::from_slice(&m.data).ok())
+        .collect();
+    Some(TrainingRecording {
+        path: raw.path.clone(),
+        config,
+        result,
+        progress,
+    })
 }

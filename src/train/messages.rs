@@ -210,7 +210,7 @@ pub struct TrainResultMsg {
 
 /// JSON Schemas of the training topics and the knowledge base, `(file name, schema)`.
 pub fn schemas() -> Vec<(&'static str, &'static str, serde_json::Value)> {
-    let v = |s: schemars::Schema| serde_json::to_value(s).unwrap_or_default();
+    let v = schemars::Schema::to_value;
     vec![
         (
             topics::CONFIG,
@@ -232,5 +232,5 @@ pub fn schemas() -> Vec<(&'static str, &'static str, serde_json::Value)> {
 
 /// The knowledge base's JSON Schema.
 pub fn kb_schema() -> serde_json::Value {
-    serde_json::to_value(schemars::schema_for!(KnowledgeBase)).unwrap_or_default()
+    schemars::schema_for!(KnowledgeBase).to_value()
 }

@@ -431,3 +431,77 @@ fn ctrl_c_keeps_the_best_knowledge_base_and_a_readable_recording() {
     );
     navrec::train::kb::load(&kb, navrec::control::Approach::GaFlc).expect("usable KB");
 }
+
+#[test]
+fn the_shipped_knowledge_bases_are_in_the_binary_wherever_it_runs() {
+    // From a folder with no recordings/ in it: the run uses the shipped knowledge base, the
+    // bytes of recordings/kb/ga-flc-n4.json.
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("run.mcap");
+    let o = navrec(
+        &[
+            "record",
+            "-a",
+            "ga-flc",
+            "-n",
+            "4",
+            "-s",
+            "1",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        d.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let r = navrec::record::Recording::read(&out).unwrap();
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/kb/ga-flc-n4.json");
+    let digest = navrec::train::kb::digest(&std::fs::read(shipped).unwrap());
+    assert_eq!(r.config.kb_digest, Some(digest));
+    // Every file of recordings/kb/ is compiled in, byte for byte.
+    for s in navrec::train::kb::shipped::all() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        assert_eq!(
+            std::fs::read(root.join(s.json_path())).unwrap(),
+            s.json,
+            "{}",
+            s.name
+        );
+        assert_eq!(
+            std::fs::read(root.join(s.training_path())).unwrap(),
+            s.training,
+            "{}",
+            s.name
+        );
+    }
+    let in_tree = |f: &str| {
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join(f))
+            .unwrap()
+            .filter(|e| {
+                e.as_ref()
+                    .unwrap()
+                    .path()
+                    .extension()
+                    .is_some_and(|x| x == "json")
+            })
+            .count()
+    };
+    assert_eq!(
+        navrec::train::kb::shipped::all().count(),
+        in_tree("recordings/kb") + in_tree("recordings/kb/travel-time"),
+        "a knowledge base in recordings/kb/ that is not compiled in"
+    );
+    // N = 5 has none: the error says so and what to do.
+    let o = navrec(
+        &[
+            "record", "-a", "ga-flc", "-n", "5", "-s", "1", "-o", "x.mcap",
+        ],
+        d.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no knowledge base for ga-flc with N = 5 is shipped"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stderr(&o).contains("--kb FILE"), "{}", stderr(&o));
+}

@@ -129,6 +129,7 @@ impl JobSyntax for CliSyntax {
     }
 
     fn command(&self, job: Job, options: &BTreeMap<String, OptValue>, dir: &Path) -> String {
+        // A planned point's options were parsed by these words: they cannot fail here.
         let mut words = argv(job, options).unwrap_or_default();
         match job {
             Job::Experiment => words.push(format!("-o {}", dir.display())),

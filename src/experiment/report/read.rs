@@ -78,7 +78,8 @@ pub(super) fn read_all(files: &[PathBuf]) -> anyhow::Result<(Vec<Recording>, Vec
                 );
             }
         }
-        // One run counts once, whatever its file is called.
+        // One run counts once, whatever its file is called. A scenario is plain data with
+        // string keys: writing it as JSON cannot fail.
         let key = (
             r.approach,
             serde_json::to_string(&r.config.scenario).unwrap_or_default(),
@@ -111,10 +112,12 @@ pub fn recordings_in(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
 
 /// Names the first top-level section of the configuration that differs.
 fn config_difference(a: &crate::frame::RunConfig, b: &crate::frame::RunConfig) -> String {
-    let (va, vb) = (
-        serde_json::to_value(&a.model).unwrap_or_default(),
-        serde_json::to_value(&b.model).unwrap_or_default(),
-    );
+    let (Ok(va), Ok(vb)) = (
+        serde_json::to_value(&a.model),
+        serde_json::to_value(&b.model),
+    ) else {
+        return "the model (one cannot be written as JSON)".into();
+    };
     if let (Some(ma), Some(mb)) = (va.as_object(), vb.as_object()) {
         for (k, x) in ma {
             if mb.get(k) != Some(x) {

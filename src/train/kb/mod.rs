@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 mod controller;
+pub mod shipped;
 
 use super::anfis_genome;
 use super::ga::Genome;
@@ -152,7 +153,7 @@ pub enum KbError {
     #[error("{path}: {detail}")]
     Invalid { path: PathBuf, detail: String },
     #[error(
-        "no knowledge base for {approach} with N = {n}: {path} does not exist (train one with `navrec train --approach {approach} --obstacles {n}` or pass --kb FILE)"
+        "no knowledge base for {approach} with N = {n} is shipped ({path} is not in the binary; N = 4, 8, 12 and 16 are): train one with `navrec train --approach {approach} --obstacles {n}` and pass --kb FILE"
     )]
     NotShipped {
         approach: Approach,
@@ -298,7 +299,23 @@ pub fn load(path: &Path, approach: Approach) -> Result<Loaded, KbError> {
         path: path.to_path_buf(),
         source,
     })?;
-    let kb: KnowledgeBase = serde_json::from_slice(&bytes).map_err(|source| KbError::Json {
+    load_bytes(&bytes, path, approach)
+}
+
+/// Loads the knowledge base `approach` uses at N = `n` by default: the shipped one, compiled
+/// into the binary ([`shipped`]).
+pub fn load_shipped(approach: Approach, n: usize) -> Result<Loaded, KbError> {
+    let s = shipped::default_for(approach, n).ok_or_else(|| KbError::NotShipped {
+        approach,
+        n,
+        path: shipped_path(approach, n),
+    })?;
+    load_bytes(s.json, &s.json_path(), approach)
+}
+
+/// Parses and checks a knowledge base's bytes; `path` names it.
+fn load_bytes(bytes: &[u8], path: &Path, approach: Approach) -> Result<Loaded, KbError> {
+    let kb: KnowledgeBase = serde_json::from_slice(bytes).map_err(|source| KbError::Json {
         path: path.to_path_buf(),
         source,
     })?;
@@ -306,7 +323,7 @@ pub fn load(path: &Path, approach: Approach) -> Result<Loaded, KbError> {
     Ok(Loaded {
         kb,
         controller,
-        digest: digest(&bytes),
+        digest: digest(bytes),
         path: path.to_path_buf(),
     })
 }
@@ -322,33 +339,4 @@ pub fn shipped_path(approach: Approach, n: usize) -> PathBuf {
 /// `<approach>-n<N>.json`.
 pub fn file_name(approach: Approach, n: usize) -> String {
     format!("{}-n{n}.json", approach.name())
-}
-
-/// The folder of the shipped knowledge bases: `recordings/kb` under the current directory if
-/// it is there, else under the source tree navrec was built from.
-pub fn shipped_dir() -> PathBuf {
-    let rel = PathBuf::from("recordings").join("kb");
-    if rel.is_dir() {
-        rel
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
-    }
-}
-
-/// Finds the shipped knowledge base: under the current directory, else under the source
-/// tree navrec was built from.
-pub fn find_shipped(approach: Approach, n: usize) -> Result<PathBuf, KbError> {
-    let rel = shipped_path(approach, n);
-    if rel.is_file() {
-        return Ok(rel);
-    }
-    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join(&rel);
-    if built.is_file() {
-        return Ok(built);
-    }
-    Err(KbError::NotShipped {
-        approach,
-        n,
-        path: rel,
-    })
 }

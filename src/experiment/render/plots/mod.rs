@@ -148,8 +148,8 @@ pub(crate) fn training_of<'a>(
         .filter(|r| r.approach == a && r.config.obstacles == n)
         .find_map(|r| r.config.kb_digest.clone())
         .or_else(|| {
-            let kb = crate::train::kb::find_shipped(a, n).ok()?;
-            Some(crate::train::kb::digest(&std::fs::read(kb).ok()?))
+            let kb = crate::train::kb::shipped::default_for(a, n)?;
+            Some(crate::train::kb::digest(kb.json))
         })?;
     report
         .trainings
