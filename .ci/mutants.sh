@@ -33,7 +33,18 @@ done
 for a in "$@"; do mutants_args+=("-C" "$a"); done
 name=$(printf '%s' "${mutants_args[*]}" | tr -c 'A-Za-z0-9._-' '_' | tail -c 60)
 WT=$(mktemp -d /tmp/navrec-mutants.XXXX)
-trap 'git -C "$ROOT" worktree remove --force "$WT" >/dev/null 2>&1 || true' EXIT
+# A mutant of the atomic writer can replace a device the tests write to (`-o /dev/full`) with a
+# regular file, as root: put the devices back when the run ends, and say so.
+restore_devices() {
+    for dev in "full 1 7" "null 1 3"; do
+        set -- $dev
+        if [ ! -c "/dev/$1" ] && [ "$(id -u)" -eq 0 ]; then
+            echo "warning: /dev/$1 was replaced by a mutant's test; restoring the device" >&2
+            rm -f "/dev/$1" && mknod -m 666 "/dev/$1" c "$2" "$3"
+        fi
+    done
+}
+trap 'restore_devices; git -C "$ROOT" worktree remove --force "$WT" >/dev/null 2>&1 || true' EXIT
 git worktree add --detach "$WT" HEAD >/dev/null
 TARGET=${NAVREC_MUTANTS_TARGET:-$ROOT/target-mutants}
 if [ ! -d "$TARGET" ] && [ -d "$ROOT/target/release" ]; then

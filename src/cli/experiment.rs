@@ -40,7 +40,8 @@ pub struct ExperimentArgs {
     /// ones in recordings/kb/).
     #[arg(long)]
     pub kb_dir: Option<PathBuf>,
-    /// Eq. 20's early-end penalty when retraining (0 = revision 1's literal Eq. 20).
+    /// Eq. 20's early-end penalty per step not completed, when retraining (0 = Eq. 20 as
+    /// printed).
     #[arg(long, default_value_t = 200.0)]
     pub early_end_penalty: f64,
     /// Seed of the trainings when retraining (default: --seed + 1).

@@ -14,11 +14,12 @@ pub enum AvoidanceArg {
     Single,
     /// The correction against the critical obstacle only.
     Critical,
-    /// The smallest correction clearing every obstacle (revision 1's default).
+    /// The smallest correction clearing every obstacle (the scheme of docs/MODEL.md's first
+    /// model).
     All,
     /// The paper's one correction computed: the rotation making the path tangent to the
     /// critical obstacle's enlarged circle, behind its motion, checked against every sensed
-    /// obstacle; no other direction is tried (revision 3).
+    /// obstacle; no other direction is tried.
     Tangent,
     /// No correction: a predicted conflict of the planned direction with any sensed
     /// obstacle makes the robot wait for the step.
@@ -49,7 +50,7 @@ pub enum DistanceArg {
 pub enum PredictionArg {
     /// Straight, reflected off the field walls.
     Walls,
-    /// Straight, walls ignored (revision 1).
+    /// Straight, walls ignored.
     Straight,
 }
 
@@ -59,16 +60,16 @@ pub enum ContactsArg {
     /// The paper's: an obstacle hitting a stationary robot or from behind is recorded and
     /// ignored; the robot running into an obstacle ends the run.
     Paper,
-    /// Every contact ends the run (revision 1's default).
+    /// Every contact, from behind or while standing too, ends the run.
     All,
 }
 
 /// Anchoring of the FLC's acceleration terms when W2 is tuned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum AnchorArg {
-    /// VH at a_max (revision 2).
+    /// VH at a_max, the other terms W2 steps below it.
     Top,
-    /// VL at a_min (revision 1).
+    /// VL at a_min, the other terms W2 steps above it (VH can pass a_max).
     Bottom,
 }
 

@@ -57,12 +57,12 @@ pub struct Args {
     /// The model the training runs run under (use the experiment's options).
     #[command(flatten)]
     pub model: ModelArgs,
-    /// The GA's objective: eq20 (the paper's Eq. 20 with revision 2's early-end penalty) or
+    /// The GA's objective: eq20 (the paper's Eq. 20 with the early-end penalty) or
     /// travel-time (the mean training travel time, failures at the 20-step time).
     #[arg(long, value_enum, default_value_t = FitnessArg::Eq20)]
     pub fitness: FitnessArg,
-    /// Eq. 20's penalty per step not completed by a run that ends before G (0 = revision 1's
-    /// literal Eq. 20, for ablations).
+    /// Eq. 20's penalty per step not completed by a run that ends before G (0 = Eq. 20 as
+    /// printed, for ablations).
     #[arg(long, default_value_t = 200.0)]
     pub early_end_penalty: f64,
     #[command(flatten)]

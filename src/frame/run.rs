@@ -29,7 +29,7 @@ pub struct RunConfig {
     pub navrec_version: String,
     /// Approach name, e.g. `flc` (see `navrec record --help`).
     pub approach: String,
-    /// Paper number of the approach (1-6).
+    /// Number of the approach: 1-6 the paper's, 7 the velocity-obstacle planner.
     pub approach_number: u8,
     /// Knowledge-base id (learned approaches) or null.
     pub kb_id: Option<String>,

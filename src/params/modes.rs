@@ -16,7 +16,7 @@ pub enum AvoidanceMode {
     Single,
     /// The correction against the critical obstacle only, no check of the others.
     Critical,
-    /// The smallest correction that clears every obstacle (revision 1's default).
+    /// The smallest correction that clears every obstacle (the first model's scheme).
     All,
     /// The paper's one correction computed, not searched (docs/MODEL.md, Revision 3): the smallest
     /// rotation that makes the robot's path tangent to the critical obstacle's predicted
@@ -74,7 +74,7 @@ pub enum Prediction {
     /// Straight at the sensed velocity, reflected off the field walls (default, revision 2).
     #[default]
     Walls,
-    /// Straight at the sensed velocity, walls ignored (revision 1).
+    /// Straight at the sensed velocity, walls ignored.
     Straight,
 }
 
@@ -137,7 +137,7 @@ pub enum ContactPolicy {
     /// recorded and ignored.
     #[default]
     Paper,
-    /// Every contact is a collision and ends the run (revision 1's default).
+    /// Every contact is a collision and ends the run.
     All,
 }
 
