@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::trace::{FiredRuleMsg, MembershipsMsg, PotentialMsg, VoTraceMsg};
 use crate::math::Vec2;
+use crate::params::RunMode;
 
 pub use flc::{AccelAnchor, FlcParams, FlcShape, ManualFlc};
 pub use potential::PotentialField;
@@ -219,19 +220,19 @@ impl Controller {
 
     /// Plans deviation (deg) and acceleration at a decision point: a scene planner from
     /// the scene, the others from the observation (none without a critical obstacle, where
-    /// the default rule applies). `record` builds the trace; the outputs are the same
+    /// the default rule applies). A recorded run builds the trace; the outputs are the same
     /// either way.
     pub fn decide(
         &self,
         obs: Option<&Observation>,
         scene: &Scene,
         accel_max: f64,
-        record: bool,
+        mode: RunMode,
     ) -> PlannerOutput {
         match (self, obs) {
-            (Controller::VelocityObstacle(vo), _) => vo.plan(scene, record),
+            (Controller::VelocityObstacle(vo), _) => vo.plan(scene, mode),
             (_, None) => PlannerOutput::default(),
-            (c, Some(obs)) if record => c.plan(obs, accel_max),
+            (c, Some(obs)) if mode.is_recorded() => c.plan(obs, accel_max),
             (c, Some(obs)) => PlannerOutput {
                 outputs: c.outputs(obs, accel_max),
                 ..Default::default()

@@ -17,7 +17,7 @@
 use super::PlannerOutput;
 use crate::control::trace::{VoCandidateMsg, VoConflictMsg, VoTraceMsg};
 use crate::math::{apply_deviation, Vec2};
-use crate::params::{ModelParams, RobotParams};
+use crate::params::{ModelParams, RobotParams, RunMode};
 use crate::robot::{RobotState, StepPlan};
 use crate::world::predict::{first_conflict, predicted_clearance, Predictor};
 use crate::world::ObstacleSnapshot;
@@ -204,9 +204,9 @@ impl VelocityObstacle {
 
     /// The planner's choice at a decision point. The candidates are evaluated in cost
     /// order until the first free one (and its equal-cost partners, which the clearance may
-    /// prefer); with none free, all of them. With `record` the trace lists the evaluated
+    /// prefer); with none free, all of them. In a recorded run the trace lists the evaluated
     /// candidates; the choice and the work are the same either way.
-    pub fn plan(&self, scene: &Scene, record: bool) -> PlannerOutput {
+    pub fn plan(&self, scene: &Scene, mode: RunMode) -> PlannerOutput {
         let considered = self.considered(scene);
         let mut cands = self.candidates.clone();
         let total = cands.len();
@@ -226,7 +226,7 @@ impl VelocityObstacle {
         let cands = &cands[..end];
         let chosen = choose(cands);
         let pick = cands[chosen];
-        let trace = record.then(|| VoTraceMsg {
+        let trace = mode.is_recorded().then(|| VoTraceMsg {
             range_m: self.range_m,
             considered: considered.iter().map(|&i| scene.snapshot[i].id).collect(),
             candidate_count: total,
@@ -338,7 +338,7 @@ mod tests {
             snapshot,
             step: &step,
         };
-        let out = vo.plan(&scene, true);
+        let out = vo.plan(&scene, RunMode::Recorded);
         (vo, out)
     }
 

@@ -208,3 +208,22 @@ impl std::fmt::Display for DistanceInput {
         f.write_str(self.name())
     }
 }
+
+/// Whether a run is recorded: its frames emitted, with the planner's trace and every value
+/// exact (as a recording shows them), or only simulated (training), where the sink sees
+/// nothing and values that are only ever recorded are not computed. The outcome and every
+/// decision are the same either way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunMode {
+    /// Emit every frame, with the full trace.
+    Recorded,
+    /// Emit nothing (the decisions and the result are those of [`RunMode::Recorded`]).
+    Unrecorded,
+}
+
+impl RunMode {
+    /// Whether frames are emitted, with the trace and the values only a recording shows.
+    pub fn is_recorded(self) -> bool {
+        self == RunMode::Recorded
+    }
+}

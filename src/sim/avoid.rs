@@ -8,7 +8,7 @@ use smallvec::SmallVec;
 
 use crate::frame::{AvoidanceMsg, BlockedDirection};
 use crate::math::Vec2;
-use crate::params::{ConflictTest, ModelParams};
+use crate::params::{ConflictTest, ModelParams, RunMode};
 use crate::robot::{Samples, StepPlan};
 pub use crate::world::predict::{
     clearance_lower_bound, predicted_clearance, predicted_within, same_point_conflict, Predictor,
@@ -250,7 +250,7 @@ pub fn search<'p>(
     checked: &[usize],
     robot_radius: f64,
     model: &ModelParams,
-    record: bool,
+    mode: RunMode,
     msg: &mut AvoidanceMsg,
 ) -> (Option<Choice<'p>>, Conflicts) {
     let search = Search {
@@ -260,10 +260,10 @@ pub fn search<'p>(
         checked,
         robot_radius,
         model,
-        record,
+        mode,
     };
     let plan0 = (search.plan_for)(0.0);
-    let (conflicts0, clear0) = search.conflicts(&plan0, record);
+    let (conflicts0, clear0) = search.conflicts(&plan0, mode.is_recorded());
     if conflicts0.is_empty() && plan0.inside_field() {
         return (
             Some(Choice {
@@ -275,7 +275,7 @@ pub fn search<'p>(
         );
     }
     // The blocked directions are only ever recorded.
-    if record {
+    if mode.is_recorded() {
         msg.blocked.push(BlockedDirection {
             correction_deg: 0.0,
             obstacles: conflicts0.iter().map(|&i| snapshot[i].id).collect(),
@@ -301,7 +301,7 @@ struct Search<'a, F> {
     checked: &'a [usize],
     robot_radius: f64,
     model: &'a ModelParams,
-    record: bool,
+    mode: RunMode,
 }
 
 /// One tried direction: its correction, plan, conflicts and smallest clearance.
@@ -361,8 +361,8 @@ impl<'p, F: Fn(f64) -> Cow<'p, StepPlan>> Search<'_, F> {
     fn side(&self, c: f64) -> Side<'p> {
         let plan = (self.plan_for)(c);
         // Unrecorded, the conflicts of a direction that is out anyway are never read.
-        let (conflicts, min_clearance) = if self.record || runs(&plan) {
-            self.conflicts(&plan, self.record)
+        let (conflicts, min_clearance) = if self.mode.is_recorded() || runs(&plan) {
+            self.conflicts(&plan, self.mode.is_recorded())
         } else {
             (Conflicts::new(), f64::INFINITY)
         };
@@ -378,7 +378,7 @@ impl<'p, F: Fn(f64) -> Cow<'p, StepPlan>> Search<'_, F> {
     /// clearance if both are), or None, the rejected ones listed in `msg` when recording.
     fn at_magnitude(&self, mag: f64, msg: &mut AvoidanceMsg) -> Option<Choice<'p>> {
         let mut pair = [self.side(-mag), self.side(mag)];
-        if !self.record && pair.iter().all(Side::is_free) {
+        if !self.mode.is_recorded() && pair.iter().all(Side::is_free) {
             // Both sides free: the larger clearance decides, so compute it.
             for e in pair.iter_mut() {
                 e.min_clearance = self.conflicts(&e.plan, true).1;
@@ -401,7 +401,7 @@ impl<'p, F: Fn(f64) -> Cow<'p, StepPlan>> Search<'_, F> {
                     min_clearance: side.min_clearance,
                 });
             }
-            if self.record {
+            if self.mode.is_recorded() {
                 msg.blocked.push(BlockedDirection {
                     correction_deg: side.correction_deg,
                     obstacles: side

@@ -4,6 +4,7 @@
 
 use crate::frame::{CandidateMsg, RejectReason};
 use crate::math::{bearing, controller_angle_deg, Vec2};
+use crate::params::RunMode;
 use crate::world::ObstacleSnapshot;
 
 /// Result of the search: every obstacle with its verdict, and the critical one's index.
@@ -23,7 +24,7 @@ pub struct SearchParams {
 }
 
 /// Picks the critical obstacle for a robot at `pos` heading `heading_rad` with velocity `vel`.
-/// With `trace` false (an unrecorded run) the verdicts are not kept (`candidates` is empty)
+/// In an unrecorded run the verdicts are not kept (`candidates` is empty)
 /// and an obstacle too far away is rejected without its angle; the critical obstacle is the
 /// same.
 pub fn select(
@@ -32,8 +33,9 @@ pub fn select(
     vel: Vec2,
     obstacles: &[ObstacleSnapshot],
     p: &SearchParams,
-    trace: bool,
+    mode: RunMode,
 ) -> Selection {
+    let trace = mode.is_recorded();
     let mut candidates = Vec::with_capacity(if trace { obstacles.len() } else { 0 });
     let mut best: Option<(usize, f64)> = None;
     for (i, o) in obstacles.iter().enumerate() {
@@ -126,7 +128,7 @@ mod tests {
             obs(3, 7.0, 5.5, -0.1, 0.0), // ahead-left, closing
             obs(4, 6.5, 4.8, -0.1, 0.0), // ahead-right, closing, nearer
         ];
-        let s = select(pos, 0.0, vel, &list, &P, true);
+        let s = select(pos, 0.0, vel, &list, &P, RunMode::Recorded);
         let r: Vec<_> = s.candidates.iter().map(|c| c.reason).collect();
         assert_eq!(r[0], Some(RejectReason::OutsideCone));
         assert_eq!(r[1], Some(RejectReason::MovingAway));
@@ -134,7 +136,7 @@ mod tests {
         assert_eq!(r[3], Some(RejectReason::NotNearest));
         assert_eq!(r[4], None);
         assert_eq!(s.critical, Some(4));
-        let untraced = select(pos, 0.0, vel, &list, &P, false);
+        let untraced = select(pos, 0.0, vel, &list, &P, RunMode::Unrecorded);
         assert_eq!(untraced.critical, Some(4));
         assert!(untraced.candidates.is_empty());
         assert!(s.candidates[4].accepted);
@@ -149,7 +151,7 @@ mod tests {
             Vec2::new(0.2, 0.0),
             &[obs(0, 2.0, 0.0, 0.0, 0.0)],
             &P,
-            true,
+            RunMode::Recorded,
         );
         assert_eq!(s.critical, Some(0));
     }
@@ -157,7 +159,15 @@ mod tests {
     #[test]
     fn no_obstacles_no_critical() {
         assert_eq!(
-            select(Vec2::zeros(), 0.0, Vec2::zeros(), &[], &P, true).critical,
+            select(
+                Vec2::zeros(),
+                0.0,
+                Vec2::zeros(),
+                &[],
+                &P,
+                RunMode::Recorded
+            )
+            .critical,
             None
         );
     }

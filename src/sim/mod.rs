@@ -130,17 +130,7 @@ pub struct RunResult {
     pub steps: Vec<StepStat>,
 }
 
-/// Whether a run is recorded: its frames emitted, with the planner's trace and every value
-/// exact (as a recording shows them), or only simulated (training), where the sink sees
-/// nothing and values that are only ever recorded are not computed. The outcome and every
-/// decision are the same either way.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RunMode {
-    /// Emit every frame, with the full trace.
-    Recorded,
-    /// Emit nothing (the decisions and the result are those of [`RunMode::Recorded`]).
-    Unrecorded,
-}
+pub use crate::params::RunMode;
 
 /// Runs the simulation, emitting frames into `sink` when `mode` is [`RunMode::Recorded`].
 /// `traj` may be a precomputed trajectory of the same scenario (training reuses one per
@@ -220,8 +210,8 @@ pub(crate) struct Sim<'a> {
     /// candidates are not copied into a setup of their own for every run).
     controller: &'a Controller,
     traj: &'a ObstacleTrajectory,
-    /// The run is recorded ([`RunMode::Recorded`]).
-    record: bool,
+    /// Whether the run is recorded.
+    mode: RunMode,
     goal: Vec2,
     search: critical::SearchParams,
 }
@@ -304,7 +294,7 @@ impl<'a> Sim<'a> {
             setup,
             controller: &setup.controller,
             traj,
-            record: mode == RunMode::Recorded,
+            mode,
             goal: Vec2::new(model.goal[0], model.goal[1]),
             search: critical::SearchParams {
                 extended_radius_m: model.extended_radius(robot),
@@ -326,7 +316,7 @@ impl<'a> Sim<'a> {
         let mut st = match from {
             Some(st) => st,
             None => {
-                if self.record {
+                if self.mode.is_recorded() {
                     sink.emit(Frame::Config(Box::new(self.setup.config())))?;
                 }
                 self.align(sink)?

@@ -136,9 +136,9 @@ impl Sim<'_> {
         }
         let started = Instant::now();
         let elapsed = || started.elapsed().as_nanos() as u64;
-        if self.record {
+        if self.mode.is_recorded() {
             let quiet = Sim {
-                record: false,
+                mode: super::RunMode::Unrecorded,
                 ..*self
             };
             let cpu_ns = quiet.decide(step, t, &robot, |_| elapsed());
@@ -172,7 +172,7 @@ impl Sim<'_> {
             // Deciding changes nothing: `st` is still the state before the step.
             at_consultation(st);
         }
-        if self.record {
+        if self.mode.is_recorded() {
             sink.emit(Frame::Obstacles(obstacles_msg(
                 st.step,
                 st.t,
@@ -288,7 +288,7 @@ impl Sim<'_> {
             };
             self.emit_event(sink, &e)?;
         }
-        if self.record {
+        if self.mode.is_recorded() {
             sink.emit(Frame::RobotState(RobotStateMsg {
                 step: st.steps_done.saturating_sub(1),
                 t: st.t,
@@ -326,7 +326,7 @@ impl Sim<'_> {
             },
             cpu_time_ns_max: cpu.iter().copied().max().unwrap_or(0),
         };
-        if self.record {
+        if self.mode.is_recorded() {
             sink.emit(Frame::Summary(summary.clone()))?;
         }
         Ok(RunResult {

@@ -124,7 +124,7 @@ impl<'a> Ctx<'a> {
                 .collect(),
             potential: d.potential,
             velocity_obstacle: d.velocity_obstacle.clone(),
-            source: d.source.to_string(),
+            source: d.source,
             outputs: d.outputs,
             correction_deg: a.correction_deg,
             conflicts: a.conflicts.clone(),

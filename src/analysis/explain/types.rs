@@ -34,8 +34,8 @@ pub struct StepAccount {
     pub potential: Option<PotentialMsg>,
     /// Approach 7's candidates and choice.
     pub velocity_obstacle: Option<VoTraceMsg>,
-    /// `planner`, `no_critical_obstacle` or `no_rule_fired`.
-    pub source: String,
+    /// Where the outputs came from (`planner`, `no_critical_obstacle` or `no_rule_fired`).
+    pub source: DecisionSource,
     pub outputs: OutputsMsg,
     pub correction_deg: f64,
     /// Obstacles in conflict with the planned (uncorrected) direction.

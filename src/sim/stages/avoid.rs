@@ -63,7 +63,8 @@ impl Sim<'_> {
             verified: Vec::new(),
             verify_conflicts: Vec::new(),
             planned: self
-                .record
+                .mode
+                .is_recorded()
                 .then(|| self.planned_step(sensed, base, &everyone)),
         };
         if !base.kinematically_feasible() {
@@ -138,7 +139,7 @@ impl Sim<'_> {
     /// (and the blocked directions) are only ever recorded, so empty when not recording.
     #[inline]
     fn ids(&self, sensed: &Sensed, of: &[usize]) -> Vec<u32> {
-        if self.record {
+        if self.mode.is_recorded() {
             of.iter().map(|&i| sensed.snapshot[i].id).collect()
         } else {
             Vec::new()
@@ -176,7 +177,7 @@ impl Sim<'_> {
                 checked,
                 self.setup.robot.radius_m,
                 &self.setup.model,
-                self.record,
+                self.mode,
                 msg,
             )
         }
@@ -193,13 +194,13 @@ impl Sim<'_> {
         msg: &mut AvoidanceMsg,
     ) -> Option<Choice<'p>> {
         let mut c = choice?;
-        let (left, min_clear) = self.conflicts(sensed, &c.plan, everyone, self.record);
+        let (left, min_clear) = self.conflicts(sensed, &c.plan, everyone, self.mode.is_recorded());
         c.min_clearance = min_clear;
         if left.is_empty() {
             return Some(c);
         }
         msg.verify_conflicts = self.ids(sensed, &left);
-        if self.record {
+        if self.mode.is_recorded() {
             msg.blocked.push(BlockedDirection {
                 correction_deg: c.correction_deg,
                 obstacles: msg.verify_conflicts.clone(),
@@ -219,7 +220,7 @@ impl Sim<'_> {
         checked: &[usize],
         msg: &mut AvoidanceMsg,
     ) -> (Option<Choice<'p>>, Conflicts) {
-        let (conflicts0, clear0) = self.conflicts(sensed, base, checked, self.record);
+        let (conflicts0, clear0) = self.conflicts(sensed, base, checked, self.mode.is_recorded());
         if conflicts0.is_empty() && base.inside_field() {
             let choice = Choice {
                 correction_deg: 0.0,
@@ -228,7 +229,7 @@ impl Sim<'_> {
             };
             return (Some(choice), conflicts0);
         }
-        if self.record {
+        if self.mode.is_recorded() {
             msg.blocked.push(BlockedDirection {
                 correction_deg: 0.0,
                 obstacles: self.ids(sensed, &conflicts0),
@@ -252,7 +253,8 @@ impl Sim<'_> {
         plan_for: impl Fn(f64) -> Cow<'p, StepPlan>,
         msg: &mut AvoidanceMsg,
     ) -> (Option<Choice<'p>>, Conflicts) {
-        let conflicts = |plan: &StepPlan| self.conflicts(sensed, plan, checked, self.record);
+        let conflicts =
+            |plan: &StepPlan| self.conflicts(sensed, plan, checked, self.mode.is_recorded());
         let (conflicts0, clear0) = conflicts(base);
         let ok = |p: &StepPlan| p.inside_field() && p.kinematically_feasible();
         if conflicts0.is_empty() {
@@ -263,7 +265,7 @@ impl Sim<'_> {
             });
             return (choice, conflicts0);
         }
-        if self.record {
+        if self.mode.is_recorded() {
             msg.blocked.push(BlockedDirection {
                 correction_deg: 0.0,
                 obstacles: conflicts0.iter().map(|&i| sensed.snapshot[i].id).collect(),
@@ -281,7 +283,7 @@ impl Sim<'_> {
         };
         let (left, clear) = conflicts(&plan);
         if !left.is_empty() || !ok(&plan) {
-            if self.record {
+            if self.mode.is_recorded() {
                 msg.blocked.push(BlockedDirection {
                     correction_deg: corr_deg,
                     obstacles: left.iter().map(|&i| sensed.snapshot[i].id).collect(),

@@ -20,7 +20,7 @@ impl Sim<'_> {
         executed: &Executed,
         cpu_time_ns: u64,
     ) -> Result<(), S::Error> {
-        if !self.record {
+        if !self.mode.is_recorded() {
             return Ok(());
         }
         let (state, t) = (&sensed.state, sensed.t);
@@ -78,7 +78,7 @@ impl Sim<'_> {
         sink: &mut S,
         e: &Event,
     ) -> Result<(), S::Error> {
-        if self.record {
+        if self.mode.is_recorded() {
             sink.emit(Frame::Event(e.to_msg()))?;
         }
         Ok(())
@@ -95,7 +95,7 @@ impl Sim<'_> {
         contacts: &Contacts,
     ) -> Result<(), S::Error> {
         st.ignored_contacts += contacts.ignored.len() as u32;
-        if !self.record {
+        if !self.mode.is_recorded() {
             return Ok(());
         }
         let until = contacts.hit.as_ref().map(|h| h.t);

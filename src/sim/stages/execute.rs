@@ -90,7 +90,7 @@ impl Sim<'_> {
             _ => planned.heading_rad,
         };
         // The events are only ever recorded.
-        let events = if self.record {
+        let events = if self.mode.is_recorded() {
             self.decision_events(sensed, planned, avoided, kind, final_heading)
         } else {
             Vec::new()

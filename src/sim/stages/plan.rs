@@ -38,7 +38,7 @@ impl Sim<'_> {
             snapshot: &sensed.snapshot,
             step: &step,
         };
-        let trace = controller.decide(sensed.observation.as_ref(), &scene, a_max, self.record);
+        let trace = controller.decide(sensed.observation.as_ref(), &scene, a_max, self.mode);
         let (source, (dev, accel)) = match (&sensed.observation, trace.outputs) {
             (_, Some(o)) if controller.sees_scene() => (DecisionSource::Planner, o),
             (None, _) => (DecisionSource::NoCriticalObstacle, (0.0, a_max)),
@@ -82,7 +82,7 @@ impl Sim<'_> {
             stop_at: None,
         };
         // An unrecorded run reads a plan's checks only for whether they hold.
-        let field = if self.record {
+        let field = if self.mode.is_recorded() {
             FieldClearance::Exact
         } else {
             FieldClearance::LowerBound

@@ -46,7 +46,7 @@ impl Sim<'_> {
             vel,
             &snapshot,
             &self.search,
-            self.record,
+            self.mode,
         );
         let goal_bearing = bearing(self.goal - state.pos);
         let robot_radius = self.setup.robot.radius_m;
