@@ -70,16 +70,6 @@ impl FlcShape {
     }
 }
 
-impl From<AccelAnchor> for FlcShape {
-    /// The anchoring with the default rule table.
-    fn from(anchor: AccelAnchor) -> Self {
-        Self {
-            anchor,
-            rules: AccelRules::OURS,
-        }
-    }
-}
-
 impl Default for FlcParams {
     fn default() -> Self {
         Self {

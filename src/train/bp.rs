@@ -350,7 +350,10 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     fn flc_at(w: [f64; 4]) -> ManualFlc {
-        ManualFlc::new(params_from(w, crate::control::AccelAnchor::Top), [true; 20])
+        ManualFlc::new(
+            params_from(w, crate::control::FlcShape::default()),
+            [true; 20],
+        )
     }
 
     #[test]

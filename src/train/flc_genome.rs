@@ -26,8 +26,7 @@ pub fn nominal_widths() -> [f64; 4] {
 }
 
 /// Widths from genome order, with the acceleration terms' anchoring and rule table.
-pub fn params_from(w: [f64; 4], shape: impl Into<FlcShape>) -> FlcParams {
-    let shape = shape.into();
+pub fn params_from(w: [f64; 4], shape: FlcShape) -> FlcParams {
     FlcParams {
         v1_distance_m: w[0],
         v2_angle_deg: w[1],
@@ -49,7 +48,7 @@ pub fn widths_of(p: &FlcParams) -> [f64; 4] {
 }
 
 /// Decodes a 60-bit string into widths and the rule mask.
-pub fn decode(g: &Genome, shape: impl Into<FlcShape>) -> (FlcParams, [bool; 20]) {
+pub fn decode(g: &Genome, shape: FlcShape) -> (FlcParams, [bool; 20]) {
     debug_assert_eq!(g.len(), FLC_BITS);
     let mut present = [false; 20];
     present.copy_from_slice(&g.bits[..RULE_BITS]);
@@ -82,7 +81,7 @@ pub fn manual_genome() -> Genome {
 pub const REAL_PARAMS: usize = 4;
 
 /// Widths from a point of the unit cube (0 = 0.5 x nominal, 1 = 1.5 x nominal).
-pub fn decode_unit(x: &[f64], shape: impl Into<FlcShape>) -> FlcParams {
+pub fn decode_unit(x: &[f64], shape: FlcShape) -> FlcParams {
     let nominal = nominal_widths();
     let mut w = [0.0; 4];
     for (k, wk) in w.iter_mut().enumerate() {
@@ -98,7 +97,7 @@ pub fn manual_unit() -> Vec<f64> {
 }
 
 /// The FLC a string stands for.
-pub fn controller(g: &Genome, shape: impl Into<FlcShape>) -> Controller {
+pub fn controller(g: &Genome, shape: FlcShape) -> Controller {
     let (p, present) = decode(g, shape);
     Controller::Flc(Box::new(ManualFlc::new(p, present)))
 }
@@ -112,20 +111,20 @@ mod tests {
         let zeros = Genome {
             bits: vec![false; FLC_BITS],
         };
-        let (p, present) = decode(&zeros, crate::control::AccelAnchor::Top);
+        let (p, present) = decode(&zeros, crate::control::FlcShape::default());
         assert_eq!(present, [false; 20]);
         assert_eq!(widths_of(&p), nominal_widths().map(|w| 0.5 * w));
         let ones = Genome {
             bits: vec![true; FLC_BITS],
         };
-        let (p, present) = decode(&ones, crate::control::AccelAnchor::Top);
+        let (p, present) = decode(&ones, crate::control::FlcShape::default());
         assert_eq!(present, [true; 20]);
         assert_eq!(widths_of(&p), nominal_widths().map(|w| 1.5 * w));
         // Rule 7 only; V2 field = 1000000000b = 512 -> 0.5 + 512/1023.
         let mut bits = vec![false; FLC_BITS];
         bits[7] = true;
         bits[RULE_BITS + WIDTH_BITS] = true;
-        let (p, present) = decode(&Genome { bits }, crate::control::AccelAnchor::Top);
+        let (p, present) = decode(&Genome { bits }, crate::control::FlcShape::default());
         assert!(present[7] && present.iter().filter(|b| **b).count() == 1);
         assert!((p.v2_angle_deg - 35.0 * (0.5 + 512.0 / 1023.0)).abs() < 1e-12);
         assert_eq!(p.v1_distance_m, 0.35);
@@ -133,15 +132,15 @@ mod tests {
 
     #[test]
     fn the_manual_string_is_every_rule_at_nominal_widths() {
-        let (p, present) = decode(&manual_genome(), crate::control::AccelAnchor::Top);
+        let (p, present) = decode(&manual_genome(), crate::control::FlcShape::default());
         assert_eq!(present, [true; 20]);
         for (w, n) in widths_of(&p).iter().zip(nominal_widths()) {
             let rel = w / n;
             assert!((rel - (0.5 + 512.0 / 1023.0)).abs() < 1e-12, "{rel}");
         }
-        let p = decode_unit(&manual_unit(), crate::control::AccelAnchor::Top);
+        let p = decode_unit(&manual_unit(), crate::control::FlcShape::default());
         assert_eq!(widths_of(&p), nominal_widths());
-        let p = decode_unit(&[0.0, 1.0, 0.25, 2.0], crate::control::AccelAnchor::Top);
+        let p = decode_unit(&[0.0, 1.0, 0.25, 2.0], crate::control::FlcShape::default());
         let n = nominal_widths();
         assert_eq!(
             widths_of(&p),
