@@ -1,8 +1,17 @@
-//! One run of one approach on one scenario: the decision loop of the paper's Fig. 8, one
-//! time step a pipeline of named stages (`stages`: sense -> plan -> avoid -> execute ->
-//! verify -> emit; `step`: the move, the goal and deadlock checks and the run's end), the
-//! ground-truth collision check, events (as data, put into words by
-//! `crate::words`) and the outcome. Emits every frame into a [`FrameSink`].
+//! One run of one approach on one scenario: the decision loop of the paper's Fig. 8, the
+//! ground-truth collision check, events (as data, put into words by `crate::words`) and the
+//! outcome. Emits every frame into a [`FrameSink`].
+//!
+//! One time step, in this order (the one place it is written; `step` runs it, `stages`
+//! holds the stages):
+//!
+//! 1. decide: sense (obstacles, candidates, critical obstacle) -> plan (the approach's
+//!    planner, with its trace) -> avoid (prediction and correction) -> execute (the step
+//!    that will run, its constraint checks and events); nothing of the run changes here;
+//! 2. emit: the obstacles as sensed, then the decision, its constraint checks and events;
+//! 3. move: verify (the executed motion against the obstacles' true motion), emit the
+//!    motion, then the run ends in a contact that counts or at G, or the step's progress
+//!    counts toward a deadlock and the next step starts.
 
 pub mod avoid;
 mod clearance;

@@ -117,7 +117,7 @@ impl Sim<'_> {
         })
     }
 
-    /// One time step: sense -> plan -> avoid -> execute -> emit -> verify -> move.
+    /// One time step, in the order of the module `sim`'s documentation.
     pub(super) fn step<S: FrameSink>(
         &self,
         sink: &mut S,
@@ -163,10 +163,7 @@ impl Sim<'_> {
         cpu_ns: u64,
     ) -> Result<(), S::Error> {
         let Decision {
-            sensed,
-            planned,
-            avoided,
-            executed,
+            sensed, executed, ..
         } = decision;
         if sensed.observation.is_some() {
             // Deciding changes nothing: `st` is still the state before the step.
@@ -180,7 +177,7 @@ impl Sim<'_> {
             )))?;
         }
         st.book(&decision, cpu_ns);
-        self.emit(sink, sensed, planned, avoided, executed, cpu_ns)?;
+        self.emit(sink, &decision, cpu_ns)?;
         self.move_robot(sink, st, sensed, &executed.plan)
     }
 

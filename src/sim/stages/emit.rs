@@ -4,25 +4,28 @@
 use crate::frame::*;
 use crate::math::controller_angle_deg;
 use crate::robot::StepPlan;
-use crate::sim::{Event, RunState, Sim};
+use crate::sim::{Decision, Event, RunState, Sim};
 use crate::world::ObstacleSnapshot;
 
-use super::{Avoided, Contacts, Executed, Planned, Sensed};
+use super::Contacts;
 
 impl Sim<'_> {
     /// Emit: the decision, its constraint checks and its events.
     pub(in crate::sim) fn emit<S: FrameSink>(
         &self,
         sink: &mut S,
-        sensed: &Sensed,
-        planned: &Planned,
-        avoided: &Avoided,
-        executed: &Executed,
+        decision: &Decision<'_>,
         cpu_time_ns: u64,
     ) -> Result<(), S::Error> {
         if !self.mode.is_recorded() {
             return Ok(());
         }
+        let Decision {
+            sensed,
+            planned,
+            avoided,
+            executed,
+        } = *decision;
         let (state, t) = (&sensed.state, sensed.t);
         let dec = DecisionMsg {
             step: sensed.step,

@@ -1,9 +1,7 @@
 //! The stages of one time step, each a function with a typed input and output (the layout of
-//! rapier's `PhysicsPipeline::step`), one file a stage: [`Sim::sense`] (obstacles,
-//! candidates, critical obstacle) -> [`Sim::plan`] (the approach's planner, with its trace)
-//! -> [`Sim::avoid`] (prediction and correction) -> [`Sim::execute`] (the step that runs,
-//! its constraint checks and events) -> [`Sim::verify`] (ground-truth contacts) ->
-//! [`Sim::emit`] (frames).
+//! rapier's `PhysicsPipeline::step`), one file a stage: [`Sim::sense`], [`Sim::plan`],
+//! [`Sim::avoid`], [`Sim::execute`], [`Sim::emit`] and [`Sim::verify`] (ground-truth
+//! contacts). The order they run in is written once, in the module `sim`'s documentation.
 //!
 //! [`Sim::sense`]: crate::sim::Sim::sense
 //! [`Sim::plan`]: crate::sim::Sim::plan
