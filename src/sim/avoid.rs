@@ -235,73 +235,58 @@ fn sampled<'s>(buf: &'s mut Samples, plan: &StepPlan, sample_secs: f64) -> &'s S
     buf
 }
 
-/// The avoidance search: the smallest correction (in `avoidance_step_deg` steps, either
-/// side, up to `avoidance_max_deg`) whose plan (`plan_for(correction_deg)`) is free of
-/// predicted conflicts with the `checked` obstacles, keeps the robot in the field and is
-/// feasible. When recording, every rejected direction is listed in `msg.blocked`. Returns
-/// the choice (None: no free direction) and the conflicts of the uncorrected direction.
-/// With `record` false the clearances are computed only where they decide (both sides of a
-/// magnitude free).
-#[allow(clippy::too_many_arguments)]
-pub fn search<'p>(
-    plan_for: impl Fn(f64) -> Cow<'p, StepPlan>,
-    start: Vec2,
-    snapshot: &[ObstacleSnapshot],
-    checked: &[usize],
-    robot_radius: f64,
-    model: &ModelParams,
-    mode: RunMode,
-    msg: &mut AvoidanceMsg,
-) -> (Option<Choice<'p>>, Conflicts) {
-    let search = Search {
-        plan_for,
-        start,
-        snapshot,
-        checked,
-        robot_radius,
-        model,
-        mode,
-    };
-    let plan0 = (search.plan_for)(0.0);
-    let (conflicts0, clear0) = search.conflicts(&plan0, mode.is_recorded());
-    if conflicts0.is_empty() && plan0.inside_field() {
-        return (
-            Some(Choice {
-                correction_deg: 0.0,
-                plan: plan0,
-                min_clearance: clear0,
-            }),
-            conflicts0,
-        );
-    }
-    // The blocked directions are only ever recorded.
-    if mode.is_recorded() {
-        msg.blocked.push(BlockedDirection {
-            correction_deg: 0.0,
-            obstacles: conflicts0.iter().map(|&i| snapshot[i].id).collect(),
-            field: !plan0.inside_field(),
-            infeasible: false,
-        });
-    }
-    let n = (model.avoidance_max_deg / model.avoidance_step_deg).floor() as usize;
-    for k in 1..=n {
-        let mag = k as f64 * model.avoidance_step_deg;
-        if let Some(choice) = search.at_magnitude(mag, msg) {
-            return (Some(choice), conflicts0);
-        }
-    }
-    (None, conflicts0)
+/// The avoidance search's inputs: the plan of each correction (`plan_for(correction_deg)`),
+/// where the robot starts, the sensed obstacles and those of them the plan is checked
+/// against, the robot's radius, the model and whether the run is recorded.
+pub struct Search<'a, F> {
+    pub plan_for: F,
+    pub start: Vec2,
+    pub snapshot: &'a [ObstacleSnapshot],
+    pub checked: &'a [usize],
+    pub robot_radius: f64,
+    pub model: &'a ModelParams,
+    pub mode: RunMode,
 }
 
-/// The avoidance search's inputs ([`search`]).
-struct Search<'a, F> {
-    plan_for: F,
-    start: Vec2,
-    snapshot: &'a [ObstacleSnapshot],
-    checked: &'a [usize],
-    robot_radius: f64,
-    model: &'a ModelParams,
-    mode: RunMode,
+impl<'p, F: Fn(f64) -> Cow<'p, StepPlan>> Search<'_, F> {
+    /// The smallest correction (in `avoidance_step_deg` steps, either side, up to
+    /// `avoidance_max_deg`) whose plan is free of predicted conflicts with the `checked`
+    /// obstacles, keeps the robot in the field and is feasible. When recording, every
+    /// rejected direction is listed in `msg.blocked`. Returns the choice (None: no free
+    /// direction) and the conflicts of the uncorrected direction. Unrecorded, the clearances
+    /// are computed only where they decide (both sides of a magnitude free).
+    pub fn run(&self, msg: &mut AvoidanceMsg) -> (Option<Choice<'p>>, Conflicts) {
+        let (model, snapshot, mode) = (self.model, self.snapshot, self.mode);
+        let plan0 = (self.plan_for)(0.0);
+        let (conflicts0, clear0) = self.conflicts(&plan0, mode.is_recorded());
+        if conflicts0.is_empty() && plan0.inside_field() {
+            return (
+                Some(Choice {
+                    correction_deg: 0.0,
+                    plan: plan0,
+                    min_clearance: clear0,
+                }),
+                conflicts0,
+            );
+        }
+        // The blocked directions are only ever recorded.
+        if mode.is_recorded() {
+            msg.blocked.push(BlockedDirection {
+                correction_deg: 0.0,
+                obstacles: conflicts0.iter().map(|&i| snapshot[i].id).collect(),
+                field: !plan0.inside_field(),
+                infeasible: false,
+            });
+        }
+        let n = (model.avoidance_max_deg / model.avoidance_step_deg).floor() as usize;
+        for k in 1..=n {
+            let mag = k as f64 * model.avoidance_step_deg;
+            if let Some(choice) = self.at_magnitude(mag, msg) {
+                return (Some(choice), conflicts0);
+            }
+        }
+        (None, conflicts0)
+    }
 }
 
 /// One tried direction: its correction, plan, conflicts and smallest clearance.

@@ -170,16 +170,16 @@ impl Sim<'_> {
         } else if self.setup.model.avoidance == AvoidanceMode::NoCorrection {
             self.uncorrected(sensed, base, checked, msg)
         } else {
-            avoid::search(
+            avoid::Search {
                 plan_for,
-                sensed.state.pos,
-                &sensed.snapshot,
+                start: sensed.state.pos,
+                snapshot: &sensed.snapshot,
                 checked,
-                self.setup.robot.radius_m,
-                &self.setup.model,
-                self.mode,
-                msg,
-            )
+                robot_radius: self.setup.robot.radius_m,
+                model: &self.setup.model,
+                mode: self.mode,
+            }
+            .run(msg)
         }
     }
 
