@@ -17,7 +17,7 @@ use crate::train::kb::KbError;
 /// Why an approach template could not be built.
 #[derive(Debug, thiserror::Error)]
 pub enum TemplateError {
-    #[error("--kb is only for the learned approaches (nn-flc, ga-flc, ga-anfis), not {approach}")]
+    #[error("a knowledge base is only for the learned approaches (nn-flc, ga-flc, ga-anfis), not {approach}")]
     KbForBuiltin { approach: Approach },
     #[error(transparent)]
     Builtin(#[from] BuiltinError),

@@ -167,7 +167,7 @@ impl experiment::Observer for Progress {
 fn run(a: &ExperimentArgs, existing: Existing) -> anyhow::Result<(report::Report, bool)> {
     let spec = a.spec(existing)?;
     let progress = Progress::new();
-    let done = experiment::run(&spec, &progress)?;
+    let done = experiment::run(&spec, &progress).map_err(in_flags)?;
     progress.bar.finish_and_clear();
     eprintln!(
         "recorded {} of {} runs into {} in {:.2} s",
@@ -182,6 +182,27 @@ fn run(a: &ExperimentArgs, existing: Existing) -> anyhow::Result<(report::Report
         );
     }
     Ok((done.report, done.executed.interrupted))
+}
+
+/// An experiment's error in the command line's words: a spec error names its flag.
+fn in_flags(e: anyhow::Error) -> anyhow::Error {
+    use experiment::SpecError as E;
+    let Some(s) = e.downcast_ref::<E>() else {
+        return e;
+    };
+    anyhow::anyhow!(match s {
+        E::Cases { max } => format!("--obstacles must list cases between 0 and {max}"),
+        E::NoTests => "--test must be at least 1".into(),
+        E::NoTrainingScenarios => "--train must be at least 1".into(),
+        E::NoApproaches => "--approaches must name at least one approach".into(),
+        E::StandardOutput => {
+            "an experiment writes a folder of files: -o - (standard output) cannot hold them".into()
+        }
+        E::NotEmpty { dir } => format!(
+            "output directory {} is not empty; use --force to write into it anyway",
+            dir.display()
+        ),
+    })
 }
 
 pub fn experiment(a: ExperimentArgs) -> anyhow::Result<Status> {

@@ -65,7 +65,13 @@ pub fn make_setup(
     model: ModelParams,
     kb: Option<&Path>,
 ) -> anyhow::Result<RunSetup> {
-    let (setup, warning) = crate::setup::run_setup(approach, scenario, model, kb)?;
+    let (setup, warning) =
+        crate::setup::run_setup(approach, scenario, model, kb).map_err(|e| match e {
+            crate::setup::TemplateError::KbForBuiltin { approach } => anyhow::anyhow!(
+                "--kb is only for the learned approaches (nn-flc, ga-flc, ga-anfis), not {approach}"
+            ),
+            e => e.into(),
+        })?;
     if let Some(w) = warning {
         eprintln!("{w}");
     }

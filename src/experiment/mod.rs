@@ -23,7 +23,7 @@ pub mod report;
 pub use execute::{execute, Executed};
 pub use knowledge::Controllers;
 pub use plan::{run_file_name, Plan, PlannedRun};
-pub use prepare::{prepare, Existing, Prepared};
+pub use prepare::{prepare, Existing, Prepared, SpecError};
 pub use report::{stats, Report};
 
 use std::path::{Path, PathBuf};

@@ -18,6 +18,24 @@ pub enum Existing {
     ReplaceOwn,
 }
 
+/// What is wrong with an experiment's spec, in the library's words (the command line names
+/// its flags).
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SpecError {
+    #[error("the cases N must be listed, each between 0 and {max}")]
+    Cases { max: usize },
+    #[error("at least one test scenario per case is needed")]
+    NoTests,
+    #[error("at least one training scenario per case is needed")]
+    NoTrainingScenarios,
+    #[error("at least one approach is needed")]
+    NoApproaches,
+    #[error("an experiment writes a folder of files: standard output cannot hold them")]
+    StandardOutput,
+    #[error("output directory {} is not empty", dir.display())]
+    NotEmpty { dir: std::path::PathBuf },
+}
+
 /// A checked spec, its plan, and an output folder ready to write into.
 pub struct Prepared<'a> {
     pub spec: &'a Spec,
@@ -39,22 +57,22 @@ pub fn prepare(spec: &Spec) -> anyhow::Result<Prepared<'_>> {
 }
 
 /// The checks of a spec that its types do not make.
-fn check(spec: &Spec) -> anyhow::Result<()> {
+fn check(spec: &Spec) -> Result<(), SpecError> {
     let max = crate::world::MAX_OBSTACLES;
     if spec.obstacles.is_empty() || spec.obstacles.iter().any(|&n| n > max) {
-        bail!("--obstacles must list cases between 0 and {max}");
+        return Err(SpecError::Cases { max });
     }
     if spec.test == 0 {
-        bail!("--test must be at least 1");
+        return Err(SpecError::NoTests);
     }
     if matches!(&spec.knowledge, Knowledge::Retrain(r) if r.scenarios == 0) {
-        bail!("--train must be at least 1");
+        return Err(SpecError::NoTrainingScenarios);
     }
     if spec.approaches.is_empty() {
-        bail!("--approaches must name at least one approach");
+        return Err(SpecError::NoApproaches);
     }
-    if spec.out.as_os_str() == "-" {
-        bail!("an experiment writes a folder of files: -o - (standard output) cannot hold them");
+    if spec.out.as_os_str() == crate::atomic::STDOUT {
+        return Err(SpecError::StandardOutput);
     }
     Ok(())
 }
@@ -90,10 +108,10 @@ fn clear_dir(dir: &Path, existing: Existing) -> anyhow::Result<()> {
         || existing == Existing::Overwrite
         || (existing == Existing::ReplaceOwn && own);
     if !allowed {
-        bail!(
-            "output directory {} is not empty; use --force to write into it anyway",
-            dir.display()
-        );
+        return Err(SpecError::NotEmpty {
+            dir: dir.to_path_buf(),
+        }
+        .into());
     }
     if !own || existing == Existing::Refuse {
         return Ok(());
@@ -114,4 +132,84 @@ fn clear_dir(dir: &Path, existing: Existing) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::Approach;
+
+    fn spec(out: &Path) -> Spec {
+        Spec {
+            obstacles: vec![4],
+            test: 1,
+            seed: 0,
+            approaches: vec![Approach::Flc],
+            model: crate::params::ModelParams::default(),
+            knowledge: Knowledge::Shipped,
+            out: out.to_path_buf(),
+            existing: Existing::Refuse,
+        }
+    }
+
+    /// The error of `prepare` as a spec error.
+    fn error_of(s: &Spec) -> Option<SpecError> {
+        prepare(s).err()?.downcast::<SpecError>().ok()
+    }
+
+    #[test]
+    fn every_check_of_a_spec_is_a_spec_error_in_the_librarys_words() {
+        let d = tempfile::tempdir().unwrap();
+        let ok = spec(d.path());
+        assert!(prepare(&ok).is_ok());
+        let max = crate::world::MAX_OBSTACLES;
+        let cases = [
+            (
+                Spec {
+                    obstacles: vec![],
+                    ..ok.clone()
+                },
+                SpecError::Cases { max },
+            ),
+            (
+                Spec {
+                    obstacles: vec![4, max + 1],
+                    ..ok.clone()
+                },
+                SpecError::Cases { max },
+            ),
+            (
+                Spec {
+                    test: 0,
+                    ..ok.clone()
+                },
+                SpecError::NoTests,
+            ),
+            (
+                Spec {
+                    approaches: vec![],
+                    ..ok.clone()
+                },
+                SpecError::NoApproaches,
+            ),
+            (
+                Spec {
+                    out: "-".into(),
+                    ..ok.clone()
+                },
+                SpecError::StandardOutput,
+            ),
+        ];
+        for (s, want) in cases {
+            assert_eq!(error_of(&s), Some(want));
+        }
+        let full = tempfile::tempdir().unwrap();
+        std::fs::write(full.path().join("x"), b"").unwrap();
+        let e = error_of(&spec(full.path())).expect("a spec error");
+        assert!(matches!(e, SpecError::NotEmpty { .. }), "{e}");
+        assert!(
+            !e.to_string().contains("--"),
+            "no flag in the library's words: {e}"
+        );
+    }
 }
