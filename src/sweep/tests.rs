@@ -171,6 +171,13 @@ fn bad_files_are_errors_with_the_key_and_its_line() {
 fn an_invalid_value_stops_the_plan_before_anything_runs() {
     let e = plan("job = \"train\"\n[axes]\nc = [\"ok\", \"bad\"]\n", &fake()).unwrap_err();
     assert!(format!("{e:#}").contains("c must not be bad"), "{e:#}");
+    // The error names the point by its axes, as a person finds it in the sweep file.
+    assert!(format!("{e:#}").contains("(c=bad)"), "{e:#}");
+    let mut axes = BTreeMap::new();
+    assert_eq!(axes_text(&axes), "no axes");
+    axes.insert("seed".to_string(), "3".to_string());
+    axes.insert("obstacle-speed".to_string(), "0.1,0.3".to_string());
+    assert_eq!(axes_text(&axes), "obstacle-speed=0.1,0.3, seed=3");
 }
 
 #[test]
