@@ -74,7 +74,7 @@ fn bench(c: &mut Criterion) {
                     .map(|_| {
                         flc_genome::controller(
                             &Genome::random(flc_genome::FLC_BITS, &mut rng),
-                            navrec::control::AccelAnchor::Top,
+                            navrec::control::FlcShape::default(),
                         )
                     })
                     .collect();
