@@ -144,7 +144,9 @@ impl<'a> Memo<'a> {
     }
 }
 
-/// What a search (GA or CMA-ES) kept, decoded.
+/// What a search (GA or CMA-ES) kept, decoded. One value per training, made once: the size
+/// of its larger variant costs nothing worth a box.
+#[allow(clippy::large_enum_variant)]
 enum Searched {
     /// ga-anfis: V1 m, V2 deg and the consequents.
     Tsk(

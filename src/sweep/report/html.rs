@@ -54,8 +54,12 @@ struct Comparison {
     first: String,
     second_number: u8,
     second: String,
-    cells: Vec<(usize, Option<f64>, Option<f64>, Option<f64>, Verdict)>,
+    cells: Vec<Cell>,
 }
+
+/// One heatmap cell as the page's script reads it: the point's index, the mean difference,
+/// the interval's low and high ends, and the verdict.
+type Cell = (usize, Option<f64>, Option<f64>, Option<f64>, Verdict);
 
 /// An approach's place in the paper's order (unknown names last).
 fn order(name: &str) -> usize {

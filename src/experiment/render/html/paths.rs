@@ -147,10 +147,13 @@ fn tracks(runs: &[&Recording]) -> Vec<Track> {
         .collect()
 }
 
+/// A scenario's N and seed.
+type ScenarioKey = (usize, Option<u64>);
+
 /// Every scenario of the report, in (N, seed) order. `recs` are the recordings the
 /// report's runs were computed from, in the same order.
 pub(super) fn scenarios(report: &Report, recs: &[Recording]) -> Vec<Scenario> {
-    let mut by: BTreeMap<(usize, Option<u64>), Vec<(&Recording, &RunRow)>> = BTreeMap::new();
+    let mut by: BTreeMap<ScenarioKey, Vec<(&Recording, &RunRow)>> = BTreeMap::new();
     for (rec, row) in recs.iter().zip(&report.runs) {
         by.entry((row.obstacles, row.seed))
             .or_default()
