@@ -44,7 +44,12 @@ restore_devices() {
         fi
     done
 }
-trap 'restore_devices; git -C "$ROOT" worktree remove --force "$WT" >/dev/null 2>&1 || true' EXIT
+# The results are copied out on any end, a stopped run too (its outcomes so far).
+keep_results() {
+    mkdir -p "$ROOT/out/mutants/$name"
+    cp -r "$WT/mutants.out/." "$ROOT/out/mutants/$name/" 2>/dev/null || true
+}
+trap 'keep_results; restore_devices; git -C "$ROOT" worktree remove --force "$WT" >/dev/null 2>&1 || true' EXIT
 git worktree add --detach "$WT" HEAD >/dev/null
 TARGET=${NAVREC_MUTANTS_TARGET:-$ROOT/target-mutants}
 if [ ! -d "$TARGET" ] && [ -d "$ROOT/target/release" ]; then
@@ -55,8 +60,6 @@ status=0
     --timeout 300 -C --config=profile.release.package.navrec.codegen-units=16 \
     -C --config=profile.release.package.navrec.opt-level=1 \
     "${mutants_args[@]}") || status=$?
-mkdir -p "out/mutants/$name"
-cp -r "$WT/mutants.out/." "out/mutants/$name/" 2>/dev/null || true
 echo "results: out/mutants/$name/ (caught.txt, missed.txt, unviable.txt, timeout.txt)"
 # cargo mutants exits 2 when mutants were missed: that is a finding, not a failure to run.
 exit $status

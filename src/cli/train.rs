@@ -115,11 +115,7 @@ pub fn options(a: &Args) -> anyhow::Result<TrainOptions> {
         TrainError::ForeignBudget { what, approach } => anyhow::anyhow!(
             "--{} is only for {}, not {approach}",
             budget_flag(what),
-            if approach == Approach::NnFlc {
-                "the GA approaches (ga-flc, ga-anfis)"
-            } else {
-                "nn-flc (back-propagation)"
-            }
+            crate::train::other_method(approach)
         ),
         TrainError::BadPenalty { value } => {
             anyhow::anyhow!("--early-end-penalty {value} must be a finite number >= 0")

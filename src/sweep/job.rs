@@ -98,6 +98,16 @@ impl Work for PointJob {
     }
 }
 
+/// The points `indices` with their jobs (`jobs[k]` is point `indices[k]`'s), as
+/// [`run_points`](super::run_points) takes them.
+pub fn indexed<'a>(indices: &[usize], jobs: &'a [PointJob]) -> Vec<(usize, &'a dyn Work)> {
+    indices
+        .iter()
+        .zip(jobs)
+        .map(|(&i, j)| (i, j as &dyn Work))
+        .collect()
+}
+
 /// The jobs of the points `indices` of a manifest, parsed by `syntax` and checked (in
 /// parallel: a grid may hold thousands); an error names the point.
 pub fn jobs_of(

@@ -28,7 +28,7 @@ pub use folder::{
     point_dir, point_index, read_manifest, state, status, task_points, write_manifest, DoneMarker,
     FailedMarker, PointState, Status,
 };
-pub use job::{jobs_of, PointJob, Work, TRAINED_KB};
+pub use job::{indexed, jobs_of, PointJob, Work, TRAINED_KB};
 pub use plan::{axes_text, plan, plan_file, point_id, points, spec_hash, Planned};
 pub use run::{process_cpu_s, remove_run_recordings, run_point, run_points, PointRun, Ran};
 

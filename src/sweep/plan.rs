@@ -8,7 +8,7 @@ use anyhow::Context;
 use sha2::{Digest, Sha256};
 
 use super::{
-    file, jobs_of, slurm, Job, JobSyntax, Manifest, OptValue, Point, PointJob, SweepError,
+    file, indexed, jobs_of, slurm, Job, JobSyntax, Manifest, OptValue, Point, PointJob, SweepError,
     SweepSpec, Work, MANIFEST_FORMAT, MANIFEST_VERSION,
 };
 
@@ -94,11 +94,8 @@ pub struct Planned {
 impl Planned {
     /// Every point's index with its job, to run them all.
     pub fn all_jobs(&self) -> Vec<(usize, &dyn Work)> {
-        self.jobs
-            .iter()
-            .enumerate()
-            .map(|(i, j)| (i, j as &dyn Work))
-            .collect()
+        let all: Vec<usize> = (0..self.jobs.len()).collect();
+        indexed(&all, &self.jobs)
     }
 }
 

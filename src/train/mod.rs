@@ -21,7 +21,7 @@ pub mod options;
 mod search;
 
 pub use messages::*;
-pub use options::{Budgets, Optimizer, Search, TrainOptions, TrainRequest};
+pub use options::{other_method, Budgets, Optimizer, Search, TrainOptions, TrainRequest};
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -56,7 +56,7 @@ pub enum TrainError {
          table; it cannot start from another one (--accel-rules)"
     )]
     ManualTskStartNeedsDefaultRules,
-    #[error("the {what} is a budget of {}, not of {approach}", if *approach == Approach::NnFlc { "the GA approaches (ga-flc, ga-anfis)" } else { "nn-flc (back-propagation)" })]
+    #[error("the {what} is a budget of {}, not of {approach}", options::other_method(*approach))]
     ForeignBudget {
         what: &'static str,
         approach: Approach,

@@ -112,6 +112,16 @@ pub struct Budgets {
     pub learning_rate: Option<f64>,
 }
 
+/// The method whose budgets `approach` does not have, in words: back-propagation's for the
+/// GA approaches, the GA's for nn-flc.
+pub fn other_method(approach: Approach) -> &'static str {
+    if approach == Approach::NnFlc {
+        "the GA approaches (ga-flc, ga-anfis)"
+    } else {
+        "nn-flc (back-propagation)"
+    }
+}
+
 impl Budgets {
     /// The name of the first budget set that `approach`'s method does not have.
     fn foreign_to(&self, approach: Approach) -> Option<&'static str> {

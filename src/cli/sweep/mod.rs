@@ -346,11 +346,7 @@ fn task(a: TaskArgs) -> anyhow::Result<Status> {
             .and_then(|v| v.parse().ok())
     });
     let jobs = sweep::jobs_of(&m, &indices, &CliSyntax)?;
-    let jobs: Vec<(usize, &dyn sweep::Work)> = indices
-        .iter()
-        .zip(&jobs)
-        .map(|(&i, j)| (i, j as &dyn sweep::Work))
-        .collect();
+    let jobs = sweep::indexed(&indices, &jobs);
     let ran = pool(threads)?.install(|| {
         sweep::run_points(
             &a.dir,
