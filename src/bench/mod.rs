@@ -204,7 +204,7 @@ fn training(out: &mut Vec<Figure>) -> Result<(), BenchError> {
     let mut o = TrainOptions::paper(Approach::GaFlc, 16, 1);
     o.ga.generations = 3;
     o.fitness = FitnessKind::Eq20;
-    let stop = std::sync::atomic::AtomicBool::new(false);
+    let stop = crate::interrupt::Stop::new();
     let t = Instant::now();
     let trained = train::train(&o, &stop, |_| true)?;
     let secs = t.elapsed().as_secs_f64();

@@ -7,13 +7,14 @@ use std::time::Instant;
 
 use super::{figure, Figure};
 use crate::experiment::{Observer, Silent};
+use crate::interrupt::Stop;
 use crate::sweep::{self, JobSyntax, Manifest, Work};
 
 /// Work that does nothing, to measure the sweep's own cost per point.
 struct Idle;
 
 impl Work for Idle {
-    fn run(&self, _: &Path, _: bool, _: &dyn Observer) -> anyhow::Result<()> {
+    fn run(&self, _: &Path, _: bool, _: &dyn Observer, _: &Stop) -> anyhow::Result<()> {
         Ok(())
     }
 }
@@ -66,6 +67,7 @@ fn fill_done(
         false,
         &Silent,
         &|_, _| {},
+        &Stop::new(),
     )?;
     let id = &small.manifest.points[0].id;
     let report = std::fs::read(sweep::point_dir(scratch, id).join("report.json"))?;
@@ -134,7 +136,8 @@ fn runner_overhead(
     let all: Vec<(usize, &dyn Work)> = (0..m.points.len())
         .map(|i| (i, &Idle as &dyn Work))
         .collect();
-    let (secs, ran) = timed(|| sweep::run_points(dir, &m, &all, false, &Silent, &|_, _| {}));
+    let (secs, ran) =
+        timed(|| sweep::run_points(dir, &m, &all, false, &Silent, &|_, _| {}, &Stop::new()));
     ran?;
     out.push(figure(
         "sweep: runner overhead per point",
@@ -158,6 +161,7 @@ fn training_sweep(out: &mut Vec<Figure>, dir: &Path, syntax: &dyn JobSyntax) -> 
         false,
         &Silent,
         &|_, _| {},
+        &Stop::new(),
     )?;
     if let Some(cpu) = ran.cpu_s {
         out.push(figure(

@@ -10,6 +10,7 @@ use super::options::{ModelArgs, SearchArgs};
 use super::{out, Status};
 use crate::control::Approach;
 use crate::experiment::{self, report, Existing, Knowledge, Retrain};
+use crate::interrupt::Stop;
 
 #[derive(Debug, clap::Args)]
 pub struct ExperimentArgs {
@@ -161,13 +162,13 @@ impl experiment::Observer for Progress {
     }
 }
 
-/// Runs an experiment; returns (report, interrupted). Ctrl-C stops it cleanly: during a
-/// training (`--retrain`) before any run is recorded with the cut-short knowledge base,
-/// during the runs after the runs in progress; the report covers what was recorded.
-fn run(a: &ExperimentArgs, existing: Existing) -> anyhow::Result<(report::Report, bool)> {
+/// Runs an experiment. Ctrl-C stops it cleanly: during a training (`--retrain`) before any
+/// run is recorded with the cut-short knowledge base, during the runs after the runs in
+/// progress (`executed.interrupted`); the report covers what was recorded.
+fn run(a: &ExperimentArgs, existing: Existing) -> anyhow::Result<experiment::Outcome> {
     let spec = a.spec(existing)?;
     let progress = Progress::new();
-    let done = experiment::run(&spec, &progress).map_err(in_flags)?;
+    let done = experiment::run(&spec, &progress, &Stop::ctrl_c()).map_err(in_flags)?;
     progress.bar.finish_and_clear();
     eprintln!(
         "recorded {} of {} runs into {} in {:.2} s",
@@ -181,7 +182,7 @@ fn run(a: &ExperimentArgs, existing: Existing) -> anyhow::Result<(report::Report
             "interrupted: the report below covers what was recorded and lists what is missing"
         );
     }
-    Ok((done.report, done.executed.interrupted))
+    Ok(done)
 }
 
 /// An experiment's error in the command line's words: a spec error names its flag.
@@ -206,14 +207,14 @@ fn in_flags(e: anyhow::Error) -> anyhow::Error {
 }
 
 pub fn experiment(a: ExperimentArgs) -> anyhow::Result<Status> {
-    let (r, interrupted) = run(&a, Existing::Refuse)?;
+    let done = run(&a, Existing::Refuse)?;
     out(&format!(
         "report: {} (and {})\n",
         a.out.join("report.md").display(),
         a.out.join("report.html").display()
     ))?;
-    summarise(&r)?;
-    Ok(if interrupted {
+    summarise(&done.report)?;
+    Ok(if done.executed.interrupted {
         Status::Interrupted
     } else {
         Status::Ok
@@ -294,9 +295,9 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
         out: a.out.clone(),
         force: false,
     };
-    let (r, interrupted) = run(&args, Existing::ReplaceOwn)?;
-    summarise(&r)?;
-    if interrupted {
+    let done = run(&args, Existing::ReplaceOwn)?;
+    summarise(&done.report)?;
+    if done.executed.interrupted {
         return Ok(Status::Interrupted);
     }
     let d = a.out.display();
@@ -315,7 +316,7 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
         "\nnavrec demo finished in {:.1} s. What was written to {d}/:\n",
         started.elapsed().as_secs_f64()
     );
-    guide += &format!("  *.mcap         one recording per run ({} runs): open them in Foxglove or `navrec inspect`\n", r.runs.len());
+    guide += &format!("  *.mcap         one recording per run ({} runs): open them in Foxglove or `navrec inspect`\n", done.report.runs.len());
     guide += "  report.html    the report as one page for a browser: Table 2 beside the paper's, the comparisons, the paths, every run\n";
     guide += "  report.md      the paper's Table 2 for these runs, next to the paper's numbers, and runs worth a look\n";
     guide += "  report.json, table2.csv, runs.csv, *.png, *.svg   the same as data and plots\n";

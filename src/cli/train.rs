@@ -9,6 +9,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::{out, Status};
 use crate::control::Approach;
+use crate::interrupt::Stop;
 use crate::train::{kb, Budgets, TrainError, TrainOptions, TrainRequest};
 
 #[derive(Debug, clap::Args)]
@@ -169,13 +170,15 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     }
     let bar = progress_bar(opts.iterations(), a.quiet);
     bar.set_prefix(format!("{} N={}", opts.approach, opts.case));
-    let files = crate::train::files::train_to_files(&opts, &kb_path, a.threads, |m| {
+    let stop = Stop::ctrl_c();
+    let show = |m: &crate::train::TrainProgressMsg| {
         bar.set_position(m.iteration as u64);
         bar.set_message(format!(
             "best {:.4} mean {:.4} | T {:.1} s, {} failures",
             m.best_fitness, m.mean_fitness, m.stats.mean_travel_time_s, m.stats.failures
         ));
-    });
+    };
+    let files = crate::train::files::train_to_files(&opts, &kb_path, a.threads, show, &stop);
     bar.finish_and_clear();
     let files = files?;
     let (trained, digest, rec_path) = (&files.trained, &files.digest, &files.recording_path);
@@ -199,7 +202,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         &digest[..12],
         rec_path.display()
     ))?;
-    if s.interrupted && crate::interrupt::requested() {
+    if s.interrupted && stop.requested() {
         eprintln!(
             "interrupted after {} of {} {unit}s: kept the best knowledge base found so far (marked interrupted)",
             s.iterations_run,

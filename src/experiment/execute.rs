@@ -1,7 +1,7 @@
 //! The execute stage: every planned run recorded into the output folder, in parallel.
 
+use crate::interrupt::Stop;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
@@ -34,7 +34,7 @@ pub fn execute(
     plan: &Plan,
     dir: &Path,
     controllers: &Controllers,
-    stop: &AtomicBool,
+    stop: &Stop,
     progress: &(dyn Fn(&PlannedRun) + Sync),
 ) -> anyhow::Result<Executed> {
     crate::atomic::write(
@@ -50,7 +50,7 @@ pub fn execute(
             group
                 .iter()
                 .map(|r| {
-                    if stop.load(Ordering::Relaxed) {
+                    if stop.requested() {
                         return Ok(None);
                     }
                     let path = record(plan, dir, controllers, r, &mut shared)?;

@@ -6,7 +6,7 @@ use anyhow::Context;
 
 use super::{Knowledge, Observer, Prepared, Retrain};
 use crate::control::Approach;
-use crate::interrupt::Interrupted;
+use crate::interrupt::{Interrupted, Stop};
 use crate::params::{ModelParams, RobotParams};
 use crate::setup::ApproachTemplate;
 use crate::train::TrainRequest;
@@ -24,22 +24,34 @@ impl Controllers {
     }
 }
 
-/// Builds every controller of the plan, training first where the spec asks for it.
-pub fn build(prepared: &Prepared, observer: &dyn Observer) -> anyhow::Result<Controllers> {
+/// Builds every controller of the plan, training first where the spec asks for it; `stop`
+/// ends a training cleanly (an [`Interrupted`] error).
+pub fn build(
+    prepared: &Prepared,
+    observer: &dyn Observer,
+    stop: &Stop,
+) -> anyhow::Result<Controllers> {
     let spec = prepared.spec;
     let robot = RobotParams::default();
     let mut out = Vec::new();
-    let mut trained: Vec<String> = Vec::new();
+    let mut trainer = None;
     for &n in &spec.obstacles {
         for &ap in &spec.approaches {
             let kb = match &spec.knowledge {
                 _ if !ap.is_learned() => None,
                 Knowledge::Shipped => None,
                 Knowledge::Dir(d) => Some(d.join(crate::train::kb::file_name(ap, n))),
-                Knowledge::Retrain(r) => {
+                Knowledge::Retrain(retrain) => {
                     let kb = spec.out.join(crate::train::kb::file_name(ap, n));
-                    train(r, ap, n, &spec.model, &kb, &trained, observer)?;
-                    trained.push(format!("{ap} N={n}"));
+                    trainer
+                        .get_or_insert_with(|| Trainer {
+                            retrain,
+                            model: &spec.model,
+                            observer,
+                            stop,
+                            trained: Vec::new(),
+                        })
+                        .train(ap, n, &kb)?;
                     Some(kb)
                 }
             };
@@ -53,36 +65,43 @@ pub fn build(prepared: &Prepared, observer: &dyn Observer) -> anyhow::Result<Con
     Ok(Controllers(out))
 }
 
-/// Trains `ap` for N = `n` with the paper's budgets as changed by `r` into `kb` (and its
-/// training recording beside it). A training cut short by Ctrl-C is an [`Interrupted`]
-/// error naming the trainings finished before it (`trained`).
-fn train(
-    r: &Retrain,
-    ap: Approach,
-    n: usize,
-    model: &ModelParams,
-    kb: &std::path::Path,
-    trained: &[String],
-    observer: &dyn Observer,
-) -> anyhow::Result<()> {
-    let opts = TrainRequest {
-        scenarios: usize::try_from(r.scenarios).context("too many training scenarios")?,
-        model: model.clone(),
-        fitness: r.fitness,
-        early_end_penalty: r.early_end_penalty,
-        search: r.search,
-        ..TrainRequest::paper(ap, n, r.seed)
+/// The trainings of an experiment that retrains: the paper's budgets as changed by
+/// `retrain`, on `model`; `trained` names those finished.
+struct Trainer<'a> {
+    retrain: &'a Retrain,
+    model: &'a ModelParams,
+    observer: &'a dyn Observer,
+    stop: &'a Stop,
+    trained: Vec<String>,
+}
+
+impl Trainer<'_> {
+    /// Trains `ap` for N = `n` into `kb` (and its training recording beside it). A training
+    /// cut short by the stop is an [`Interrupted`] error naming the trainings finished
+    /// before it.
+    fn train(&mut self, ap: Approach, n: usize, kb: &std::path::Path) -> anyhow::Result<()> {
+        let r = self.retrain;
+        let opts = TrainRequest {
+            scenarios: usize::try_from(r.scenarios).context("too many training scenarios")?,
+            model: self.model.clone(),
+            fitness: r.fitness,
+            early_end_penalty: r.early_end_penalty,
+            search: r.search,
+            ..TrainRequest::paper(ap, n, r.seed)
+        }
+        .options()?;
+        self.observer.training(ap, n, r.scenarios);
+        let files = crate::train::files::train_to_files(&opts, kb, None, |_| {}, self.stop)?;
+        if files.trained.summary.interrupted || self.stop.requested() {
+            let trained = &self.trained;
+            return Err(Interrupted(format!(
+                "interrupted during the training of {ap} for N = {n}: no run was recorded (a knowledge base whose training was cut short is never used). Finished trainings: {}. The cut-short knowledge base {} is marked interrupted.",
+                if trained.is_empty() { "none".to_string() } else { trained.join(", ") },
+                kb.display()
+            ))
+            .into());
+        }
+        self.trained.push(format!("{ap} N={n}"));
+        Ok(())
     }
-    .options()?;
-    observer.training(ap, n, r.scenarios);
-    let files = crate::train::files::train_to_files(&opts, kb, None, |_| {})?;
-    if files.trained.summary.interrupted || crate::interrupt::requested() {
-        return Err(Interrupted(format!(
-            "interrupted during the training of {ap} for N = {n}: no run was recorded (a knowledge base whose training was cut short is never used). Finished trainings: {}. The cut-short knowledge base {} is marked interrupted.",
-            if trained.is_empty() { "none".to_string() } else { trained.join(", ") },
-            kb.display()
-        ))
-        .into());
-    }
-    Ok(())
 }

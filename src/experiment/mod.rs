@@ -26,6 +26,7 @@ pub use plan::{run_file_name, Plan, PlannedRun};
 pub use prepare::{prepare, Existing, Prepared, SpecError};
 pub use report::{stats, Report};
 
+use crate::interrupt::Stop;
 use std::path::{Path, PathBuf};
 
 use crate::control::Approach;
@@ -117,24 +118,20 @@ pub struct Outcome {
     pub recording_s: f64,
 }
 
-/// Runs an experiment through its stages. Ctrl-C stops it cleanly: during a training
+/// Runs an experiment through its stages. `stop` ends it cleanly: during a training
 /// (`Knowledge::Retrain`) with an [`crate::interrupt::Interrupted`] error before any run is
 /// recorded with the cut-short knowledge base, during the runs after the runs in progress
 /// (`executed.interrupted`); the report covers what was recorded.
-pub fn run(spec: &Spec, observer: &dyn Observer) -> anyhow::Result<Outcome> {
+pub fn run(spec: &Spec, observer: &dyn Observer, stop: &Stop) -> anyhow::Result<Outcome> {
     let prepared = prepare(spec)?;
     // One scope for the whole experiment: a Ctrl-C during a training also stops the runs.
-    let _scope = crate::interrupt::Scope::begin();
-    let controllers = knowledge::build(&prepared, observer)?;
+    let _scope = stop.scope();
+    let controllers = knowledge::build(&prepared, observer, stop)?;
     observer.recording(prepared.plan.runs.len());
     let started = std::time::Instant::now();
-    let executed = execute(
-        &prepared.plan,
-        &spec.out,
-        &controllers,
-        crate::interrupt::flag(),
-        &|r| observer.recorded(r),
-    )?;
+    let executed = execute(&prepared.plan, &spec.out, &controllers, stop, &|r| {
+        observer.recorded(r)
+    })?;
     let recording_s = started.elapsed().as_secs_f64();
     let report = write_report(&spec.out)?;
     Ok(Outcome {

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use super::{axes_text, JobSyntax, Manifest, SweepError};
 use crate::experiment::{self, Existing};
-use crate::interrupt::Interrupted;
+use crate::interrupt::{Interrupted, Stop};
 use crate::train::TrainOptions;
 
 /// The knowledge base a training point writes into its folder (its training recording goes
@@ -43,13 +43,14 @@ impl PointJob {
 /// work of their own, to see the sweep without the cost of a job).
 pub trait Work: Sync {
     /// Runs into the point's folder `dir` (which holds only the point's `point.json`);
-    /// `keep_recordings` keeps an experiment's per-run recordings. Work that Ctrl-C cut short
+    /// `keep_recordings` keeps an experiment's per-run recordings. Work that `stop` cut short
     /// is an [`Interrupted`] error.
     fn run(
         &self,
         dir: &Path,
         keep_recordings: bool,
         observer: &dyn experiment::Observer,
+        stop: &Stop,
     ) -> anyhow::Result<()>;
 }
 
@@ -59,6 +60,7 @@ impl Work for PointJob {
         dir: &Path,
         keep_recordings: bool,
         observer: &dyn experiment::Observer,
+        stop: &Stop,
     ) -> anyhow::Result<()> {
         match self {
             PointJob::Experiment(spec) => {
@@ -68,7 +70,7 @@ impl Work for PointJob {
                     existing: Existing::Overwrite,
                     ..(**spec).clone()
                 };
-                let done = experiment::run(&spec, observer)?;
+                let done = experiment::run(&spec, observer, stop)?;
                 if done.executed.interrupted {
                     return Err(Interrupted(format!(
                         "interrupted after {} of {} runs",
@@ -82,8 +84,8 @@ impl Work for PointJob {
                 }
             }
             PointJob::Train(o) => {
-                let files =
-                    crate::train::files::train_to_files(o, &dir.join(TRAINED_KB), None, |_| {})?;
+                let kb = dir.join(TRAINED_KB);
+                let files = crate::train::files::train_to_files(o, &kb, None, |_| {}, stop)?;
                 if files.trained.summary.interrupted {
                     return Err(Interrupted(format!(
                         "interrupted after {} of {} iterations",

@@ -12,6 +12,7 @@ use super::{
     point_dir, state, DoneMarker, FailedMarker, Manifest, Point, PointState, Work, DONE, FAILED,
 };
 use crate::experiment::Observer;
+use crate::interrupt::Stop;
 
 /// What happened to one point in a run of the runner.
 #[derive(Debug, Clone, PartialEq)]
@@ -24,8 +25,9 @@ pub enum PointRun {
     Failed {
         error: String,
     },
-    /// Not started (or stopped) because of Ctrl-C.
-    NotRun,
+    /// Not started, or stopped, at a request to stop: neither done nor failed, so that it
+    /// runs again next time.
+    Stopped,
     /// Being run by another live process (its lock is held).
     Busy,
 }
@@ -33,7 +35,7 @@ pub enum PointRun {
 /// Runs point `index` of the manifest, whose job is `job` (its [`PointJob`](super::PointJob)): its folder emptied, the job run
 /// into it, then the `done` marker (or the `failed` one with the error) written atomically.
 /// A point already done is skipped; a point another live process is running is left to it
-/// (not run here).
+/// (not run here). `stop` draining: the point does not start; stopped: it stops.
 pub fn run_point(
     dir: &Path,
     m: &Manifest,
@@ -41,13 +43,14 @@ pub fn run_point(
     job: &dyn Work,
     keep_recordings: bool,
     observer: &dyn Observer,
+    stop: &Stop,
 ) -> anyhow::Result<PointRun> {
     let p = &m.points[index];
     if matches!(state(dir, &p.id), PointState::Done(_)) {
         return Ok(PointRun::Skipped);
     }
-    if crate::interrupt::draining() {
-        return Ok(PointRun::NotRun);
+    if stop.draining() {
+        return Ok(PointRun::Stopped);
     }
     std::fs::create_dir_all(dir.join("points"))?;
     let Some(_lock) = PointLock::take(dir, &p.id)? else {
@@ -69,11 +72,11 @@ pub fn run_point(
         (serde_json::to_string_pretty(p)? + "\n").as_bytes(),
     )?;
     let started = Instant::now();
-    let result = job.run(&d, keep_recordings, observer);
+    let result = job.run(&d, keep_recordings, observer, stop);
     let wall_s = started.elapsed().as_secs_f64();
-    if crate::interrupt::requested() {
-        // Stopped by a second Ctrl-C: neither done nor failed, so it runs again next time.
-        return Ok(PointRun::NotRun);
+    if stop.requested() {
+        // Neither done nor failed, so it runs again next time.
+        return Ok(PointRun::Stopped);
     }
     match result {
         Ok(()) => {
@@ -103,7 +106,7 @@ pub struct Ran {
     pub done: usize,
     pub skipped: usize,
     pub failed: Vec<(String, String)>,
-    pub not_run: usize,
+    pub stopped: usize,
     /// Points another live process was running.
     pub busy: usize,
     pub wall_s: f64,
@@ -123,8 +126,8 @@ pub fn process_cpu_s() -> Option<f64> {
 
 /// Runs the points `jobs` (each a point's index in the manifest and its job) on the current
 /// rayon pool (all of them at once as the pool allows; each point's own work shares the
-/// pool), calling `progress` after each. Ctrl-C: no new point starts; a second Ctrl-C stops
-/// the running ones.
+/// pool), calling `progress` after each. `stop` (a drain of it: Ctrl-C) draining: no new
+/// point starts; stopped (a second Ctrl-C): the running ones stop.
 pub fn run_points(
     dir: &Path,
     m: &Manifest,
@@ -132,15 +135,16 @@ pub fn run_points(
     keep_recordings: bool,
     observer: &dyn Observer,
     progress: &(dyn Fn(&Point, &PointRun) + Sync),
+    stop: &Stop,
 ) -> anyhow::Result<Ran> {
-    let _drain = crate::interrupt::Drain::begin();
+    let _drain = stop.drain();
     let started = Instant::now();
     let cpu0 = process_cpu_s();
     let results: Vec<anyhow::Result<PointRun>> = jobs
         .par_iter()
         .with_max_len(1)
         .map(|&(i, job)| {
-            let r = run_point(dir, m, i, job, keep_recordings, observer);
+            let r = run_point(dir, m, i, job, keep_recordings, observer, stop);
             if let Ok(pr) = &r {
                 progress(&m.points[i], pr);
             }
@@ -153,7 +157,7 @@ pub fn run_points(
             PointRun::Skipped => ran.skipped += 1,
             PointRun::Done { .. } => ran.done += 1,
             PointRun::Failed { error } => ran.failed.push((m.points[i].id.clone(), error)),
-            PointRun::NotRun => ran.not_run += 1,
+            PointRun::Stopped => ran.stopped += 1,
             PointRun::Busy => ran.busy += 1,
         }
     }

@@ -4,6 +4,7 @@ use std::sync::Mutex;
 
 use super::lock::host;
 use super::*;
+use crate::interrupt::Stop;
 
 /// The syntax of a job with the options `a`, `b`, `c` (values) and `flag`: `c = "bad"` does
 /// not parse; every other point parses into the same small training (never run here).
@@ -42,7 +43,13 @@ struct Writes<'a> {
 }
 
 impl Work for Writes<'_> {
-    fn run(&self, dir: &Path, _: bool, _: &dyn crate::experiment::Observer) -> anyhow::Result<()> {
+    fn run(
+        &self,
+        dir: &Path,
+        _: bool,
+        _: &dyn crate::experiment::Observer,
+        _: &Stop,
+    ) -> anyhow::Result<()> {
         self.ran
             .lock()
             .unwrap()
@@ -194,7 +201,18 @@ fn points_resume_and_a_failure_does_not_stop_the_rest() {
     let w = works(&m, &ran_list);
     let all = jobs(&w, &[0, 1, 2]);
     let silent = crate::experiment::Silent;
-    let ran = run_points(dir.path(), &m, &all, false, &silent, &|_, _| {}).unwrap();
+    let run_all = || {
+        run_points(
+            dir.path(),
+            &m,
+            &all,
+            false,
+            &silent,
+            &|_, _| {},
+            &Stop::new(),
+        )
+    };
+    let ran = run_all().unwrap();
     assert_eq!((ran.done, ran.failed.len(), ran.skipped), (2, 1, 0));
     let st = status(dir.path(), &m);
     assert_eq!(
@@ -209,7 +227,7 @@ fn points_resume_and_a_failure_does_not_stop_the_rest() {
     );
     // A second run reruns only the failed point.
     ran_list.lock().unwrap().clear();
-    let ran = run_points(dir.path(), &m, &all, false, &silent, &|_, _| {}).unwrap();
+    let ran = run_all().unwrap();
     assert_eq!((ran.done, ran.failed.len(), ran.skipped), (0, 1, 2));
     assert_eq!(*ran_list.lock().unwrap(), vec![m.points[1].id.clone()]);
     // A marker removed by hand makes the point missing, and it runs again.
@@ -320,6 +338,7 @@ fn a_point_locked_by_a_live_process_is_left_to_it_and_a_stale_lock_is_taken_over
             false,
             &silent,
             &|_, _| {},
+            &Stop::new(),
         )
     };
     std::fs::write(lock(0), format!("{} {}", host(), std::process::id())).unwrap();

@@ -15,7 +15,7 @@
 //! clamped to the GA's range [0.5, 1.5], W2 further to at most (a_max - 0.005) / 3 (the
 //! nominal 0.015 m/s^2) so that the top acceleration term stays feasible.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use crate::interrupt::Stop;
 
 use super::fitness::{Aggregate, RunStats, TrainingSet, DEVIATION_SCALE_DEG};
 use super::flc_genome::{nominal_widths, params_from, widths_of, WIDTH_RANGE};
@@ -263,7 +263,7 @@ fn observations(runs: &[RunResult]) -> Vec<Vec<(f64, f64)>> {
 pub fn train(
     set: &TrainingSet,
     params: &BpParams,
-    stop: &AtomicBool,
+    stop: &Stop,
     mut observe: impl FnMut(&Epoch) -> bool,
 ) -> Option<BpResult> {
     let nominal = nominal_widths();
@@ -283,7 +283,7 @@ pub fn train(
     let mut best: Option<Epoch> = None;
     let mut epochs_run = 0;
     for number in 1..=params.epochs {
-        if stop.load(Ordering::Relaxed) {
+        if stop.requested() {
             break;
         }
         // Widths with 12 significant digits survive the knowledge base's decimal JSON

@@ -2,6 +2,7 @@
 //! `X.train.mcap`, written one iteration per chunk so that a killed training can be
 //! recovered). What `navrec train` and `navrec experiment --retrain` both run.
 
+use crate::interrupt::Stop;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
@@ -44,13 +45,14 @@ pub struct TrainedFiles {
 
 /// Trains `opts` and writes the knowledge base to `kb_path` and the training recording
 /// beside it. `threads` sets the worker threads (default: all); `on_progress` sees every
-/// iteration. Ctrl-C (the process's one handler, `crate::interrupt`) stops between
-/// iterations; the best knowledge base so far is written, marked interrupted.
+/// iteration. `stop` (the command line's Ctrl-C) stops between iterations; the best
+/// knowledge base so far is written, marked interrupted.
 pub fn train_to_files(
     opts: &TrainOptions,
     kb_path: &Path,
     threads: Option<usize>,
     mut on_progress: impl FnMut(&TrainProgressMsg) + Send,
+    stop: &Stop,
 ) -> anyhow::Result<TrainedFiles> {
     if kb_path.is_dir() {
         bail!("output {} is a directory", kb_path.display());
@@ -58,10 +60,8 @@ pub fn train_to_files(
     let rec_path = recording_path(kb_path);
     // Created first, so that an unwritable output fails before any training.
     let mut writer = open_recording(&rec_path, opts)?;
-    // Ctrl-C stops between iterations; the flag is this training's own (a scope opened by
-    // an experiment around it is shared, so its Ctrl-C stops both).
-    let _scope = crate::interrupt::Scope::begin();
-    let stop = crate::interrupt::flag();
+    // A scope opened by an experiment around it is shared: its Ctrl-C stops both.
+    let _scope = stop.scope();
     let mut write_error: Option<anyhow::Error> = None;
     let mut last = 0usize;
     let mut progress = |m: &TrainProgressMsg| -> bool {

@@ -23,7 +23,7 @@ mod search;
 pub use messages::*;
 pub use options::{other_method, Budgets, Optimizer, Search, TrainOptions, TrainRequest};
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use crate::interrupt::Stop;
 
 use crate::control::{Approach, ManualFlc};
 use fitness::{Aggregate, TrainingSet};
@@ -94,7 +94,7 @@ pub struct Trained {
 /// knowledge base so far is returned, marked interrupted.
 pub fn train(
     opts: &TrainOptions,
-    stop: &AtomicBool,
+    stop: &Stop,
     mut on_progress: impl FnMut(&TrainProgressMsg) -> bool,
 ) -> Result<Trained, TrainError> {
     opts.validate()?;
@@ -110,7 +110,7 @@ pub fn train(
     let shape = crate::control::FlcShape::of(&opts.model);
     let mut interrupted = false;
     let mut keep_going = |msg: &TrainProgressMsg| {
-        let go = on_progress(msg) && !stop.load(Ordering::Relaxed);
+        let go = on_progress(msg) && !stop.requested();
         interrupted |= !go;
         go
     };
@@ -234,7 +234,7 @@ fn summary_of(
 fn train_bp(
     opts: &TrainOptions,
     set: &TrainingSet,
-    stop: &AtomicBool,
+    stop: &Stop,
     keep_going: &mut dyn FnMut(&TrainProgressMsg) -> bool,
 ) -> Result<(KnowledgeBase, TrainingSummary), TrainError> {
     let mut best_time = f64::INFINITY;
@@ -306,7 +306,7 @@ mod tests {
             .build()
             .unwrap();
         let mut progress = Vec::new();
-        let stop = AtomicBool::new(false);
+        let stop = Stop::new();
         let t = pool
             .install(|| {
                 train(opts, &stop, |m| {
@@ -601,7 +601,7 @@ mod tests {
         assert!(matches!(o.validate(), Err(TrainError::ZeroBudget { .. })));
         let mut o = tiny(Approach::NnFlc);
         o.bp.epochs = 0;
-        let stop = AtomicBool::new(false);
+        let stop = Stop::new();
         assert!(matches!(
             train(&o, &stop, |_| true),
             Err(TrainError::ZeroBudget { what: "epochs" })

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 
 use super::{out, Status};
+use crate::interrupt::Stop;
 use crate::sweep::slurm::{self, Packing, SubmitOptions};
 use crate::sweep::{self, PointRun};
 
@@ -151,7 +152,7 @@ fn ran_summary(ran: &sweep::Ran) -> String {
         ran.done,
         ran.skipped,
         ran.failed.len(),
-        ran.not_run,
+        ran.stopped,
         ran.wall_s
     );
     if ran.busy > 0 {
@@ -200,6 +201,7 @@ fn run_local(a: RunArgs) -> anyhow::Result<Status> {
                 }
                 bar.inc(1);
             },
+            &Stop::ctrl_c(),
         )
     })?;
     bar.finish_and_clear();
@@ -225,7 +227,8 @@ impl crate::experiment::Observer for Warnings {
 }
 
 fn finish(ran: &sweep::Ran) -> anyhow::Result<Status> {
-    if ran.not_run > 0 && crate::interrupt::draining() {
+    // A point stops only at a request to stop (Ctrl-C).
+    if ran.stopped > 0 {
         return Ok(Status::Interrupted);
     }
     if !ran.failed.is_empty() {
@@ -358,11 +361,12 @@ fn task(a: TaskArgs) -> anyhow::Result<Status> {
                 PointRun::Done { wall_s } => eprintln!("point {} done in {wall_s:.1} s", p.id),
                 PointRun::Failed { error } => eprintln!("point {} failed: {error}", p.id),
                 PointRun::Skipped => eprintln!("point {} already done", p.id),
-                PointRun::NotRun => eprintln!("point {} not run (interrupted)", p.id),
+                PointRun::Stopped => eprintln!("point {} not run (interrupted)", p.id),
                 PointRun::Busy => {
                     eprintln!("point {} is being run by another process: left to it", p.id)
                 }
             },
+            &Stop::ctrl_c(),
         )
     })?;
     out(&(ran_summary(&ran) + "\n"))?;
