@@ -20,7 +20,19 @@ pub use potential::PotentialField;
 pub use velocity_obstacle::{Scene, VelocityObstacle, VoParamsError};
 
 /// The six approaches of the paper, and Approach 7 (not in the paper).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Approach {
     /// Approach 1: maximum acceleration, zero deviation, avoidance only.

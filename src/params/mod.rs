@@ -2,12 +2,14 @@
 //! robot's (`robot`), the model's here, with its closed choices (`modes`), the world's
 //! (`world`) and Approach 7's (`velocity_obstacle`).
 
+mod learned;
 mod modes;
 mod robot;
 mod rules;
 mod velocity_obstacle;
 mod world;
 
+pub use learned::LearnedModel;
 pub use modes::*;
 pub use robot::*;
 pub use rules::*;
@@ -90,12 +92,12 @@ pub struct ModelParams {
     pub contacts: ContactPolicy,
     /// Approach 7, the velocity-obstacle planner (not in the paper; missing in recordings
     /// made before it existed, which read with its defaults).
-    #[serde(default, skip_serializing_if = "learned_context")]
+    #[serde(default)]
     pub velocity_obstacle: VoParams,
     /// The world the scenarios are drawn from: the obstacle generator's parameters (docs/MODEL.md, World;
     /// missing in recordings of formats 1 and 2 and in older knowledge bases, which were all
     /// made in the default world).
-    #[serde(default, skip_serializing_if = "default_world_in_learned_context")]
+    #[serde(default)]
     pub world: WorldParams,
 }
 
@@ -112,34 +114,6 @@ fn is_default_same_point_tolerance(t: &f64) -> bool {
 
 fn is_default<T: Default + PartialEq>(v: &T) -> bool {
     *v == T::default()
-}
-
-thread_local! {
-    /// Set while a knowledge base's training model is written ([`serialize_learned`]).
-    static LEARNED_CONTEXT: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-fn learned_context<T>(_: &T) -> bool {
-    LEARNED_CONTEXT.with(|c| c.get())
-}
-
-fn default_world_in_learned_context(w: &WorldParams) -> bool {
-    learned_context(w) && *w == WorldParams::default()
-}
-
-/// Writes the model options a learned approach depends on: without Approach 7's options,
-/// which no learned approach uses, and without the world when it is the default one (which
-/// is what a reader fills in), so that a knowledge base written today has the bytes of one
-/// written before those options existed. The field order is the struct's, as everywhere.
-pub fn serialize_learned<S: serde::Serializer>(m: &ModelParams, s: S) -> Result<S::Ok, S::Error> {
-    struct Reset(bool);
-    impl Drop for Reset {
-        fn drop(&mut self) {
-            LEARNED_CONTEXT.with(|c| c.set(self.0));
-        }
-    }
-    let _reset = Reset(LEARNED_CONTEXT.with(|c| c.replace(true)));
-    m.serialize(s)
 }
 
 impl Default for ModelParams {

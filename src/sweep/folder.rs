@@ -138,12 +138,31 @@ pub fn task_points(m: &Manifest, task: usize) -> anyhow::Result<&[usize]> {
     })
 }
 
+/// A point that failed, and its error. Written as the pair `[id, error]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FailedPoint {
+    pub id: String,
+    pub error: String,
+}
+
+impl Serialize for FailedPoint {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        (&self.id, &self.error).serialize(s)
+    }
+}
+
+impl std::fmt::Display for FailedPoint {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.id, self.error)
+    }
+}
+
 /// The status of every point of a sweep folder, from the markers alone.
 #[derive(Debug, Clone, Serialize)]
 pub struct Status {
     pub points: usize,
     pub done: Vec<String>,
-    pub failed: Vec<(String, String)>,
+    pub failed: Vec<FailedPoint>,
     pub missing: Vec<String>,
     /// Tasks that hold a failed or missing point (what `--resume` submits).
     pub tasks_to_rerun: Vec<usize>,
@@ -162,7 +181,10 @@ pub fn status(dir: &Path, m: &Manifest) -> Status {
     for (p, st) in m.points.iter().zip(&states) {
         match st {
             PointState::Done(_) => s.done.push(p.id.clone()),
-            PointState::Failed(f) => s.failed.push((p.id.clone(), f.error.clone())),
+            PointState::Failed(f) => s.failed.push(FailedPoint {
+                id: p.id.clone(),
+                error: f.error.clone(),
+            }),
             PointState::Missing => s.missing.push(p.id.clone()),
         }
     }

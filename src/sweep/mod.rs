@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 
 pub use folder::{
     point_dir, point_index, read_manifest, state, status, task_points, write_manifest, DoneMarker,
-    FailedMarker, PointState, Status,
+    FailedMarker, FailedPoint, PointState, Status,
 };
 pub use job::{indexed, jobs_of, PointJob, Work, TRAINED_KB};
 pub use plan::{axes_text, plan, plan_file, point_id, points, spec_hash, Planned};

@@ -9,7 +9,8 @@ use rayon::prelude::*;
 
 use super::lock::PointLock;
 use super::{
-    point_dir, state, DoneMarker, FailedMarker, Manifest, Point, PointState, Work, DONE, FAILED,
+    point_dir, state, DoneMarker, FailedMarker, FailedPoint, Manifest, Point, PointState, Work,
+    DONE, FAILED,
 };
 use crate::experiment::Observer;
 use crate::interrupt::Stop;
@@ -105,7 +106,7 @@ pub fn run_point(
 pub struct Ran {
     pub done: usize,
     pub skipped: usize,
-    pub failed: Vec<(String, String)>,
+    pub failed: Vec<FailedPoint>,
     pub stopped: usize,
     /// Points another live process was running.
     pub busy: usize,
@@ -156,7 +157,10 @@ pub fn run_points(
         match r? {
             PointRun::Skipped => ran.skipped += 1,
             PointRun::Done { .. } => ran.done += 1,
-            PointRun::Failed { error } => ran.failed.push((m.points[i].id.clone(), error)),
+            PointRun::Failed { error } => ran.failed.push(FailedPoint {
+                id: m.points[i].id.clone(),
+                error,
+            }),
             PointRun::Stopped => ran.stopped += 1,
             PointRun::Busy => ran.busy += 1,
         }

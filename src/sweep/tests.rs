@@ -219,7 +219,7 @@ fn points_resume_and_a_failure_does_not_stop_the_rest() {
         (st.done.len(), st.failed.len(), st.missing.len()),
         (2, 1, 0)
     );
-    assert!(st.failed[0].1.contains("b said fail"));
+    assert!(st.failed[0].error.contains("b said fail"));
     assert_eq!(
         st.tasks_to_rerun,
         vec![1],

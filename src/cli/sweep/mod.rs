@@ -237,7 +237,7 @@ fn finish(ran: &sweep::Ran) -> anyhow::Result<Status> {
             ran.failed.len(),
             ran.failed
                 .iter()
-                .map(|(id, e)| format!("{id}: {e}"))
+                .map(|f| f.to_string())
                 .collect::<Vec<_>>()
                 .join("; ")
         );
@@ -388,10 +388,11 @@ fn status(a: StatusArgs) -> anyhow::Result<Status> {
         st.failed.len(),
         st.missing.len()
     );
-    for (id, e) in &st.failed {
+    for f in &st.failed {
         s += &format!(
-            "  failed {id}: {e}\n    rerun: navrec sweep task {} --point {id}\n",
-            a.dir.display()
+            "  failed {f}\n    rerun: navrec sweep task {} --point {}\n",
+            a.dir.display(),
+            f.id
         );
     }
     for id in st.missing.iter().take(20) {

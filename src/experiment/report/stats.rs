@@ -195,6 +195,47 @@ mod tests {
     }
 
     #[test]
+    fn each_comparison_draws_its_own_resamples() {
+        // The same differences at N = 4 and N = 8, and for the pairs (1, 2) and (1, 6): each
+        // interval comes from its own stream (mixed from N and the pair), so none repeats.
+        let mut runs = Vec::new();
+        for n in [4, 8] {
+            for seed in 0..20u64 {
+                let t = 30.0 + (seed % 3) as f64;
+                runs.push((
+                    n,
+                    1,
+                    "default",
+                    Some(seed),
+                    30.0 + (seed as f64 * 1.37).sin() * 5.0,
+                ));
+                runs.push((n, 2, "flc", Some(seed), t));
+                runs.push((n, 6, "potential-field", Some(seed), t));
+            }
+        }
+        let c = comparisons(&runs);
+        let find = |n: usize, b: u8| {
+            c.iter()
+                .find(|x| x.obstacles == n && x.first_number == 1 && x.second_number == b)
+                .map(|x| (x.interval.lo_s, x.interval.hi_s))
+                .unwrap()
+        };
+        assert_eq!(c.len(), 6, "(1,2), (1,6), (2,6) at two N");
+        assert_ne!(find(4, 2), find(8, 2), "N is mixed into the seed");
+        assert_ne!(find(4, 2), find(4, 6), "the pair is mixed into the seed");
+        assert_eq!(c[0].first, "default");
+        assert_eq!(c[0].second, "flc");
+    }
+
+    #[test]
+    fn one_value_has_no_spread() {
+        assert_eq!(mean_std(&[5.0]), (5.0, 0.0));
+        let (m, s) = mean_std(&[1.0, 3.0]);
+        assert_eq!((m, s), (2.0, 2f64.sqrt()), "the sample (n - 1) deviation");
+        assert!(mean_std(&[]).0.is_nan());
+    }
+
+    #[test]
     fn identical_runs_give_an_interval_of_zero_width() {
         let i = paired_bootstrap(&[0.0; 20], RESAMPLES, 1).unwrap();
         assert_eq!((i.mean_s, i.lo_s, i.hi_s), (0.0, 0.0, 0.0));

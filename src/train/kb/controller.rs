@@ -74,10 +74,10 @@ impl Checker<'_> {
                 found: kb.version,
             });
         }
-        if Approach::parse(&kb.approach) != Some(expected) {
+        if kb.approach != expected {
             return Err(KbError::WrongApproach {
                 path,
-                found: kb.approach.clone(),
+                found: kb.approach,
                 expected,
             });
         }

@@ -37,7 +37,7 @@ pub struct KnowledgeBase {
     /// Identifier, e.g. `ga-anfis-n16-s1`.
     pub id: String,
     /// Approach: `nn-flc`, `ga-flc` or `ga-anfis`.
-    pub approach: String,
+    pub approach: Approach,
     /// Number of obstacles N of the training scenarios.
     pub case: usize,
     /// navrec version that trained it.
@@ -137,7 +137,7 @@ pub enum KbError {
     #[error("{path}: knowledge base is for approach '{found}', not {expected}")]
     WrongApproach {
         path: PathBuf,
-        found: String,
+        found: Approach,
         expected: Approach,
     },
     #[error("{path}: {field} is not a finite number")]
@@ -197,7 +197,7 @@ impl KnowledgeBase {
             format: KB_FORMAT.into(),
             version: KB_VERSION,
             id,
-            approach: approach.name().into(),
+            approach,
             case,
             navrec_version: env!("CARGO_PKG_VERSION").into(),
             memberships: Memberships {
@@ -243,7 +243,7 @@ impl KnowledgeBase {
             format: KB_FORMAT.into(),
             version: KB_VERSION,
             id,
-            approach: Approach::GaAnfis.name().into(),
+            approach: Approach::GaAnfis,
             case,
             navrec_version: env!("CARGO_PKG_VERSION").into(),
             memberships: Memberships {
