@@ -128,26 +128,30 @@ impl Sim<'_> {
         // The decision's CPU time: sensing with the critical-obstacle search, the planner,
         // the avoidance and the step's plan with its checks, as the robot makes it. A
         // recorded run times the unrecorded decision (the same, bit for bit) and then makes
-        // it again with its trace, so that the recorder's bookkeeping is not counted.
+        // it again with its trace, so that the recorder's bookkeeping is not counted; and it
+        // makes it once untimed before, so that the time is not that of caches the
+        // recorder's encoding and compression emptied since the last step (the robot does
+        // nothing else between its decisions).
         if !self.setup.cpu_timing {
             return self.decide(step, t, &robot, |d| {
                 self.after_decision(sink, st, at_consultation, d, 0)
             });
         }
-        let started = Instant::now();
-        let elapsed = || started.elapsed().as_nanos() as u64;
         if self.mode.is_recorded() {
             let quiet = Sim {
                 mode: super::RunMode::Unrecorded,
                 ..*self
             };
-            let cpu_ns = quiet.decide(step, t, &robot, |_| elapsed());
+            quiet.decide(step, t, &robot, |_| ());
+            let started = Instant::now();
+            let cpu_ns = quiet.decide(step, t, &robot, |_| started.elapsed().as_nanos() as u64);
             self.decide(step, t, &robot, |d| {
                 self.after_decision(sink, st, at_consultation, d, cpu_ns)
             })
         } else {
+            let started = Instant::now();
             self.decide(step, t, &robot, |d| {
-                let cpu_ns = elapsed();
+                let cpu_ns = started.elapsed().as_nanos() as u64;
                 self.after_decision(sink, st, at_consultation, d, cpu_ns)
             })
         }
