@@ -42,6 +42,8 @@ impl PointLock {
                     return Ok(Some(PointLock(path)));
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    // A lock that cannot be read, or is empty (its taker has not written it
+                    // yet), names no process: it is held, not stale.
                     let text = std::fs::read_to_string(&path).unwrap_or_default();
                     let mut words = text.split_whitespace();
                     let (h, pid) = (words.next(), words.next().and_then(|p| p.parse().ok()));

@@ -370,10 +370,14 @@ pub fn submit(
         args,
     });
     let log = sdir.join("submissions.json");
-    let mut all: Vec<Vec<Submission>> = std::fs::read_to_string(&log)
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok())
-        .unwrap_or_default();
+    // The log of earlier submissions is kept: a log that cannot be read is an error, not
+    // replaced by this submission alone.
+    let mut all: Vec<Vec<Submission>> = match std::fs::read_to_string(&log) {
+        Ok(t) => serde_json::from_str(&t)
+            .with_context(|| format!("{} is not a submissions log", log.display()))?,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+        Err(e) => bail!("cannot read {}: {e}", log.display()),
+    };
     all.push(subs.clone());
     crate::atomic::write(
         &log,

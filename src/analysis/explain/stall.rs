@@ -28,6 +28,7 @@ impl Ctx<'_> {
             }
         }
         let allowed = 2 * (m.largest_correction_deg() / m.avoidance_step_deg).floor() as usize + 1;
+        // A step whose plan was not rejected (or has no constraints message) violated none.
         let violated: Vec<String> = self
             .constraints
             .get(&d.step)

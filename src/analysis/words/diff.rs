@@ -157,6 +157,7 @@ fn candidates_words(a: &DecisionMsg, b: &DecisionMsg, path: &PathDiff) -> String
 fn verdict(c: &CandidateMsg) -> String {
     match (c.accepted, c.reason) {
         (true, _) => "critical".into(),
+        // A reason is a unit variant, written as its recorded name: this cannot fail.
         (false, Some(r)) => serde_json::to_value(r)
             .ok()
             .and_then(|v| v.as_str().map(String::from))

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use super::stats::{paired_bootstrap, Interval, BOOTSTRAP_SEED, RESAMPLES};
+use super::stats::{interval_seed, paired_bootstrap, Interval, RESAMPLES};
 use crate::control::Approach;
 use crate::frame::StepKind;
 use crate::record::Recording;
@@ -200,7 +200,7 @@ pub fn mechanism(runs: &[RunMechanism]) -> Mechanism {
                     .filter_map(|(s, x)| rb.get(s).map(|y| x - y))
                     .collect();
                 let pair = (k * METRICS.len() + j) as u64;
-                let seed = BOOTSTRAP_SEED ^ ((n as u64) << 40) ^ ((pair + 64) << 32);
+                let seed = interval_seed(n, pair + 64);
                 if let Some(interval) = paired_bootstrap(&diffs, RESAMPLES, seed) {
                     comparisons.push(WaitComparison {
                         obstacles: n,

@@ -82,6 +82,7 @@ pub(super) fn read_all(files: &[PathBuf]) -> anyhow::Result<(Vec<Recording>, Vec
         // string keys: writing it as JSON cannot fail.
         let key = (
             r.approach,
+            // A scenario is plain data: writing it as JSON cannot fail.
             serde_json::to_string(&r.config.scenario).unwrap_or_default(),
         );
         if let Some(other) = seen.get(&key) {
@@ -123,7 +124,7 @@ fn config_difference(a: &crate::frame::RunConfig, b: &crate::frame::RunConfig) -
             if mb.get(k) != Some(x) {
                 return format!(
                     "model.{k} ({x} vs {})",
-                    mb.get(k).cloned().unwrap_or_default()
+                    mb.get(k).map_or("absent".to_string(), |y| y.to_string())
                 );
             }
         }

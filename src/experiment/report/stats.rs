@@ -5,12 +5,20 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Resamples of the bootstrap.
 pub const RESAMPLES: usize = 10_000;
-/// Seed of the bootstrap's stream (mixed with N and the pair, so every interval has its own).
+/// Seed of the bootstrap's stream (mixed with N and the pair, so every interval has its own:
+/// [`interval_seed`]).
 pub const BOOTSTRAP_SEED: u64 = 0x6e61_7672_6563_0016;
+
+/// The seed of the bootstrap interval of comparison `pair` at N = `n`: [`BOOTSTRAP_SEED`] with
+/// N in bits 40-47 and the pair in bits 32-39 (xor), distinct for every N and pair below 256
+/// (the report's pairs are 0-9 of [`PAIRS`]; the mechanism's are 64 and up).
+pub fn interval_seed(n: usize, pair: u64) -> u64 {
+    BOOTSTRAP_SEED ^ ((n as u64) << 40) ^ (pair << 32)
+}
 
 /// The pairs a report compares, by the paper's approach numbers (first minus second): the
 /// default behaviour against the manual FLC and the potential field, the manual FLC against
@@ -31,7 +39,7 @@ pub const PAIRS: [(u8, u8); 10] = [
 ];
 
 /// What a paired interval says.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Verdict {
     /// The first approach is faster (the interval lies below 0).
@@ -56,7 +64,7 @@ impl Verdict {
 }
 
 /// A paired difference and its interval.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Interval {
     /// Scenarios paired.
     pub n: usize,
@@ -99,7 +107,7 @@ pub fn nearest_rank(sorted: &[f64], q: f64) -> f64 {
 }
 
 /// One comparison of a report.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Comparison {
     pub obstacles: usize,
     pub first: String,
@@ -133,10 +141,11 @@ pub fn comparisons(runs: &[Paired]) -> Vec<Comparison> {
                 .iter()
                 .filter_map(|(s, (ta, _))| rb.get(s).map(|(tb, _)| ta - tb))
                 .collect();
-            let seed = BOOTSTRAP_SEED ^ ((n as u64) << 40) ^ ((k as u64) << 32);
-            let Some(interval) = paired_bootstrap(&diffs, RESAMPLES, seed) else {
+            let Some(interval) = paired_bootstrap(&diffs, RESAMPLES, interval_seed(n, k as u64))
+            else {
                 continue;
             };
+            // Both maps hold the pairs' runs (there are differences): never empty here.
             let name = |m: &std::collections::BTreeMap<u64, (f64, &str)>| {
                 m.values()
                     .next()
@@ -225,6 +234,20 @@ mod tests {
         assert_ne!(find(4, 2), find(4, 6), "the pair is mixed into the seed");
         assert_eq!(c[0].first, "default");
         assert_eq!(c[0].second, "flc");
+    }
+
+    #[test]
+    fn every_case_and_pair_has_its_own_seed() {
+        let mut seen = std::collections::BTreeSet::new();
+        for n in 0..=64 {
+            for pair in 0..128 {
+                assert!(
+                    seen.insert(interval_seed(n, pair)),
+                    "N = {n}, pair {pair} repeats a seed"
+                );
+            }
+        }
+        assert_eq!(interval_seed(0, 0), BOOTSTRAP_SEED);
     }
 
     #[test]

@@ -237,7 +237,9 @@ impl Foxglove {
         }
         if starts_next {
             self.flush(Some(s), out)?;
-            self.current = self.next.take().unwrap_or_default();
+            if let Some(next) = self.next.take() {
+                self.current = next;
+            }
         }
         self.pending.push(s.clone());
         if s.phase == Phase::Stopped {

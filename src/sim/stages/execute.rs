@@ -116,6 +116,7 @@ impl Sim<'_> {
     ) -> Vec<Event> {
         let mut events = Vec::new();
         if planned.source == DecisionSource::NoRuleFired {
+            // No rule fires only on an observation: the default is never used.
             let (distance_m, angle_deg) = sensed
                 .observation
                 .as_ref()

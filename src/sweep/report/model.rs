@@ -6,9 +6,9 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-use crate::experiment::stats::Verdict;
+use crate::experiment::stats::{Comparison, Verdict};
 use crate::params::{ModelParams, WorldParams};
 use crate::sweep::{point_dir, state, Job, JobSyntax, Manifest, OptValue, Point, PointState};
 
@@ -167,36 +167,41 @@ fn read_json(path: &Path) -> anyhow::Result<serde_json::Value> {
         .map_err(|e| anyhow::anyhow!("{} is not valid JSON: {e}", path.display()))
 }
 
-/// The comparisons of a done experiment point's parsed `report.json`.
-fn point_comparisons(p: &Point, r: &serde_json::Value, world: &WorldParams) -> Vec<CompRow> {
+/// The comparisons of a done experiment point's parsed `report.json` (at `path`): a
+/// comparison that does not read as one is an error naming the file.
+fn point_comparisons(
+    p: &Point,
+    r: &serde_json::Value,
+    world: &WorldParams,
+    path: &Path,
+) -> anyhow::Result<Vec<CompRow>> {
     let field = ModelParams::default().field_m;
-    let list = r.get("comparisons").and_then(|c| c.as_array());
-    list.into_iter()
-        .flatten()
+    let list = match r.get("comparisons") {
+        Some(c) => Vec::<Comparison>::deserialize(c)
+            .map_err(|e| anyhow::anyhow!("{}: comparisons: {e}", path.display()))?,
+        None => Vec::new(),
+    };
+    Ok(list
+        .into_iter()
         .map(|c| {
-            let num = |k: &str| c.get(k).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
-            let text = |k: &str| c.get(k).and_then(|x| x.as_str()).unwrap_or("").to_string();
-            let iv = c.get("interval").cloned().unwrap_or_default();
-            let inum = |k: &str| iv.get(k).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
-            let n = num("obstacles") as usize;
-            let (lo, hi) = (inum("lo_s"), inum("hi_s"));
+            let iv = c.interval;
             CompRow {
                 point: p.id.clone(),
                 axes: p.axes.clone(),
-                obstacles: n,
-                coverage: world.coverage(n, field),
-                first: text("first"),
-                first_number: num("first_number") as u8,
-                second: text("second"),
-                second_number: num("second_number") as u8,
-                scenarios: inum("n") as usize,
-                mean_s: inum("mean_s"),
-                lo_s: lo,
-                hi_s: hi,
-                verdict: Verdict::of(lo, hi),
+                obstacles: c.obstacles,
+                coverage: world.coverage(c.obstacles, field),
+                first: c.first,
+                first_number: c.first_number,
+                second: c.second,
+                second_number: c.second_number,
+                scenarios: iv.n,
+                mean_s: iv.mean_s,
+                lo_s: iv.lo_s,
+                hi_s: iv.hi_s,
+                verdict: Verdict::of(iv.lo_s, iv.hi_s),
             }
         })
-        .collect()
+        .collect())
 }
 
 /// The columns of `v` named `cols` (null where missing).
@@ -245,7 +250,8 @@ fn experiment_rows(p: &Point, d: &Path) -> anyhow::Result<(Vec<Row>, Vec<CompRow
             row(p, &world, n, approach, pick(c, &CELL_COLUMNS))
         })
         .collect();
-    Ok((rows, point_comparisons(p, &r, &world)))
+    let comparisons = point_comparisons(p, &r, &world, &d.join("report.json"))?;
+    Ok((rows, comparisons))
 }
 
 /// The row of a done train point (its knowledge base's training summary).
@@ -386,5 +392,52 @@ pub fn default_metric(job: Job) -> &'static str {
     match job {
         Job::Experiment => "mean_with_failures_s",
         Job::Train => "objective",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_point_comparison_reads_whole_or_is_an_error_naming_the_file() {
+        let p = Point {
+            id: "p1".into(),
+            options: BTreeMap::new(),
+            axes: BTreeMap::new(),
+        };
+        let w = WorldParams::default();
+        let path = Path::new("points/p1/report.json");
+        let good = serde_json::json!({"comparisons": [{
+            "obstacles": 8, "first": "default", "first_number": 1, "second": "flc",
+            "second_number": 2,
+            "interval": {"n": 5, "mean_s": -1.5, "lo_s": -2.0, "hi_s": -1.0,
+                         "verdict": "first-faster"}
+        }]});
+        let rows = point_comparisons(&p, &good, &w, path).unwrap();
+        assert_eq!(rows.len(), 1);
+        let r = &rows[0];
+        assert_eq!(
+            (r.obstacles, r.scenarios, r.first_number, r.second_number),
+            (8, 5, 1, 2)
+        );
+        assert_eq!((r.mean_s, r.lo_s, r.hi_s), (-1.5, -2.0, -1.0));
+        assert_eq!((r.first.as_str(), r.second.as_str()), ("default", "flc"));
+        assert_eq!(r.verdict, Verdict::FirstFaster);
+        let mut bad = good.clone();
+        bad["comparisons"][0]
+            .as_object_mut()
+            .unwrap()
+            .remove("interval");
+        let e = point_comparisons(&p, &bad, &w, path)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("points/p1/report.json") && e.contains("interval"),
+            "{e}"
+        );
+        assert!(point_comparisons(&p, &serde_json::json!({}), &w, path)
+            .unwrap()
+            .is_empty());
     }
 }

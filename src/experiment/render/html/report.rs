@@ -78,6 +78,8 @@ fn cases(r: &Report) -> Vec<usize> {
 
 /// The page's data.
 fn data<'a>(r: &'a Report, recs: &[Recording]) -> Data<'a> {
+    // A report has at least one recording (one of none is an error before it is drawn); the
+    // default model only stands in for a report built by hand without any.
     let model = recs
         .first()
         .map(|x| x.config.model.clone())
