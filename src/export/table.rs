@@ -168,6 +168,51 @@ mod tests {
         assert_eq!(a.columns[1].values.text(2), "1.5");
     }
 
+    /// One column of every type, two rows: a value and (for the optional ones) a missing one.
+    fn every_type(k: u8) -> Table {
+        let x = u32::from(k);
+        Table {
+            name: "t",
+            columns: vec![
+                col("bool", [k == 1, false]),
+                col("u8", [k, 0]),
+                col("u32", [x, 0]),
+                col("opt_u32", [Some(x), None]),
+                col("u64", [u64::from(x), 0]),
+                col("opt_u64", [Some(u64::from(x)), None]),
+                col("f64", [f64::from(x) + 0.5, 0.0]),
+                col("opt_f64", [Some(f64::from(x) + 0.25), None]),
+                col("str", [format!("s{k}"), String::new()]),
+                col("opt_str", [Some(format!("o{k}")), None]),
+            ],
+        }
+    }
+
+    #[test]
+    fn every_column_type_appends_and_writes_its_csv_text() {
+        let mut a = every_type(1);
+        a.append(every_type(2));
+        assert_eq!(a.rows(), 4);
+        for c in &a.columns {
+            assert_eq!(c.values.len(), 4, "{}", c.name);
+            assert!(!c.values.is_empty());
+        }
+        let texts =
+            |i: usize| -> Vec<String> { a.columns.iter().map(|c| c.values.text(i)).collect() };
+        assert_eq!(
+            texts(2),
+            ["false", "2", "2", "2", "2", "2", "2.5", "2.25", "s2", "o2"],
+            "row 2 is the second table's first"
+        );
+        assert_eq!(texts(0)[0], "true");
+        assert_eq!(
+            texts(3),
+            ["false", "0", "0", "", "0", "", "0.0", "", "", ""],
+            "a missing value is an empty field"
+        );
+        assert!(Values::U8(Vec::new()).is_empty());
+    }
+
     #[test]
     fn csv_text_reads_back_to_the_same_float() {
         let x = 0.1 + 0.2;
