@@ -16,6 +16,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::derive_seed;
+use super::generation::{Generation, SearchResult};
 
 /// CMA-ES parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,38 +64,6 @@ pub fn reflect(x: f64) -> f64 {
     }
 }
 
-/// What one generation looked like.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Generation<'a, T> {
-    /// 1-based generation number.
-    pub number: usize,
-    /// The evaluated points (on the unit cube) and their fitness.
-    pub points: &'a [Vec<f64>],
-    pub fitness: &'a [f64],
-    pub evaluations: &'a [T],
-    /// Index of the generation's best point.
-    pub best: usize,
-    /// The best point so far and its fitness.
-    pub best_ever: (&'a [f64], f64),
-    /// Step size after this generation's update.
-    pub sigma: f64,
-    /// Objective evaluations so far.
-    pub evaluated: usize,
-}
-
-/// The result of a CMA-ES run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CmaesResult<T> {
-    /// The best point evaluated (on the unit cube).
-    pub best: Vec<f64>,
-    pub best_fitness: f64,
-    pub best_evaluation: T,
-    /// Generation in which the best point was evaluated (1-based).
-    pub best_generation: usize,
-    pub generations_run: usize,
-    pub evaluated: usize,
-}
-
 /// Runs CMA-ES from the mean `start` (on the unit cube). `evaluate` receives a generation's
 /// points and returns, per point in order, its fitness and any extra data; `observe` sees
 /// every generation and returns `false` to stop. `None` for an empty start or a zero budget.
@@ -102,8 +71,8 @@ pub fn run<T: Clone>(
     params: &CmaesParams,
     start: &[f64],
     mut evaluate: impl FnMut(&[Vec<f64>]) -> Vec<(f64, T)>,
-    mut observe: impl FnMut(&Generation<'_, T>) -> bool,
-) -> Option<CmaesResult<T>> {
+    mut observe: impl FnMut(&Generation<'_, Vec<f64>, T>) -> bool,
+) -> Option<SearchResult<Vec<f64>, T>> {
     let n = start.len();
     if n == 0 || params.evaluations == 0 || !(params.sigma0 > 0.0 && params.sigma0.is_finite()) {
         return None;
@@ -111,7 +80,7 @@ pub fn run<T: Clone>(
     let strategy = Strategy::new(n, params.lambda(n).max(2));
     let lambda = strategy.lambda;
     let mut state = State::new(start, params.sigma0);
-    let mut best: Option<CmaesResult<T>> = None;
+    let mut best: Option<SearchResult<Vec<f64>, T>> = None;
     let mut evaluated = 0usize;
     let mut number = 0usize;
     while evaluated < params.evaluations {
@@ -133,7 +102,7 @@ pub fn run<T: Clone>(
             .as_ref()
             .is_none_or(|bst| fitness[g_best] < bst.best_fitness)
         {
-            best = Some(CmaesResult {
+            best = Some(SearchResult {
                 best: points[g_best].clone(),
                 best_fitness: fitness[g_best],
                 best_evaluation: evaluations[g_best].clone(),
@@ -148,12 +117,11 @@ pub fn run<T: Clone>(
         bst.evaluated = evaluated;
         let go_on = observe(&Generation {
             number,
-            points: &points,
+            members: &points,
             fitness: &fitness,
             evaluations: &evaluations,
             best: g_best,
             best_ever: (&bst.best, bst.best_fitness),
-            sigma: state.sigma,
             evaluated,
         });
         if !go_on || !state.sigma.is_finite() {
@@ -323,7 +291,7 @@ mod tests {
         start: &[f64],
         evaluations: usize,
         seed: u64,
-    ) -> CmaesResult<()> {
+    ) -> SearchResult<Vec<f64>, ()> {
         let p = CmaesParams {
             evaluations,
             population: 0,

@@ -8,6 +8,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::derive_seed;
+use super::generation::{Generation, SearchResult};
 
 /// A binary string, one `bool` per bit, most significant bit of each field first.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -134,34 +135,6 @@ pub fn mutate(g: &mut Genome, p: f64, rng: &mut impl Rng) {
     }
 }
 
-/// What one generation looked like.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Generation<'a, T> {
-    /// 1-based generation number (1 = the initial population).
-    pub number: usize,
-    pub population: &'a [Genome],
-    pub fitness: &'a [f64],
-    /// What the evaluator returned for each member.
-    pub evaluations: &'a [T],
-    /// Index of the generation's best member.
-    pub best: usize,
-    /// The best string so far and its fitness.
-    pub best_ever: (&'a Genome, f64),
-}
-
-/// The result of a GA run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GaResult<T> {
-    pub best: Genome,
-    pub best_fitness: f64,
-    /// The evaluator's output for the best string.
-    pub best_evaluation: T,
-    /// Generation in which the best string was first seen (1-based).
-    pub best_generation: usize,
-    /// Generations run (less than asked for if stopped).
-    pub generations_run: usize,
-}
-
 /// Runs the GA. `evaluate` receives a whole population and returns, per member in order,
 /// its fitness and any extra data; `observe` sees every generation and returns `false` to
 /// stop (e.g. on Ctrl-C). Panics only if `evaluate` returns the wrong number of results.
@@ -169,8 +142,8 @@ pub fn run<T: Clone>(
     params: &GaParams,
     bits: usize,
     evaluate: impl FnMut(&[Genome]) -> Vec<(f64, T)>,
-    observe: impl FnMut(&Generation<'_, T>) -> bool,
-) -> Option<GaResult<T>> {
+    observe: impl FnMut(&Generation<'_, Genome, T>) -> bool,
+) -> Option<SearchResult<Genome, T>> {
     run_from(params, bits, Vec::new(), evaluate, observe)
 }
 
@@ -181,8 +154,8 @@ pub fn run_from<T: Clone>(
     bits: usize,
     initial: Vec<Genome>,
     mut evaluate: impl FnMut(&[Genome]) -> Vec<(f64, T)>,
-    mut observe: impl FnMut(&Generation<'_, T>) -> bool,
-) -> Option<GaResult<T>> {
+    mut observe: impl FnMut(&Generation<'_, Genome, T>) -> bool,
+) -> Option<SearchResult<Genome, T>> {
     if params.population == 0 || params.generations == 0 || bits == 0 {
         return None;
     }
@@ -197,8 +170,9 @@ pub fn run_from<T: Clone>(
         );
         initial
     };
-    let mut best: Option<GaResult<T>> = None;
+    let mut best: Option<SearchResult<Genome, T>> = None;
     let mut last_fitness: Vec<f64> = Vec::new();
+    let mut evaluated = 0usize;
     for number in 1..=params.generations {
         if number > 1 {
             let mut rng =
@@ -210,6 +184,7 @@ pub fn run_from<T: Clone>(
         }
         let results = evaluate(&population);
         assert_eq!(results.len(), population.len(), "one result per member");
+        evaluated += population.len();
         let fitness: Vec<f64> = results.iter().map(|r| r.0).collect();
         let evaluations: Vec<T> = results.into_iter().map(|r| r.1).collect();
         let gen_best = (0..fitness.len())
@@ -219,23 +194,26 @@ pub fn run_from<T: Clone>(
             .as_ref()
             .is_none_or(|b| fitness[gen_best] < b.best_fitness)
         {
-            best = Some(GaResult {
+            best = Some(SearchResult {
                 best: population[gen_best].clone(),
                 best_fitness: fitness[gen_best],
                 best_evaluation: evaluations[gen_best].clone(),
                 best_generation: number,
                 generations_run: number,
+                evaluated,
             });
         }
         let b = best.as_mut()?;
         b.generations_run = number;
+        b.evaluated = evaluated;
         let go_on = observe(&Generation {
             number,
-            population: &population,
+            members: &population,
             fitness: &fitness,
             evaluations: &evaluations,
             best: gen_best,
             best_ever: (&b.best, b.best_fitness),
+            evaluated,
         });
         last_fitness = fitness;
         if !go_on {
@@ -395,11 +373,17 @@ mod tests {
             },
             |gen| {
                 history.push(gen.best_ever.1);
+                assert_eq!(
+                    gen.evaluated,
+                    30 * gen.number,
+                    "the whole population, each time"
+                );
                 true
             },
         )
         .unwrap();
         assert_eq!(history.len(), 40);
+        assert_eq!((r.generations_run, r.evaluated), (40, 1200));
         assert!(history.windows(2).all(|w| w[1] <= w[0]), "{history:?}");
         assert!(r.best_fitness <= 1.0, "{}", r.best_fitness);
         assert!(history[0] > r.best_fitness);

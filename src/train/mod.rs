@@ -15,6 +15,7 @@ pub mod files;
 pub mod fitness;
 pub mod flc_genome;
 pub mod ga;
+pub mod generation;
 pub mod kb;
 pub mod messages;
 pub mod options;
@@ -189,23 +190,21 @@ fn mamdani_memberships(p: &crate::control::FlcParams) -> Memberships {
     }
 }
 
-/// The progress message of a population's iteration (GA generation, CMA-ES generation).
-fn population_progress(
-    iteration: usize,
-    fitness: &[f64],
-    best_index: usize,
-    best_ever_fitness: f64,
-    best: &Aggregate,
+/// The progress message of a search's generation (GA or CMA-ES): `memberships` are those of
+/// its best member, `runs` the runs simulated and reused so far.
+fn population_progress<M>(
+    gen: &generation::Generation<'_, M, Aggregate>,
     memberships: Memberships,
     (simulated_runs, reused_runs): (u64, u64),
 ) -> TrainProgressMsg {
+    let fitness = gen.fitness;
     TrainProgressMsg {
-        iteration,
-        best_fitness: fitness[best_index],
+        iteration: gen.number,
+        best_fitness: fitness[gen.best],
         mean_fitness: fitness.iter().sum::<f64>() / fitness.len() as f64,
         worst_fitness: fitness.iter().copied().fold(f64::MIN, f64::max),
-        best_ever_fitness,
-        stats: best.stats,
+        best_ever_fitness: gen.best_ever.1,
+        stats: gen.evaluations[gen.best].stats,
         memberships,
         simulated_runs,
         reused_runs,

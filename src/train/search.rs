@@ -34,12 +34,8 @@ pub(super) fn train_ga(
         },
         |gen| {
             keep_going(&population_progress(
-                gen.number,
-                gen.fitness,
-                gen.best,
-                gen.best_ever.1,
-                &gen.evaluations[gen.best],
-                decode(&gen.population[gen.best]).1,
+                gen,
+                decode(&gen.members[gen.best]).1,
                 counts.get(),
             ))
         },
@@ -232,12 +228,8 @@ pub(super) fn train_cmaes(
         },
         |gen| {
             keep_going(&population_progress(
-                gen.number,
-                gen.fitness,
-                gen.best,
-                gen.best_ever.1,
-                &gen.evaluations[gen.best],
-                decode(&gen.points[gen.best]).1,
+                gen,
+                decode(&gen.members[gen.best]).1,
                 counts.get(),
             ))
         },
