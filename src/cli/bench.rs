@@ -2,7 +2,7 @@
 
 use anyhow::Context;
 
-use super::{out, Status};
+use super::{out, Exit};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -11,7 +11,7 @@ pub struct Args {
     pub json: bool,
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     let dir = std::env::temp_dir().join(format!("navrec-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     eprintln!("measuring (about a minute) ...");
@@ -31,5 +31,5 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     } else {
         out(&crate::bench::table(&figures))?;
     }
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }

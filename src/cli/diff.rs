@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::bail;
 
-use super::{out, Status};
+use super::{out, Exit};
 use crate::analysis::diff::{diff, render, DiffOptions};
 
 #[derive(Debug, clap::Args)]
@@ -30,7 +30,7 @@ pub struct Args {
     pub include_cpu: bool,
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     if !(a.tolerance >= 0.0 && a.tolerance.is_finite()) {
         bail!(
             "--tolerance must be a finite number >= 0, not {}",
@@ -50,8 +50,8 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         out(&render(&report))?;
     }
     Ok(if a.fail_on_change && !report.same {
-        Status::Different
+        Exit::Different
     } else {
-        Status::Ok
+        Exit::Ok
     })
 }

@@ -7,7 +7,7 @@ use anyhow::{bail, Context};
 
 use super::options::FitnessArg;
 use super::options::{ModelArgs, SearchArgs};
-use super::{out, Status};
+use super::{out, Exit};
 use crate::control::Approach;
 use crate::experiment::{self, report, Existing, Knowledge, Retrain};
 use crate::interrupt::Stop;
@@ -164,20 +164,20 @@ impl experiment::Observer for Progress {
 
 /// Runs an experiment. Ctrl-C stops it cleanly: during a training (`--retrain`) before any
 /// run is recorded with the cut-short knowledge base, during the runs after the runs in
-/// progress (`executed.interrupted`); the report covers what was recorded.
-fn run(a: &ExperimentArgs, existing: Existing) -> anyhow::Result<experiment::Outcome> {
+/// progress (`recorded.interrupted`); the report covers what was recorded.
+fn run(a: &ExperimentArgs, existing: Existing) -> anyhow::Result<experiment::Finished> {
     let spec = a.spec(existing)?;
     let progress = Progress::new();
     let done = experiment::run(&spec, &progress, &Stop::ctrl_c()).map_err(in_flags)?;
     progress.bar.finish_and_clear();
     eprintln!(
         "recorded {} of {} runs into {} in {:.2} s",
-        done.executed.written.len(),
+        done.recorded.written.len(),
         done.plan.runs.len(),
         a.out.display(),
         done.recording_s
     );
-    if done.executed.interrupted {
+    if done.recorded.interrupted {
         eprintln!(
             "interrupted: the report below covers what was recorded and lists what is missing"
         );
@@ -206,7 +206,7 @@ fn in_flags(e: anyhow::Error) -> anyhow::Error {
     })
 }
 
-pub fn experiment(a: ExperimentArgs) -> anyhow::Result<Status> {
+pub fn experiment(a: ExperimentArgs) -> anyhow::Result<Exit> {
     let done = run(&a, Existing::Refuse)?;
     out(&format!(
         "report: {} (and {})\n",
@@ -214,10 +214,10 @@ pub fn experiment(a: ExperimentArgs) -> anyhow::Result<Status> {
         a.out.join("report.html").display()
     ))?;
     summarise(&done.report)?;
-    Ok(if done.executed.interrupted {
-        Status::Interrupted
+    Ok(if done.recorded.interrupted {
+        Exit::Interrupted
     } else {
-        Status::Ok
+        Exit::Ok
     })
 }
 
@@ -259,7 +259,7 @@ fn summarise(r: &report::Report) -> anyhow::Result<()> {
     out(&s)
 }
 
-pub fn report(a: ReportArgs) -> anyhow::Result<Status> {
+pub fn report(a: ReportArgs) -> anyhow::Result<Exit> {
     let r = experiment::write_report(&a.dir)?;
     super::print_left_out(&r.skipped);
     for w in &r.warnings {
@@ -274,10 +274,10 @@ pub fn report(a: ReportArgs) -> anyhow::Result<Status> {
         ))?;
         summarise(&r)?;
     }
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }
 
-pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
+pub fn demo(a: DemoArgs) -> anyhow::Result<Exit> {
     let started = std::time::Instant::now();
     let args = ExperimentArgs {
         obstacles: vec![a.obstacles],
@@ -297,8 +297,8 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
     };
     let done = run(&args, Existing::ReplaceOwn)?;
     summarise(&done.report)?;
-    if done.executed.interrupted {
-        return Ok(Status::Interrupted);
+    if done.recorded.interrupted {
+        return Ok(Exit::Interrupted);
     }
     let d = a.out.display();
     let seed = crate::world::test_seed(0);
@@ -333,5 +333,5 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<Status> {
     guide += &format!("  navrec replay {d}/*-n{n}-s{seed}.mcap        (needs the Rerun viewer: pip install rerun-sdk==0.36.3)\n");
     guide += "  navrec experiment                             (the full comparison: 4 cases x 7 approaches x 20 scenarios)\n";
     out(&guide)?;
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }

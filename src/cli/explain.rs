@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use super::{out, Status};
+use super::{out, Exit};
 use crate::analysis::explain::{explain, render};
 
 #[derive(Debug, clap::Args)]
@@ -17,7 +17,7 @@ pub struct Args {
     pub json: bool,
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     let r = super::read_recording(&a.file)?;
     let e = explain(&r, a.step)?;
     if a.json {
@@ -25,5 +25,5 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     } else {
         out(&render(&e))?;
     }
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use super::{out, Status};
+use super::{out, Exit};
 use crate::export::Format;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -32,7 +32,7 @@ pub struct Args {
     pub force: bool,
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     let format = match a.format {
         FormatArg::Parquet => Format::Parquet,
         FormatArg::Csv => Format::Csv,
@@ -47,5 +47,5 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         s += &format!("wrote {} ({rows} rows)\n", f.display());
     }
     out(&s)?;
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }

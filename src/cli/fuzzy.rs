@@ -2,7 +2,7 @@
 
 use anyhow::bail;
 
-use super::{out, Status};
+use super::{out, Exit};
 use crate::control::{ManualFlc, Observation, PlannerOutput};
 use crate::math::Vec2;
 
@@ -19,7 +19,7 @@ pub struct Args {
     pub json: bool,
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     check_inputs(&a)?;
     let obs = Observation {
         distance_m: a.distance,
@@ -45,7 +45,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     } else {
         out(&trace_text(&a, &p))?;
     }
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }
 
 /// Finite inputs, a distance that is not negative, an angle within -180..180 deg.

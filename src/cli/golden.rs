@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use super::{out, Status};
+use super::{out, Exit};
 use crate::control::Approach;
 use crate::golden::{self, Manifest, Verdict, GOLDEN_DIR};
 
@@ -43,7 +43,7 @@ pub enum Action {
     },
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     match a.action {
         Action::Check { dir, tolerance } => {
             let (same, changed) = golden::check(&dir, tolerance, |e, v| match v {
@@ -52,9 +52,9 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             })?;
             out(&format!("{same} same, {changed} changed\n"))?;
             Ok(if changed > 0 {
-                Status::Different
+                Exit::Different
             } else {
-                Status::Ok
+                Exit::Ok
             })
         }
         Action::Bless { dir, approach } => {
@@ -62,13 +62,13 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
                 let name = p.file_name().unwrap_or_default().to_string_lossy();
                 out(&format!("blessed  {name}\n"))?;
             }
-            Ok(Status::Ok)
+            Ok(Exit::Ok)
         }
         Action::List { dir } => {
             for e in Manifest::load(&dir)?.entries()? {
                 out(&format!("{}\n", dir.join(e.file_name()).display()))?;
             }
-            Ok(Status::Ok)
+            Ok(Exit::Ok)
         }
     }
 }

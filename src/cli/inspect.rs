@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use super::{out, Status};
+use super::{out, Exit};
 use crate::analysis::inspect;
 
 #[derive(Debug, clap::Args)]
@@ -14,7 +14,7 @@ pub struct Args {
     pub json: bool,
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     let r = super::read_recording(&a.file)?;
     if a.json {
         let v = inspect::json(&a.file, &r);
@@ -22,5 +22,5 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     } else {
         out(&inspect::render(&a.file, &r))?;
     }
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }

@@ -78,7 +78,7 @@ pub enum Command {
 }
 
 /// Outcome of a subcommand that succeeded.
-pub enum Status {
+pub enum Exit {
     Ok,
     /// A comparison found differences (exit 1).
     Different,
@@ -187,9 +187,9 @@ pub fn main() -> ExitCode {
     // removal caused is not reported).
     crate::interrupt::settle();
     match result {
-        Ok(Status::Ok) => ExitCode::SUCCESS,
-        Ok(Status::Different) => ExitCode::from(1),
-        Ok(Status::Interrupted) => ExitCode::from(130),
+        Ok(Exit::Ok) => ExitCode::SUCCESS,
+        Ok(Exit::Different) => ExitCode::from(1),
+        Ok(Exit::Interrupted) => ExitCode::from(130),
         Err(e) => {
             if let Some(i) = e.downcast_ref::<Interrupted>() {
                 eprintln!("{i}");

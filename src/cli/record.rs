@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 
 use super::options::ModelArgs;
-use super::{out, Status};
+use super::{out, Exit};
 use crate::control::Approach;
 use crate::params::ModelParams;
 use crate::sim::RunSetup;
@@ -109,7 +109,7 @@ pub fn summary_line(
     )
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     let model = a.model.model();
     let robot = crate::params::RobotParams::default();
     let scenario = match &a.scenario {
@@ -161,5 +161,5 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             &path,
         ))?;
     }
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }

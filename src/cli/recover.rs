@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{out, Status};
+use super::{out, Exit};
 use crate::record::recover::{recover, Loss, Recovery};
 
 #[derive(Debug, clap::Args)]
@@ -17,10 +17,10 @@ pub struct Args {
     pub output: PathBuf,
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     let r = recover(&a.file, &a.output)?;
     out(&(kept_text(&r, &a.output) + &loss_text(&r.loss) + &unfinished_text(&r)))?;
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }
 
 /// "recovered N messages into OUT: /topic n, ...".

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use super::Status;
+use super::Exit;
 use crate::replay::{self, Target};
 
 #[derive(Debug, clap::Args)]
@@ -25,7 +25,7 @@ pub struct Args {
     pub save: Option<PathBuf>,
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     let started = std::time::Instant::now();
     let recs = replay::read_all(&a.files)?;
     recs.iter().for_each(super::print_warnings);
@@ -48,5 +48,5 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
         stats.summary(&to),
         started.elapsed().as_secs_f64()
     );
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }

@@ -2,7 +2,7 @@
 
 use anyhow::Context;
 
-use super::{out, Status};
+use super::{out, Exit};
 use crate::params::ModelParams;
 use crate::world::Scenario;
 
@@ -18,7 +18,7 @@ pub struct Args {
     pub world: super::options::WorldArgs,
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     let model = ModelParams {
         world: a.world.world(),
         ..ModelParams::default()
@@ -26,5 +26,5 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
     let s =
         Scenario::generate(a.obstacles, a.seed, &model).context("cannot generate the scenario")?;
     out(&(serde_json::to_string_pretty(&s)? + "\n"))?;
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use super::{out, Status};
+use super::{out, Exit};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -33,7 +33,7 @@ pub fn all() -> Vec<(String, serde_json::Value)> {
     all
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     let schemas = all();
     match a.out {
         Some(dir) => {
@@ -53,5 +53,5 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             }
         }
     }
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }

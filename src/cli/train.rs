@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use super::{out, Status};
+use super::{out, Exit};
 use crate::control::Approach;
 use crate::interrupt::Stop;
 use crate::train::{kb, Budgets, TrainError, TrainOptions, TrainRequest};
@@ -142,7 +142,7 @@ fn progress_bar(total: usize, quiet: bool) -> ProgressBar {
     bar
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     let opts = options(&a)?;
     let kb_path = match &a.output {
         Some(p) => p.clone(),
@@ -208,7 +208,7 @@ pub fn run(a: Args) -> anyhow::Result<Status> {
             s.iterations_run,
             opts.iterations()
         );
-        return Ok(Status::Interrupted);
+        return Ok(Exit::Interrupted);
     }
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }

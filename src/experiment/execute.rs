@@ -22,7 +22,7 @@ fn trajectory_key(s: &RunSetup) -> (Scenario, [u64; 3]) {
 
 /// Result of running a plan.
 #[derive(Debug, Clone)]
-pub struct Executed {
+pub struct Recorded {
     pub written: Vec<PathBuf>,
     pub interrupted: bool,
 }
@@ -36,7 +36,7 @@ pub fn execute(
     controllers: &Controllers,
     stop: &Stop,
     progress: &(dyn Fn(&PlannedRun) + Sync),
-) -> anyhow::Result<Executed> {
+) -> anyhow::Result<Recorded> {
     crate::atomic::write(
         &dir.join(MANIFEST),
         (serde_json::to_string_pretty(plan)? + "\n").as_bytes(),
@@ -66,7 +66,7 @@ pub fn execute(
             written.push(p);
         }
     }
-    Ok(Executed {
+    Ok(Recorded {
         interrupted: written.len() < plan.runs.len(),
         written,
     })

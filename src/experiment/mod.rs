@@ -7,7 +7,7 @@
 //! 1. [`prepare`]: the [`Spec`] checked and the output folder made ready -> [`Prepared`];
 //! 2. [`knowledge`]: the learned approaches' knowledge bases trained or loaded, and every
 //!    approach's controller built -> [`Controllers`];
-//! 3. [`execute`]: every planned run recorded, in parallel -> [`Executed`];
+//! 3. [`execute`]: every planned run recorded, in parallel -> [`Recorded`];
 //! 4. [`report`]: the report computed from the recordings in the folder -> [`Report`];
 //! 5. [`render`]: the report written as Markdown, JSON, CSV and plots.
 //!
@@ -20,7 +20,7 @@ pub mod prepare;
 pub mod render;
 pub mod report;
 
-pub use execute::{execute, Executed};
+pub use execute::{execute, Recorded};
 pub use knowledge::Controllers;
 pub use plan::{run_file_name, Plan, PlannedRun};
 pub use prepare::{prepare, Existing, Prepared, SpecError};
@@ -110,9 +110,9 @@ pub struct Silent;
 impl Observer for Silent {}
 
 /// What an experiment did.
-pub struct Outcome {
+pub struct Finished {
     pub plan: Plan,
-    pub executed: Executed,
+    pub recorded: Recorded,
     pub report: Report,
     /// Seconds spent recording the runs.
     pub recording_s: f64,
@@ -121,22 +121,22 @@ pub struct Outcome {
 /// Runs an experiment through its stages. `stop` ends it cleanly: during a training
 /// (`Knowledge::Retrain`) with an [`crate::interrupt::Interrupted`] error before any run is
 /// recorded with the cut-short knowledge base, during the runs after the runs in progress
-/// (`executed.interrupted`); the report covers what was recorded.
-pub fn run(spec: &Spec, observer: &dyn Observer, stop: &Stop) -> anyhow::Result<Outcome> {
+/// (`recorded.interrupted`); the report covers what was recorded.
+pub fn run(spec: &Spec, observer: &dyn Observer, stop: &Stop) -> anyhow::Result<Finished> {
     let prepared = prepare(spec)?;
     // One scope for the whole experiment: a Ctrl-C during a training also stops the runs.
     let _scope = stop.scope();
     let controllers = knowledge::build(&prepared, observer, stop)?;
     observer.recording(prepared.plan.runs.len());
     let started = std::time::Instant::now();
-    let executed = execute(&prepared.plan, &spec.out, &controllers, stop, &|r| {
+    let recorded = execute(&prepared.plan, &spec.out, &controllers, stop, &|r| {
         observer.recorded(r)
     })?;
     let recording_s = started.elapsed().as_secs_f64();
     let report = write_report(&spec.out)?;
-    Ok(Outcome {
+    Ok(Finished {
         plan: prepared.plan,
-        executed,
+        recorded,
         report,
         recording_s,
     })

@@ -55,7 +55,7 @@ pub struct EventMsg {
     pub detail: String,
 }
 
-/// What an event says, as data; [`crate::words::event_detail`] renders the recorded
+/// What an event says, as data; [`crate::event_text::event_detail`] renders the recorded
 /// `detail` sentence from it, so the simulator emits data and the words live in one place.
 #[derive(Debug, Clone, PartialEq)]
 pub enum EventData {

@@ -1,5 +1,5 @@
 //! Cheap proofs that a planned step clears an obstacle's predicted motion, which the
-//! avoidance ([`super::avoid`]) tries before the step's samples: the closest sample interval
+//! avoidance ([`super::avoidance`]) tries before the step's samples: the closest sample interval
 //! (a conflict found at once), the robot's sweep against the obstacle's predicted path, and
 //! the proof of clearance against the predicted motion.
 

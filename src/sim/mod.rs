@@ -1,5 +1,5 @@
 //! One run of one approach on one scenario: the decision loop of the paper's Fig. 8, the
-//! ground-truth collision check, events (as data, put into words by `crate::words`) and the
+//! ground-truth collision check, events (as data, put into words by `crate::event_text`) and the
 //! outcome. Emits every frame into a [`FrameSink`].
 //!
 //! One time step, in this order (the one place it is written; `step` runs it, `stages`
@@ -13,7 +13,7 @@
 //!    motion, then the run ends in a contact that counts or at G, or the step's progress
 //!    counts toward a deadlock and the next step starts.
 
-pub mod avoid;
+pub mod avoidance;
 mod clearance;
 pub mod contact;
 pub mod critical;
@@ -245,7 +245,7 @@ impl Event {
             x: self.pos.x,
             y: self.pos.y,
             obstacle: self.obstacle,
-            detail: crate::words::event_detail(&self.data),
+            detail: crate::event_text::event_detail(&self.data),
         }
     }
 

@@ -71,10 +71,10 @@ impl Work for PointJob {
                     ..(**spec).clone()
                 };
                 let done = experiment::run(&spec, observer, stop)?;
-                if done.executed.interrupted {
+                if done.recorded.interrupted {
                     return Err(Interrupted(format!(
                         "interrupted after {} of {} runs",
-                        done.executed.written.len(),
+                        done.recorded.written.len(),
                         done.plan.runs.len()
                     ))
                     .into());

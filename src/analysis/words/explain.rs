@@ -302,9 +302,9 @@ pub(crate) fn collision_text(
         c.t,
         step.map(|s| format!(" in step {s}")).unwrap_or_default(),
         c.contact_angle_deg.abs(),
-        crate::words::side(c.contact_angle_deg),
-        crate::words::contact_direction(c),
-        crate::words::robot_motion(c),
+        crate::event_text::side(c.contact_angle_deg),
+        crate::event_text::contact_direction(c),
+        crate::event_text::robot_motion(c),
         if was_critical {
             "it was the critical obstacle".to_string()
         } else {

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 
-use super::{out, Status};
+use super::{out, Exit};
 use crate::interrupt::Stop;
 use crate::sweep::slurm::{self, Packing, SubmitOptions};
 use crate::sweep::{self, PointRun};
@@ -170,7 +170,7 @@ fn ran_summary(ran: &sweep::Ran) -> String {
     s
 }
 
-fn run_local(a: RunArgs) -> anyhow::Result<Status> {
+fn run_local(a: RunArgs) -> anyhow::Result<Exit> {
     let planned = sweep::plan_file(&a.file, &CliSyntax)?;
     let m = &planned.manifest;
     sweep::write_manifest(&a.out, m, a.force)?;
@@ -226,10 +226,10 @@ impl crate::experiment::Observer for Warnings {
     }
 }
 
-fn finish(ran: &sweep::Ran) -> anyhow::Result<Status> {
+fn finish(ran: &sweep::Ran) -> anyhow::Result<Exit> {
     // A point stops only at a request to stop (Ctrl-C).
     if ran.stopped > 0 {
-        return Ok(Status::Interrupted);
+        return Ok(Exit::Interrupted);
     }
     if !ran.failed.is_empty() {
         bail!(
@@ -242,7 +242,7 @@ fn finish(ran: &sweep::Ran) -> anyhow::Result<Status> {
                 .join("; ")
         );
     }
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }
 
 /// The packing of `--points-per-task` or `--task-minutes` (default: 30 minutes).
@@ -259,7 +259,7 @@ fn packing(a: &SlurmArgs) -> anyhow::Result<Packing> {
     })
 }
 
-fn slurm(a: SlurmArgs) -> anyhow::Result<Status> {
+fn slurm(a: SlurmArgs) -> anyhow::Result<Exit> {
     let packing = packing(&a)?;
     let o = SubmitOptions {
         partition: a.partition.clone(),
@@ -280,7 +280,7 @@ fn slurm(a: SlurmArgs) -> anyhow::Result<Status> {
                 "every point of {} is done: nothing to submit\n",
                 a.file.display()
             ))?;
-            return Ok(Status::Ok);
+            return Ok(Exit::Ok);
         };
         (&a.file, submitted)
     } else {
@@ -291,7 +291,7 @@ fn slurm(a: SlurmArgs) -> anyhow::Result<Status> {
         (dir, submitted)
     };
     out(&submitted_text(dir, &submitted))?;
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }
 
 /// What `sweep slurm` submitted (or would submit), and where to look next.
@@ -337,7 +337,7 @@ fn task_number(a: &TaskArgs) -> anyhow::Result<usize> {
         .context("--index + --offset overflows")
 }
 
-fn task(a: TaskArgs) -> anyhow::Result<Status> {
+fn task(a: TaskArgs) -> anyhow::Result<Exit> {
     let m = sweep::read_manifest(&a.dir)?;
     let indices = match &a.point {
         Some(id) => vec![sweep::point_index(&m, &a.dir, id)?],
@@ -373,12 +373,12 @@ fn task(a: TaskArgs) -> anyhow::Result<Status> {
     finish(&ran)
 }
 
-fn status(a: StatusArgs) -> anyhow::Result<Status> {
+fn status(a: StatusArgs) -> anyhow::Result<Exit> {
     let m = sweep::read_manifest(&a.dir)?;
     let st = sweep::status(&a.dir, &m);
     if a.json {
         out(&(serde_json::to_string_pretty(&st)? + "\n"))?;
-        return Ok(Status::Ok);
+        return Ok(Exit::Ok);
     }
     let mut s = format!(
         "{}: {} points, {} done, {} failed, {} missing\n",
@@ -409,10 +409,10 @@ fn status(a: StatusArgs) -> anyhow::Result<Status> {
         );
     }
     out(&s)?;
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }
 
-fn report(a: ReportArgs) -> anyhow::Result<Status> {
+fn report(a: ReportArgs) -> anyhow::Result<Exit> {
     let m = sweep::read_manifest(&a.dir)?;
     let r = sweep::report::write(&a.dir, &m, &CliSyntax, a.metric.as_deref())?;
     out(&format!(
@@ -422,10 +422,10 @@ fn report(a: ReportArgs) -> anyhow::Result<Status> {
         r.points,
         r.rows.len()
     ))?;
-    Ok(Status::Ok)
+    Ok(Exit::Ok)
 }
 
-pub fn run(a: Args) -> anyhow::Result<Status> {
+pub fn run(a: Args) -> anyhow::Result<Exit> {
     match a.command {
         SweepCommand::Run(a) => run_local(a),
         SweepCommand::Slurm(a) => slurm(a),

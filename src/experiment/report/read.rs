@@ -82,7 +82,6 @@ pub(super) fn read_all(files: &[PathBuf]) -> anyhow::Result<(Vec<Recording>, Vec
         // string keys: writing it as JSON cannot fail.
         let key = (
             r.approach,
-            // A scenario is plain data: writing it as JSON cannot fail.
             serde_json::to_string(&r.config.scenario).unwrap_or_default(),
         );
         if let Some(other) = seen.get(&key) {

@@ -1,5 +1,5 @@
 //! Avoid: the planned motion predicted against the obstacles and its direction corrected
-//! under the model's avoidance scheme (the search of [`crate::sim::avoid`], or the computed
+//! under the model's avoidance scheme (the search of [`crate::sim::avoidance`], or the computed
 //! tangent of [`crate::sim::tangent`]), then, for the paper's schemes, checked against every
 //! sensed obstacle.
 
@@ -11,7 +11,7 @@ use crate::frame::{AvoidanceMsg, BlockedDirection, PlannedStepMsg};
 use crate::math::apply_deviation;
 use crate::params::AvoidanceMode;
 use crate::robot::StepPlan;
-use crate::sim::avoid::{self, Choice, Conflicts};
+use crate::sim::avoidance::{self, Choice, Conflicts};
 use crate::sim::{tangent, Sim};
 use crate::world::ObstacleSnapshot;
 
@@ -105,7 +105,7 @@ impl Sim<'_> {
     }
 
     /// The predicted conflicts of `plan` with the sensed obstacles `of` and the smallest
-    /// clearance among them (exact only with `need_min`: [`avoid::conflicts_of`]).
+    /// clearance among them (exact only with `need_min`: [`avoidance::conflicts_of`]).
     #[inline]
     fn conflicts(
         &self,
@@ -114,7 +114,7 @@ impl Sim<'_> {
         of: &[usize],
         need_min: bool,
     ) -> (Conflicts, f64) {
-        avoid::conflicts_of(
+        avoidance::conflicts_of(
             plan,
             sensed.state.pos,
             &sensed.snapshot,
@@ -170,7 +170,7 @@ impl Sim<'_> {
         } else if self.setup.model.avoidance == AvoidanceMode::NoCorrection {
             self.uncorrected(sensed, base, checked, msg)
         } else {
-            avoid::Search {
+            avoidance::Search {
                 plan_for,
                 start: sensed.state.pos,
                 snapshot: &sensed.snapshot,

@@ -5,7 +5,7 @@ use crate::frame::CollisionMsg;
 use crate::math::{bearing, controller_angle_deg};
 use crate::params::ContactPolicy;
 use crate::robot::StepPlan;
-use crate::sim::{avoid, contact, Sim};
+use crate::sim::{avoidance, contact, Sim};
 
 /// Distance between an obstacle's predicted and true centre above which its motion since the
 /// decision is taken to have left the prediction (by a bounce), m.
@@ -57,7 +57,7 @@ impl Sim<'_> {
         let op = self.traj.position(i, tc);
         let angle = controller_angle_deg(heading, bearing(op - p));
         let at_decision = self.traj.snapshot_of(i, plan.t0);
-        let predicted = avoid::Predictor::new(&self.setup.model, plan.t0).at(&at_decision, tc);
+        let predicted = avoidance::Predictor::new(&self.setup.model, plan.t0).at(&at_decision, tc);
         CollisionMsg {
             obstacle: self.traj.id(i),
             t: tc,
