@@ -425,10 +425,26 @@ mod tests {
 
     #[test]
     fn a_full_device_is_an_error_and_is_not_replaced() {
-        let e = write(Path::new("/dev/full"), &[0u8; 100_000]).unwrap_err();
+        // A node like /dev/full of the test's own where mknod is allowed (as root), so that
+        // code that wrongly replaces its output replaces this one, not the system's, which
+        // other tests write to meanwhile (a mutation run replaced it once).
+        let d = tempfile::tempdir().unwrap();
+        let node = d.path().join("full");
+        let own = std::process::Command::new("mknod")
+            .arg("-m666")
+            .arg(&node)
+            .args(["c", "1", "7"])
+            .status()
+            .is_ok_and(|s| s.success());
+        let full = if own {
+            node
+        } else {
+            PathBuf::from("/dev/full")
+        };
+        let e = write(&full, &[0u8; 100_000]).unwrap_err();
         assert!(e.to_string().contains("No space left"), "{e}");
         use std::os::unix::fs::FileTypeExt;
-        assert!(std::fs::metadata("/dev/full")
+        assert!(std::fs::metadata(&full)
             .unwrap()
             .file_type()
             .is_char_device());
@@ -542,5 +558,32 @@ mod tests {
     fn a_missing_folder_is_a_clear_error() {
         let e = write(Path::new("/nonexistent-navrec-dir/x.txt"), b"x").unwrap_err();
         assert!(e.to_string().contains("does not exist"), "{e}");
+    }
+
+    #[test]
+    fn a_folder_as_the_output_is_refused_before_anything_is_written() {
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path().join("out.mcap");
+        std::fs::create_dir(&out).unwrap();
+        std::fs::write(out.join("kept.txt"), b"kept").unwrap();
+        let Err(e) = TempFile::new(&out) else {
+            panic!("a folder is not an output file");
+        };
+        assert!(
+            e.to_string().contains("the output path is a directory"),
+            "{e}"
+        );
+        assert_eq!(e.source.kind(), std::io::ErrorKind::IsADirectory);
+        let e = write(&out, b"x").unwrap_err();
+        assert!(
+            e.to_string().contains("the output path is a directory"),
+            "{e}"
+        );
+        assert_eq!(std::fs::read(out.join("kept.txt")).unwrap(), b"kept");
+        assert_eq!(
+            std::fs::read_dir(d.path()).unwrap().count(),
+            1,
+            "no temporary file"
+        );
     }
 }

@@ -4,6 +4,7 @@
 
 use crate::common;
 
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use common::{code, navrec, stderr};
@@ -114,13 +115,33 @@ fn record_through_a_symlink_replaces_its_target_and_keeps_the_link() {
     assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 2);
 }
 
+/// A full device of the test's own: a node like /dev/full in `dir` where mknod is allowed (as
+/// root), so that a wrong replacement of the output replaces that node, not the system's
+/// /dev/full that other tests write to; else /dev/full itself.
+fn full_device(dir: &Path) -> PathBuf {
+    let node = dir.join("full");
+    let made = std::process::Command::new("mknod")
+        .args(["-m", "666"])
+        .arg(&node)
+        .args(["c", "1", "7"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if made {
+        node
+    } else {
+        PathBuf::from("/dev/full")
+    }
+}
+
 #[test]
 fn record_onto_a_full_device_fails_and_leaves_the_device() {
-    let o = record_to("/dev/full");
+    let d = tempfile::tempdir().unwrap();
+    let full = full_device(d.path());
+    let o = record_to(full.to_str().unwrap());
     assert_eq!(code(&o), 2, "{}", stderr(&o));
     assert!(stderr(&o).contains("No space left"), "{}", stderr(&o));
     use std::os::unix::fs::FileTypeExt;
-    assert!(std::fs::metadata("/dev/full")
+    assert!(std::fs::metadata(&full)
         .unwrap()
         .file_type()
         .is_char_device());
