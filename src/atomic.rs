@@ -561,6 +561,23 @@ mod tests {
     }
 
     #[test]
+    fn a_temporary_name_keeps_the_extension_only_when_asked() {
+        let d = tempfile::tempdir().unwrap();
+        let name = |t: &TempFile| t.path().file_name().unwrap().to_string_lossy().to_string();
+        let plain = TempFile::new(&d.path().join("a.mcap")).unwrap();
+        assert!(name(&plain).starts_with(".a.mcap."), "{}", name(&plain));
+        assert!(name(&plain).ends_with(".partial"), "{}", name(&plain));
+        let kept = TempFile::new_keeping_extension(&d.path().join("plot.svg")).unwrap();
+        assert!(name(&kept).ends_with(".partial.svg"), "{}", name(&kept));
+        // A writer that picks its format by the extension sees the destination's.
+        let svg = write_with(&d.path().join("p.svg"), |p| {
+            std::fs::write(p, b"<svg/>").map(|_| p.extension().map(|e| e.to_owned()))
+        })
+        .unwrap();
+        assert_eq!(svg.as_deref(), Some(std::ffi::OsStr::new("svg")));
+    }
+
+    #[test]
     fn a_folder_as_the_output_is_refused_before_anything_is_written() {
         let d = tempfile::tempdir().unwrap();
         let out = d.path().join("out.mcap");
