@@ -35,7 +35,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 /// The state behind a [`Stop`]: whether to stop, whether to drain, and how many scopes and
 /// drains are open.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 struct Flags {
     stop: AtomicBool,
     drain: AtomicBool,
@@ -97,7 +97,7 @@ impl Stop {
     /// A stop of the caller's own, set only by [`Stop::request`] and [`Stop::request_drain`]
     /// (a scope neither clears it nor installs a handler).
     pub fn new() -> Self {
-        Stop(Source::Own(Arc::new(Flags::default())))
+        Stop(Source::Own(Arc::new(Flags::new())))
     }
 
     fn flags(&self) -> &Flags {

@@ -20,7 +20,7 @@ impl LearnedModel<'_> {
     }
 
     /// For `#[serde(serialize_with)]` on a knowledge base's model.
-    pub fn serialize<S: serde::Serializer>(m: &ModelParams, s: S) -> Result<S::Ok, S::Error> {
+    pub fn serialize_model<S: serde::Serializer>(m: &ModelParams, s: S) -> Result<S::Ok, S::Error> {
         serde::Serialize::serialize(&LearnedModel(m), s)
     }
 }
@@ -49,10 +49,15 @@ mod filter {
         out: T,
     }
 
+    /// What every method but `serialize_struct` answers.
+    fn not_a_struct<T, E: serde::ser::Error>() -> Result<T, E> {
+        Err(E::custom("a learned model is a struct"))
+    }
+
     macro_rules! only_a_struct {
         ($($name:ident($($arg:ty),*);)*) => {$(
             fn $name(self, $(_: $arg),*) -> Result<S::Ok, S::Error> {
-                Err(serde::ser::Error::custom("a learned model is a struct"))
+                not_a_struct()
             }
         )*};
     }
@@ -89,14 +94,14 @@ mod filter {
         }
 
         fn serialize_some<T: ?Sized + serde::Serialize>(self, _: &T) -> Result<S::Ok, S::Error> {
-            Err(serde::ser::Error::custom("a learned model is a struct"))
+            not_a_struct()
         }
         fn serialize_newtype_struct<T: ?Sized + serde::Serialize>(
             self,
             _: &'static str,
             _: &T,
         ) -> Result<S::Ok, S::Error> {
-            Err(serde::ser::Error::custom("a learned model is a struct"))
+            not_a_struct()
         }
         fn serialize_newtype_variant<T: ?Sized + serde::Serialize>(
             self,
@@ -105,20 +110,20 @@ mod filter {
             _: &'static str,
             _: &T,
         ) -> Result<S::Ok, S::Error> {
-            Err(serde::ser::Error::custom("a learned model is a struct"))
+            not_a_struct()
         }
         fn serialize_seq(self, _: Option<usize>) -> Result<Self::SerializeSeq, S::Error> {
-            Err(serde::ser::Error::custom("a learned model is a struct"))
+            not_a_struct()
         }
         fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, S::Error> {
-            Err(serde::ser::Error::custom("a learned model is a struct"))
+            not_a_struct()
         }
         fn serialize_tuple_struct(
             self,
             _: &'static str,
             _: usize,
         ) -> Result<Self::SerializeTupleStruct, S::Error> {
-            Err(serde::ser::Error::custom("a learned model is a struct"))
+            not_a_struct()
         }
         fn serialize_tuple_variant(
             self,
@@ -127,10 +132,10 @@ mod filter {
             _: &'static str,
             _: usize,
         ) -> Result<Self::SerializeTupleVariant, S::Error> {
-            Err(serde::ser::Error::custom("a learned model is a struct"))
+            not_a_struct()
         }
         fn serialize_map(self, _: Option<usize>) -> Result<Self::SerializeMap, S::Error> {
-            Err(serde::ser::Error::custom("a learned model is a struct"))
+            not_a_struct()
         }
         fn serialize_struct_variant(
             self,
@@ -139,7 +144,7 @@ mod filter {
             _: &'static str,
             _: usize,
         ) -> Result<Self::SerializeStructVariant, S::Error> {
-            Err(serde::ser::Error::custom("a learned model is a struct"))
+            not_a_struct()
         }
     }
 

@@ -87,7 +87,7 @@ pub struct TrainingParams {
     /// reproduces a knowledge base written before those options existed byte for byte.
     #[serde(
         default = "ModelParams::revision1",
-        serialize_with = "crate::params::LearnedModel::serialize"
+        serialize_with = "crate::params::LearnedModel::serialize_model"
     )]
     pub model: ModelParams,
 }
