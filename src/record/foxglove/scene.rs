@@ -235,3 +235,190 @@ pub fn rejected(at: Vec2, heading_rad: f64, correction_deg: f64, t: Time) -> Sce
         .push(arrow(pose, DIRECTION_ARROW_M, 0.05, REJECTED_COLOR));
     e.with("correction_deg", format!("{correction_deg:+.1}"))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::Approach;
+    use crate::params::{ModelParams, RobotParams};
+    use crate::sim::RunSetup;
+    use crate::world::Scenario;
+
+    fn config() -> RunConfig {
+        let m = ModelParams::default();
+        let scenario = Scenario::generate(4, 1, &m).unwrap();
+        RunSetup::builtin(Approach::Default, scenario, RobotParams::default(), m)
+            .unwrap()
+            .config()
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-9
+    }
+
+    /// An arrow's shaft and head add up to its length, its head is 30 % of it up to 0.3 m,
+    /// and the head is 2.5 times the shaft's width.
+    fn assert_arrow(a: &ArrowPrimitive, length: f64, shaft: f64) {
+        let head = (0.3 * length).min(0.3);
+        assert!(close(
+            a.shaft_length + a.head_length,
+            metres(length - head) + metres(head)
+        ));
+        assert!(close(a.head_length, metres(head)), "{a:?}");
+        assert!(close(a.shaft_diameter, shaft) && close(a.head_diameter, 2.5 * shaft));
+    }
+
+    /// A cylinder of radius `r` and height `h` standing on z = 0 at `(x, y)`.
+    fn assert_cylinder(c: &CylinderPrimitive, x: f64, y: f64, r: f64, h: f64) {
+        let p = c.pose.position;
+        assert!(close(p.x, metres(x)) && close(p.y, metres(y)), "{c:?}");
+        assert!(close(p.z, metres(0.5 * h)), "stands on the ground: {c:?}");
+        assert!(close(c.size.x, metres(2.0 * r)) && close(c.size.y, metres(2.0 * r)));
+        assert!(close(c.size.z, h), "{c:?}");
+    }
+
+    #[test]
+    fn arrows_are_their_length_long_with_a_head_of_30_percent_up_to_0_3_m() {
+        let pose = Pose::at(0.0, 0.0, 0.0);
+        for length in [0.2, 0.8, 1.6, 3.0] {
+            let a = arrow(pose, length, 0.05, OTHER);
+            assert_arrow(&a, length, 0.05);
+        }
+        // Long arrows keep a 0.3 m head: the shaft takes the rest.
+        let a = arrow(pose, 3.0, 0.05, OTHER);
+        assert!(close(a.shaft_length, 2.7) && close(a.head_length, 0.3));
+        let a = arrow(pose, 0.5, 0.1, OTHER);
+        assert!(close(a.shaft_length, 0.35) && close(a.head_length, 0.15));
+        assert!(close(a.head_diameter, 0.25));
+    }
+
+    #[test]
+    fn the_field_start_and_goal_are_drawn_where_the_model_puts_them() {
+        let c = config();
+        let e = static_entities(&c);
+        let ids: Vec<&str> = e.iter().map(|e| e.id.as_str()).collect();
+        assert_eq!(ids, [ids::FIELD, ids::START, ids::GOAL]);
+        let f = c.model.field_m;
+        let corners: Vec<(f64, f64)> = e[0].lines[0].points.iter().map(|p| (p.x, p.y)).collect();
+        assert_eq!(corners, [(0.0, 0.0), (f, 0.0), (f, f), (0.0, f)]);
+        assert_eq!(e[0].lines[0].line_type, LineType::Loop);
+        for (e, at, text, color) in [
+            (&e[1], c.model.start, "S", START),
+            (&e[2], c.model.goal, "G", GOAL),
+        ] {
+            assert_eq!(e.timestamp, Time::from_ns(0));
+            assert_cylinder(&e.cylinders[0], at[0], at[1], 0.2, 0.02);
+            assert_eq!(e.cylinders[0].color, color);
+            let t = &e.texts[0];
+            assert_eq!((t.text.as_str(), t.color), (text, color));
+            let p = t.pose.position;
+            assert!(close(p.x, metres(at[0])) && close(p.y, metres(at[1])));
+            assert!(
+                close(p.z, 2.0 * ARROW_Z_M),
+                "the label floats above the arrows"
+            );
+        }
+    }
+
+    #[test]
+    fn the_robot_is_a_cylinder_of_its_radius_with_its_heading_arrow() {
+        let c = config();
+        let e = robot(&c, Time::from_ns(7));
+        assert_eq!(
+            (e.id.as_str(), e.frame_id, e.frame_locked),
+            (ids::ROBOT, ROBOT, true)
+        );
+        assert_eq!(e.timestamp, Time::from_ns(7));
+        assert_cylinder(
+            &e.cylinders[0],
+            0.0,
+            0.0,
+            c.robot.radius_m,
+            CYLINDER_HEIGHT_M,
+        );
+        assert_arrow(&e.arrows[0], HEADING_ARROW_M, 0.05);
+        assert_eq!(e.arrows[0].pose, Pose::at(0.0, 0.0, ARROW_Z_M));
+        assert_eq!(e.arrows[0].color, ROBOT_COLOR);
+    }
+
+    #[test]
+    fn each_obstacle_is_coloured_by_its_role_with_an_arrow_of_one_steps_travel() {
+        let o = |id, vx, vy| ObstacleState {
+            id,
+            x: 3.0 + id as f64,
+            y: 4.0,
+            vx,
+            vy,
+            radius: 0.25 + 0.1 * id as f64,
+        };
+        let obs = [o(1, 0.3, 0.4), o(2, 0.0, -0.2), o(3, 0.0, 0.0)];
+        let role = |id| match id {
+            1 => ObstacleRole::Critical,
+            2 => ObstacleRole::Conflicting,
+            _ => ObstacleRole::Other,
+        };
+        let dt = 2.0;
+        let e = obstacles(&obs, role, dt, Time::from_ns(5));
+        assert_eq!(e.len(), 3);
+        for ((e, o), (role, color)) in e.iter().zip(&obs).zip([
+            ("critical", CRITICAL),
+            ("conflicting", CONFLICTING),
+            ("other", OTHER),
+        ]) {
+            assert_eq!(e.id, obstacle_id(o.id));
+            assert_eq!(e.id, format!("obstacle/{}", o.id));
+            assert_eq!(e.metadata[0].key, "role");
+            assert_eq!(e.metadata[0].value, role);
+            assert_eq!(e.cylinders[0].color, color, "{role}");
+            assert_cylinder(&e.cylinders[0], o.x, o.y, o.radius, CYLINDER_HEIGHT_M);
+            let length = o.vx.hypot(o.vy) * dt;
+            if length == 0.0 {
+                assert!(e.arrows.is_empty(), "a standing obstacle has no arrow");
+                continue;
+            }
+            let a = &e.arrows[0];
+            assert_eq!(a.color, color, "{role}");
+            assert_arrow(a, length, 0.06);
+            let want = Pose::planar(o.x, o.y, ARROW_Z_M, o.vy.atan2(o.vx));
+            assert_eq!(a.pose, want);
+        }
+        // Obstacle 1 travels 0.5 m/s for 2 s: a 1 m arrow.
+        let a = &e[0].arrows[0];
+        assert!(close(a.shaft_length + a.head_length, 1.0));
+    }
+
+    #[test]
+    fn the_sensing_circle_has_its_radius_about_the_decision_point() {
+        let at = Vec2::new(5.0, 6.0);
+        let e = sensing(at, 2.5, Time::from_ns(3));
+        assert_eq!(e.metadata[0].value, "2.5");
+        let l = &e.lines[0];
+        assert_eq!(l.line_type, LineType::Loop);
+        assert_eq!(l.pose.position, Vector3::at(5.0, 6.0, LINE_Z_M));
+        assert_eq!(l.points.len(), CIRCLE_POINTS);
+        for (k, p) in l.points.iter().enumerate() {
+            let a = std::f64::consts::TAU * k as f64 / CIRCLE_POINTS as f64;
+            assert!(close(p.x, metres(2.5 * a.cos())), "{k}: {p:?}");
+            assert!(close(p.y, metres(2.5 * a.sin())), "{k}: {p:?}");
+        }
+        // A quarter of the way round is straight up.
+        assert!(close(l.points[CIRCLE_POINTS / 4].y, 2.5));
+    }
+
+    #[test]
+    fn the_plan_and_the_rejected_direction_are_drawn_from_their_points() {
+        let pts = [Vec2::new(1.0, 2.0), Vec2::new(3.0, 2.5)];
+        let p = plan(&pts, Time::from_ns(1));
+        let l = &p.lines[0];
+        assert_eq!(l.line_type, LineType::Strip);
+        let xy: Vec<(f64, f64)> = l.points.iter().map(|p| (p.x, p.y)).collect();
+        assert_eq!(xy, [(1.0, 2.0), (3.0, 2.5)]);
+        assert_eq!(l.color, PLAN_COLOR);
+        let r = rejected(Vec2::new(1.0, 2.0), 0.5, -12.34, Time::from_ns(1));
+        assert_eq!(r.id, ids::REJECTED);
+        assert_eq!(r.metadata[0].value, "-12.3");
+        assert_eq!(r.arrows[0].pose, Pose::planar(1.0, 2.0, ARROW_Z_M, 0.5));
+        assert_arrow(&r.arrows[0], DIRECTION_ARROW_M, 0.05);
+        assert_eq!(r.arrows[0].color, REJECTED_COLOR);
+    }
+}
