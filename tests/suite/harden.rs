@@ -129,6 +129,108 @@ fn a_killed_training_leaves_its_progress_recoverable() {
         .filter(|m| m.topic == navrec::train::topics::PROGRESS)
         .count();
     assert!(progress >= 1, "no progress recovered");
+    // The note counts the iterations the file holds.
+    assert!(
+        stdout(&o).contains(&format!("{progress} iterations were recovered")),
+        "{progress}: {}",
+        stdout(&o)
+    );
+}
+
+/// Messages per topic of a file as the official-format reader reads them.
+fn per_topic(path: &Path, kind: &'static str) -> std::collections::BTreeMap<String, usize> {
+    let raw = navrec::record::read_mcap_messages(path, kind).expect("a valid file");
+    let mut n = std::collections::BTreeMap::new();
+    for m in &raw.messages {
+        *n.entry(m.topic.clone()).or_insert(0) += 1;
+    }
+    n
+}
+
+/// Where the data-end record of a navrec recording starts: just before its summary section,
+/// whose offset the footer gives (the footer record is the 29 bytes before the closing magic).
+fn data_end_offset(bytes: &[u8]) -> usize {
+    let footer = bytes.len() - 8 - 29;
+    assert_eq!(bytes[footer], 0x02, "a footer record");
+    let summary_start = u64::from_le_bytes(bytes[footer + 9..footer + 17].try_into().unwrap());
+    assert!(summary_start > 0, "a summary");
+    let at = summary_start as usize - 13;
+    assert_eq!(bytes[at], 0x0f, "a data-end record before the summary");
+    at
+}
+
+#[test]
+fn recover_in_the_library_counts_what_it_kept_per_topic_and_what_it_lost() {
+    use navrec::record::recover::{recover, Loss, RecoverError};
+    let d = tmpdir();
+    let good = d.path().join("good.mcap");
+    record(&setup(navrec::control::Approach::Flc, 8, 1000001), &good);
+    let bytes = std::fs::read(&good).unwrap();
+    let whole = per_topic(&good, "run");
+    let decisions = whole[navrec::frame::topics::DECISION];
+    assert!(decisions > 3 && whole.len() > 5, "{whole:?}");
+
+    // A whole file: every message of every topic, nothing lost.
+    let out = d.path().join("whole.mcap");
+    let r = recover(&good, &out).expect("recovered");
+    assert_eq!(r.loss, Loss::Nothing);
+    assert_eq!(r.kept, whole);
+    assert_eq!(r.messages, whole.values().sum::<usize>());
+    assert_eq!(r.kept_of(navrec::frame::topics::DECISION), decisions);
+    assert_eq!(r.kept_of("/no/such/topic"), 0);
+    assert_eq!(per_topic(&out, "run"), whole);
+
+    // Cut just before the data-end record: every message, but the end is missing.
+    let at = data_end_offset(&bytes);
+    let cut = d.path().join("cut-at-end.mcap");
+    std::fs::write(&cut, &bytes[..at]).unwrap();
+    let r = recover(&cut, &d.path().join("at-end.mcap")).expect("recovered");
+    assert_eq!(r.loss, Loss::NothingBeforeEnd);
+    assert_eq!(r.kept, whole);
+
+    // Cut in the summary section (rebuilt): nothing lost.
+    let cut = d.path().join("cut-summary.mcap");
+    std::fs::write(&cut, &bytes[..at + 13 + (bytes.len() - at) / 2]).unwrap();
+    let r = recover(&cut, &d.path().join("summary.mcap")).expect("recovered");
+    assert_eq!((r.loss, r.kept), (Loss::Nothing, whole.clone()));
+
+    // Cut in the middle of the data section: the complete chunks before the cut, counted as
+    // the output holds them.
+    let half = at / 2;
+    let cut = d.path().join("cut-half.mcap");
+    std::fs::write(&cut, &bytes[..half]).unwrap();
+    let out = d.path().join("half.mcap");
+    let r = recover(&cut, &out).expect("recovered");
+    let Loss::Tail {
+        intact_bytes,
+        file_bytes,
+        error,
+    } = &r.loss
+    else {
+        panic!("a cut file loses its tail: {:?}", r.loss);
+    };
+    assert_eq!(*file_bytes, half);
+    assert!(*intact_bytes > 0 && *intact_bytes <= half, "{intact_bytes}");
+    assert!(!error.is_empty());
+    let kept = per_topic(&out, "run");
+    assert_eq!(r.kept, kept);
+    assert_eq!(r.messages, kept.values().sum::<usize>());
+    assert!(
+        r.kept_of(navrec::frame::topics::DECISION) < decisions,
+        "{kept:?}"
+    );
+
+    // The input as its own output, under any name, is refused and left as it was.
+    let same = d.path().join(".").join("good.mcap");
+    assert!(matches!(recover(&good, &same), Err(RecoverError::SameFile)));
+    assert!(matches!(recover(&good, &good), Err(RecoverError::SameFile)));
+    assert_eq!(std::fs::read(&good).unwrap(), bytes);
+    // Another file of the same name elsewhere is not the same file.
+    let sub = d.path().join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    std::fs::write(sub.join("good.mcap"), b"old").unwrap();
+    assert!(recover(&good, &sub.join("good.mcap")).is_ok());
+    assert_eq!(per_topic(&sub.join("good.mcap"), "run"), whole);
 }
 
 #[test]
