@@ -67,3 +67,37 @@ pub fn constraints(step: u32, checks: Vec<ConstraintCheck>) -> ConstraintsMsg {
         checks,
     }
 }
+
+/// A run's summary: `outcome` after `travel_time_s`, `distance_to_goal_m` from G.
+pub fn summary(outcome: Outcome, travel_time_s: f64, distance_to_goal_m: f64) -> SummaryMsg {
+    SummaryMsg {
+        outcome,
+        travel_time_s,
+        steps: 7,
+        stalls: 2,
+        deadlocks: 1,
+        collisions: u32::from(outcome == Outcome::Collision),
+        ignored_contacts: 0,
+        collision: None,
+        path_length_m: 13.5,
+        final_x: 19.0,
+        final_y: 18.0,
+        distance_to_goal_m,
+        cpu_time_ns_mean: 0.0,
+        cpu_time_ns_max: 0,
+    }
+}
+
+/// The `/run/config` of a default-behaviour run among `n` obstacles of scenario `seed`.
+pub fn config(n: usize, seed: u64) -> RunConfig {
+    let m = crate::params::ModelParams::default();
+    let scenario = crate::world::Scenario::generate(n, seed, &m).expect("a scenario");
+    crate::sim::RunSetup::builtin(
+        crate::control::Approach::Default,
+        scenario,
+        crate::params::RobotParams::default(),
+        m,
+    )
+    .expect("a setup")
+    .config()
+}

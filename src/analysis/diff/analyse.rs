@@ -187,7 +187,7 @@ pub(super) fn step_fields(
 
 /// Compares two recordings.
 pub fn diff(a: &Recording, b: &Recording, opts: &DiffOptions) -> Result<DiffReport, AnalysisError> {
-    let scenario = comparable(a, b, opts)?;
+    let scenario = comparable(&a.config, &b.config, opts)?;
     let tol = opts.tolerance;
     let mut ignore: Vec<&str> = BUILD_KEYS.to_vec();
     if !opts.include_cpu {
@@ -200,7 +200,7 @@ pub fn diff(a: &Recording, b: &Recording, opts: &DiffOptions) -> Result<DiffRepo
         && steps.only_in_a.is_empty()
         && steps.only_in_b.is_empty()
         && topics_diff.iter().all(|t| t.differing == 0);
-    let consequences = consequences(a, b);
+    let consequences = consequences(&a.summary, &b.summary);
     let mut report = DiffReport {
         a: run_info(a),
         b: run_info(b),
@@ -223,21 +223,18 @@ pub fn diff(a: &Recording, b: &Recording, opts: &DiffOptions) -> Result<DiffRepo
 
 /// Whether the two recordings can be compared: formats that compare message by message and
 /// the same scenario (unless forced); the scenario differences (empty when the same).
-fn comparable(
-    a: &Recording,
-    b: &Recording,
+pub(super) fn comparable(
+    a: &RunConfig,
+    b: &RunConfig,
     opts: &DiffOptions,
 ) -> Result<Vec<String>, AnalysisError> {
     // Format 3 only added the world (`model.world`), which format-2 recordings read back as
     // the default world they were made in: those two compare message by message.
-    let (va, vb) = (a.config.format_version, b.config.format_version);
+    let (va, vb) = (a.format_version, b.format_version);
     if va != vb && (va < 2 || vb < 2) {
-        return Err(AnalysisError::DifferentFormat {
-            a: a.config.format_version,
-            b: b.config.format_version,
-        });
+        return Err(AnalysisError::DifferentFormat { a: va, b: vb });
     }
-    let scenario = scenario_differences(&a.config, &b.config);
+    let scenario = scenario_differences(a, b);
     if !scenario.is_empty() && !opts.force {
         return Err(AnalysisError::DifferentScenario {
             differences: scenario,
@@ -391,8 +388,10 @@ fn outcome_rank(f: &RunFigures) -> (u8, f64) {
     }
 }
 
-fn consequences(a: &Recording, b: &Recording) -> Consequences {
-    let (fa, fb) = (figures(&a.summary), figures(&b.summary));
+/// The two runs' figures, and which did better: reaching G beats a timeout, which beats a
+/// collision; then the shorter travel time, or (neither reached G) the smaller distance left.
+pub(super) fn consequences(a: &SummaryMsg, b: &SummaryMsg) -> Consequences {
+    let (fa, fb) = (figures(a), figures(b));
     let (ra, rb) = (outcome_rank(&fa), outcome_rank(&fb));
     let better = if ra.0 != rb.0 {
         Some(if ra.0 < rb.0 { "a" } else { "b" })

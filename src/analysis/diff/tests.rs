@@ -1,9 +1,11 @@
 //! The analysis of `diff` on small hand-built steps.
 
-use super::analyse::step_fields;
+use super::analyse::{comparable, consequences, scenario_differences, step_fields};
 use super::*;
-use crate::analysis::fixtures::{check, constraints, decision};
+use crate::analysis::fixtures::{check, config, constraints, decision, summary};
 use crate::analysis::words::diff::constraint_changes;
+use crate::analysis::AnalysisError;
+use crate::frame::Outcome;
 use crate::frame::{CandidateMsg, RejectReason};
 
 fn aspects(f: &[FieldDiff]) -> Vec<Aspect> {
@@ -162,4 +164,121 @@ fn aspects_cover_every_decision_key_once() {
     for a in Aspect::DECISION {
         assert_eq!(serde_json::to_value(a).expect("json"), a.name());
     }
+}
+
+/// Which run `consequences` says did better.
+fn better(a: (Outcome, f64, f64), b: (Outcome, f64, f64)) -> Option<String> {
+    consequences(&summary(a.0, a.1, a.2), &summary(b.0, b.1, b.2)).better
+}
+
+#[test]
+fn reaching_g_beats_a_timeout_which_beats_a_collision_then_time_or_distance_decides() {
+    use Outcome::*;
+    let (a, b) = (Some("a".to_string()), Some("b".to_string()));
+    // Reaching G wins however long it took; a timeout beats a collision however near it got.
+    assert_eq!(better((Reached, 900.0, 0.0), (Timeout, 324.0, 0.1)), a);
+    assert_eq!(better((Timeout, 324.0, 9.0), (Reached, 900.0, 0.0)), b);
+    assert_eq!(better((Timeout, 324.0, 9.0), (Collision, 50.0, 0.5)), a);
+    assert_eq!(better((Collision, 50.0, 0.5), (Timeout, 324.0, 9.0)), b);
+    assert_eq!(better((Reached, 900.0, 0.0), (Collision, 50.0, 0.5)), a);
+    // Both reached: the shorter travel time (the distance left does not count).
+    assert_eq!(better((Reached, 100.0, 0.3), (Reached, 120.0, 0.0)), a);
+    assert_eq!(better((Reached, 120.0, 0.0), (Reached, 100.0, 0.3)), b);
+    // Neither reached: the smaller distance to G (the time does not count).
+    assert_eq!(better((Timeout, 324.0, 2.0), (Timeout, 300.0, 3.0)), a);
+    assert_eq!(better((Timeout, 300.0, 3.0), (Timeout, 324.0, 2.0)), b);
+    assert_eq!(better((Collision, 90.0, 1.0), (Collision, 30.0, 4.0)), a);
+    assert_eq!(better((Collision, 30.0, 4.0), (Collision, 90.0, 1.0)), b);
+    // Within 1e-6: neither; just beyond it: the smaller.
+    assert_eq!(
+        better((Reached, 100.0, 0.0), (Reached, 100.0 + 5e-7, 0.0)),
+        None
+    );
+    assert_eq!(better((Reached, 100.0, 0.0), (Reached, 100.0, 0.0)), None);
+    assert_eq!(better((Timeout, 324.0, 2.0), (Timeout, 324.0, 2.0)), None);
+    assert_eq!(
+        better((Reached, 100.0 + 2e-6, 0.0), (Reached, 100.0, 0.0)),
+        b
+    );
+    // The figures are the summaries'.
+    let c = consequences(
+        &summary(Reached, 100.0, 0.0),
+        &summary(Collision, 40.0, 3.5),
+    );
+    let f = &c.b;
+    assert_eq!(
+        (f.outcome, f.travel_time_s, f.distance_to_goal_m),
+        (Collision, 40.0, 3.5)
+    );
+    assert_eq!((f.steps, f.stalls, f.deadlocks, f.collisions), (7, 2, 1, 1));
+    assert_eq!(f.path_length_m, 13.5);
+    assert_eq!((c.a.outcome, c.a.collisions), (Reached, 0));
+}
+
+#[test]
+fn scenario_differences_name_the_seed_the_obstacles_the_model_and_the_robot() {
+    let a = config(4, 1);
+    assert!(scenario_differences(&a, &a).is_empty());
+    // Another seed, as many obstacles: the seed, and that the obstacles differ.
+    let b = config(4, 2);
+    assert_eq!(
+        scenario_differences(&a, &b),
+        ["scenario.seed: 1 vs 2", "scenario.obstacles: different"]
+    );
+    // Another seed and another count: both, and not "different" on top.
+    let c = config(8, 2);
+    assert_eq!(
+        scenario_differences(&a, &c),
+        [
+            "scenario.seed: 1 vs 2",
+            "scenario.obstacles: 4 vs 8 obstacles"
+        ]
+    );
+    // The same obstacles under another seed (a hand-made copy): only the seed.
+    let mut d = a.clone();
+    d.scenario.seed = None;
+    assert_eq!(scenario_differences(&a, &d), ["scenario.seed: 1 vs custom"]);
+    // Same seed and count, one obstacle moved: the obstacle's field, by path.
+    let mut e = a.clone();
+    e.scenario.obstacles[2].x += 0.5;
+    let diff = scenario_differences(&a, &e);
+    assert_eq!(diff.len(), 1, "{diff:?}");
+    assert!(diff[0].starts_with("scenario.obstacles[2].x: "), "{diff:?}");
+    // The model and the robot, by path.
+    let mut f = a.clone();
+    f.model.field_m = 30.0;
+    f.robot.radius_m += 0.1;
+    let diff = scenario_differences(&a, &f);
+    assert_eq!(diff.len(), 2, "{diff:?}");
+    assert!(diff[0].starts_with("model.field_m: 20"), "{diff:?}");
+    assert!(diff[1].starts_with("robot.radius_m: "), "{diff:?}");
+}
+
+#[test]
+fn recordings_compare_across_formats_2_and_later_and_in_one_scenario_unless_forced() {
+    let opts = DiffOptions::default();
+    let at = |v: u32| {
+        let mut c = config(4, 1);
+        c.format_version = v;
+        c
+    };
+    for (va, vb) in [(1, 1), (2, 2), (2, 3), (3, 2), (3, 3)] {
+        let r = comparable(&at(va), &at(vb), &opts);
+        assert!(matches!(&r, Ok(d) if d.is_empty()), "{va} {vb}: {r:?}");
+    }
+    for (va, vb) in [(1, 2), (2, 1), (1, 3), (3, 1)] {
+        match comparable(&at(va), &at(vb), &opts) {
+            Err(AnalysisError::DifferentFormat { a, b }) => assert_eq!((a, b), (va, vb)),
+            other => panic!("{va} {vb}: {other:?}"),
+        }
+    }
+    let (a, b) = (config(4, 1), config(4, 2));
+    match comparable(&a, &b, &opts) {
+        Err(AnalysisError::DifferentScenario { differences }) => {
+            assert_eq!(differences, scenario_differences(&a, &b))
+        }
+        other => panic!("{other:?}"),
+    }
+    let forced = comparable(&a, &b, &DiffOptions::default().force(true)).expect("forced");
+    assert_eq!(forced, scenario_differences(&a, &b));
 }
