@@ -196,3 +196,153 @@ fn creeping(window: &[&DecisionMsg], accel_min_mps2: f64) -> Option<DeadlockCaus
         accel: slow.iter().map(|d| d.final_accel).collect(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::fixtures::decision;
+    use crate::control::trace::{PotentialMsg, VoTraceMsg};
+
+    fn window(d: &[DecisionMsg]) -> Vec<&DecisionMsg> {
+        d.iter().collect()
+    }
+
+    #[test]
+    fn the_same_critical_obstacle_counts_only_in_successive_steps() {
+        let mut d: Vec<DecisionMsg> = (3..9).map(decision).collect();
+        // Obstacle 4 critical at 3, 4, 5 and again at 8 (not successive); 6 at 6; none at 7.
+        for (k, c) in [
+            (0, Some(4)),
+            (1, Some(4)),
+            (2, Some(4)),
+            (3, Some(6)),
+            (4, None),
+        ] {
+            d[k].critical = c;
+        }
+        d[5].critical = Some(4);
+        let mut count = Counts::new();
+        let causes = same_critical(&window(&d), &mut count);
+        assert_eq!(
+            causes,
+            [DeadlockCause::SameCritical {
+                obstacle: 4,
+                steps: vec![3, 4, 5],
+            }]
+        );
+        // Every critical step counts toward the window's obstacle, successive or not.
+        assert_eq!(count, Counts::from([(4, 4), (6, 1)]));
+        // The same obstacle two steps apart (a step missing from the window) is not successive.
+        let mut gap = vec![decision(1), decision(3)];
+        gap[0].critical = Some(2);
+        gap[1].critical = Some(2);
+        assert!(same_critical(&window(&gap), &mut Counts::new()).is_empty());
+    }
+
+    fn potential(attractive: [f64; 2], repulsive: [f64; 2], total: [f64; 2]) -> DecisionMsg {
+        let mut d = decision(5);
+        d.potential = Some(PotentialMsg {
+            attractive,
+            repulsive,
+            total,
+        });
+        d.critical = Some(9);
+        d.outputs.deviation_deg = 33.0;
+        d
+    }
+
+    #[test]
+    fn forces_cancel_below_half_the_attraction_and_repulsion_dominates_above_it() {
+        // |total| = 0.4 < 0.5 * |attractive| = 0.5: cancelling.
+        let d = [potential([1.0, 0.0], [-0.6, 0.0], [0.4, 0.0])];
+        assert_eq!(
+            force_causes(&window(&d)),
+            [DeadlockCause::ForcesCancel {
+                step: 5,
+                attractive: 1.0,
+                repulsive: 0.6,
+                total: 0.4,
+            }]
+        );
+        // Exactly half: not cancelling; repulsion 0.5 below attraction 1: no cause.
+        let d = [potential([1.0, 0.0], [-0.5, 0.0], [0.5, 0.0])];
+        assert!(force_causes(&window(&d)).is_empty());
+        // Repulsion (3-4-5: 5) above attraction 2, total 3 not below 1: dominating.
+        let d = [potential([2.0, 0.0], [0.0, 5.0], [0.0, 3.0])];
+        assert_eq!(
+            force_causes(&window(&d)),
+            [DeadlockCause::RepulsionDominates {
+                step: 5,
+                obstacle: Some(9),
+                attractive: 2.0,
+                repulsive: 5.0,
+                deviation_deg: 33.0,
+            }]
+        );
+        // As strong as the attraction: not dominating.
+        let d = [potential([2.0, 0.0], [0.0, 2.0], [2.0, 2.0])];
+        assert!(force_causes(&window(&d)).is_empty());
+        // No attraction (at G): never cancelling; no trace: nothing.
+        let d = [potential([0.0, 0.0], [0.0, 0.0], [0.0, 0.0]), decision(6)];
+        assert!(force_causes(&window(&d)).is_empty());
+    }
+
+    #[test]
+    fn no_free_velocity_lists_the_blocked_steps_and_the_obstacles_they_considered() {
+        let vo = |free: bool, considered: Vec<u32>| VoTraceMsg {
+            range_m: 3.2,
+            considered,
+            candidate_count: 5,
+            candidates: vec![],
+            chosen: 0,
+            chosen_cost: 0.0,
+            no_free_candidate: !free,
+        };
+        let mut d: Vec<DecisionMsg> = (1..5).map(decision).collect();
+        d[0].velocity_obstacle = Some(vo(false, vec![7, 2]));
+        d[1].velocity_obstacle = Some(vo(true, vec![1]));
+        d[2].velocity_obstacle = Some(vo(false, vec![2, 5]));
+        assert_eq!(
+            no_free_velocity(&window(&d)),
+            Some(DeadlockCause::NoFreeVelocity {
+                steps: vec![1, 3],
+                obstacles: vec![2, 5, 7],
+            })
+        );
+        assert_eq!(no_free_velocity(&window(&d[1..2])), None);
+        assert_eq!(no_free_velocity(&window(&d[3..])), None);
+    }
+
+    #[test]
+    fn turning_away_is_60_deg_or_more_and_creeping_twice_the_minimum_or_less_outside_stalls() {
+        let mut d: Vec<DecisionMsg> = (1..6).map(decision).collect();
+        for (k, dev, accel) in [
+            (0, 60.0, 0.05),
+            (1, -75.0, 0.021),
+            (2, 59.9, 0.02),
+            (3, -10.0, 0.0),
+            (4, 90.0, 0.0),
+        ] {
+            d[k].final_deviation_deg = dev;
+            d[k].final_accel = accel;
+        }
+        d[4].kind = StepKind::StallNoFreeDirection;
+        assert_eq!(
+            turned_away(&window(&d)),
+            Some(DeadlockCause::TurnedAway {
+                steps: vec![1, 2],
+                deviations_deg: vec![60.0, -75.0],
+            })
+        );
+        // Minimum 0.01: creeping at 0.02 or less (the stall does not count).
+        assert_eq!(
+            creeping(&window(&d), 0.01),
+            Some(DeadlockCause::Creeping {
+                steps: vec![3, 4],
+                accel: vec![0.02, 0.0],
+            })
+        );
+        assert_eq!(turned_away(&window(&d[2..4])), None);
+        assert_eq!(creeping(&window(&d[..2]), 0.01), None);
+    }
+}
