@@ -156,19 +156,7 @@ impl<'a> Ctx<'a> {
                 .find(|k| k.id == c.obstacle)
                 .and_then(|k| k.reason)
         });
-        let side = if c.from_behind {
-            if c.contact_angle_deg < 0.0 {
-                "behind-left"
-            } else {
-                "behind-right"
-            }
-        } else if c.contact_angle_deg.abs() <= 30.0 {
-            "front"
-        } else if c.contact_angle_deg < 0.0 {
-            "left"
-        } else {
-            "right"
-        };
+        let side = contact_side(c);
         let text = collision_text(
             c,
             step,
@@ -239,6 +227,20 @@ impl<'a> Ctx<'a> {
             collision,
             text,
         }
+    }
+}
+
+/// Where the obstacle touched the robot: `front` within 30 deg of its heading either way,
+/// else `left` (a negative contact angle) or `right`; `behind-left` or `behind-right` when
+/// it came from behind.
+pub(super) fn contact_side(c: &CollisionMsg) -> &'static str {
+    let left = c.contact_angle_deg < 0.0;
+    match (c.from_behind, left) {
+        (true, true) => "behind-left",
+        (true, false) => "behind-right",
+        _ if c.contact_angle_deg.abs() <= 30.0 => "front",
+        (false, true) => "left",
+        (false, false) => "right",
     }
 }
 

@@ -78,3 +78,31 @@ fn heading_words_tell_a_kept_heading_from_a_turn() {
     d.final_heading = -31.4f64.to_radians();
     assert_eq!(heading_words(&d), "turned 31 deg right");
 }
+
+#[test]
+fn a_contact_is_in_front_within_30_deg_else_on_its_side_or_from_behind() {
+    use super::analyse::contact_side;
+    let at = |angle: f64, from_behind: bool| {
+        contact_side(&crate::frame::CollisionMsg {
+            obstacle: 1,
+            t: 10.0,
+            x: 1.0,
+            y: 1.0,
+            robot_moving: true,
+            contact_angle_deg: angle,
+            from_behind,
+            unforeseen_bounce: false,
+        })
+    };
+    assert_eq!(at(0.0, false), "front");
+    assert_eq!(at(30.0, false), "front");
+    assert_eq!(at(-30.0, false), "front");
+    assert_eq!(at(30.1, false), "right");
+    assert_eq!(at(-30.1, false), "left");
+    assert_eq!(at(-120.0, false), "left");
+    assert_eq!(at(150.0, true), "behind-right");
+    assert_eq!(at(-150.0, true), "behind-left");
+    // From behind wins over the angle.
+    assert_eq!(at(10.0, true), "behind-right");
+    assert_eq!(at(-10.0, true), "behind-left");
+}
