@@ -324,4 +324,37 @@ mod tests {
         )
         .is_err());
     }
+
+    #[test]
+    fn the_jamming_check_counts_the_smallest_radius_with_half_the_gap_and_says_how_much() {
+        // 16 obstacles of radius 3 m with half of a 0.1 m gap: 16 pi 3.05^2 / 400 = 116.9 %.
+        let big = with(|w| w.obstacle_radius_m = [3.0, 3.5]);
+        let (_, r) = refusal(big.check(16, 20.0).unwrap_err());
+        assert!(
+            r.starts_with("16 obstacles of radius at least 3 m (with half the 0.1 m gap around each) would cover 117 % of the 20 m field"),
+            "{r}"
+        );
+        // The same in a 40 m field: 29.2 %, accepted; 30 of them: 54.8 %, refused.
+        big.check(16, 40.0).unwrap();
+        let (_, r) = refusal(big.check(30, 40.0).unwrap_err());
+        assert!(r.contains("would cover 55 % of the 40 m field"), "{r}");
+        big.check(29, 40.0).unwrap();
+    }
+
+    #[test]
+    fn coverage_is_the_mean_disc_area_of_a_uniform_radius_times_n_over_the_field() {
+        // E[r^2] for r uniform on [0.5, 3] is (0.25 + 1.5 + 9) / 3.
+        let w = with(|w| w.obstacle_radius_m = [0.5, 3.0]);
+        let want = 3.0 * std::f64::consts::PI * (10.75 / 3.0) / 100.0;
+        assert!(
+            (w.coverage(3, 10.0) - want).abs() < 1e-12,
+            "{}",
+            w.coverage(3, 10.0)
+        );
+        // Fixed radius 1: n pi / field^2.
+        let w = with(|w| w.obstacle_radius_m = [1.0, 1.0]);
+        let want = 4.0 * std::f64::consts::PI / 400.0;
+        assert!((w.coverage(4, 20.0) - want).abs() < 1e-12);
+        assert_eq!(w.coverage(0, 20.0), 0.0);
+    }
 }
