@@ -357,4 +357,95 @@ mod tests {
             }
         }
     }
+
+    /// Two inputs of two shoulders each, a deviation of three triangles and a speed of two
+    /// anchored at the top, and four rules.
+    fn small_controller(rules: &[([usize; 2], [usize; 2])]) -> Mamdani {
+        Mamdani {
+            inputs: [
+                Variable::input("a", &["L", "H"], 0.0, 1.0),
+                Variable::input("b", &["L", "H"], 0.0, 1.0),
+            ],
+            outputs: [
+                Variable::output("o", &["N", "Z", "P"], -10.0, 10.0),
+                Variable::output_from_top("p", &["S", "F"], 1.0, 0.5),
+            ],
+            rules: rules
+                .iter()
+                .map(|&(antecedents, consequents)| Rule {
+                    antecedents,
+                    consequents,
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn inference_is_min_and_then_centre_of_sums_worked_by_hand() {
+        let c = small_controller(&[
+            ([0, 0], [0, 0]),
+            ([1, 0], [2, 1]),
+            ([0, 1], [1, 1]),
+            ([1, 1], [2, 0]),
+        ]);
+        // The terms: peaks at the start and every width, the speed's last peak at the top.
+        let peaks = |v: &Variable| {
+            v.terms
+                .iter()
+                .map(|t| (t.peak(), t.width()))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(
+            peaks(&c.outputs[0]),
+            [(-10.0, 10.0), (0.0, 10.0), (10.0, 10.0)]
+        );
+        assert_eq!(peaks(&c.outputs[1]), [(0.5, 0.5), (1.0, 0.5)]);
+        assert!(matches!(c.inputs[0].terms[0], Term::LeftShoulder { .. }));
+        assert!(matches!(c.inputs[0].terms[1], Term::RightShoulder { .. }));
+        // a = 0.25: L 0.75, H 0.25; b = 0: L 1, H 0. Rule 0 fires at 0.75, rule 1 at 0.25.
+        let inf = c.infer([0.25, 0.0]);
+        assert_eq!(inf.memberships[0].as_slice(), [0.75, 0.25]);
+        assert_eq!(inf.memberships[1].as_slice(), [1.0, 0.0]);
+        let fired: Vec<(usize, f64)> = inf.fired.iter().map(|f| (f.rule, f.strength)).collect();
+        assert_eq!(fired, [(0, 0.75), (1, 0.25)]);
+        // Areas W h (2 - h): 10 * 0.75 * 1.25 = 9.375 at -10 and 10 * 0.25 * 1.75 = 4.375 at 10
+        // for the deviation; 0.46875 at 0.5 and 0.21875 at 1 for the speed.
+        let f = &inf.fired;
+        assert_eq!(
+            f[0].contributions[0],
+            Contribution {
+                area: 9.375,
+                centre: -10.0
+            }
+        );
+        assert_eq!(
+            f[1].contributions[0],
+            Contribution {
+                area: 4.375,
+                centre: 10.0
+            }
+        );
+        assert_eq!(
+            f[0].contributions[1],
+            Contribution {
+                area: 0.46875,
+                centre: 0.5
+            }
+        );
+        assert_eq!(
+            f[1].contributions[1],
+            Contribution {
+                area: 0.21875,
+                centre: 1.0
+            }
+        );
+        assert_eq!((f[1].antecedents, f[1].consequents), ([1, 0], [2, 1]));
+        let [o, p] = inf.outputs.expect("rules fired");
+        assert!((o - (-50.0 / 13.75)).abs() < 1e-12, "{o}");
+        assert!((p - (0.453125 / 0.6875)).abs() < 1e-12, "{p}");
+        assert_eq!(c.rule_label(&c.rules[1]), "H&L->P,F");
+        // No rule fires: no outputs, and no trace.
+        let none = small_controller(&[([1, 1], [2, 0])]).infer([0.0, 0.0]);
+        assert!(none.fired.is_empty() && none.outputs.is_none());
+    }
 }
