@@ -352,3 +352,85 @@ fn a_point_locked_by_a_live_process_is_left_to_it_and_a_stale_lock_is_taken_over
     let ran = run().unwrap();
     assert_eq!((ran.done, ran.skipped, ran.busy), (1, 1, 0));
 }
+
+#[test]
+fn a_manifest_of_another_format_a_newer_version_or_a_task_without_its_point_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = plan("job = \"train\"\n[axes]\na = [1, 2, 3]\n", &fake())
+        .unwrap()
+        .manifest;
+    write_manifest(dir.path(), &m, false).unwrap();
+    assert_eq!(read_manifest(dir.path()).unwrap(), m);
+    let refused = |edit: &dyn Fn(&mut Manifest), says: &str| {
+        let mut bad = m.clone();
+        edit(&mut bad);
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(
+            d.path().join(MANIFEST),
+            serde_json::to_string(&bad).unwrap(),
+        )
+        .unwrap();
+        let e = read_manifest(d.path()).unwrap_err().to_string();
+        assert!(e.contains(says), "{e}");
+    };
+    refused(&|m| m.format = "navrec-other".into(), "format navrec-other");
+    refused(&|m| m.version = MANIFEST_VERSION + 1, "version 2 is not");
+    refused(
+        &|m| m.tasks[1] = vec![3],
+        "a task names a point that does not exist",
+    );
+    refused(
+        &|m| m.tasks.push(vec![0, 5]),
+        "a task names a point that does not exist",
+    );
+    // The current version and the last point are fine.
+    let mut ok = m.clone();
+    ok.tasks = vec![vec![0, 1, 2]];
+    write_manifest(dir.path(), &ok, false).unwrap();
+    assert_eq!(read_manifest(dir.path()).unwrap().tasks, [vec![0, 1, 2]]);
+    // Not a sweep folder, and not JSON.
+    let empty = tempfile::tempdir().unwrap();
+    let e = read_manifest(empty.path()).unwrap_err().to_string();
+    assert!(e.contains("is not a sweep folder"), "{e}");
+    std::fs::write(empty.path().join(MANIFEST), "{").unwrap();
+    let e = read_manifest(empty.path()).unwrap_err().to_string();
+    assert!(e.contains("is not a valid sweep manifest"), "{e}");
+}
+
+#[test]
+fn points_and_tasks_are_found_by_id_and_number_and_a_file_is_not_a_folder() {
+    let m = plan("job = \"train\"\n[axes]\na = [1, 2, 3]\n", &fake())
+        .unwrap()
+        .manifest;
+    let dir = Path::new("/sweeps/s");
+    for (i, p) in m.points.iter().enumerate() {
+        assert_eq!(point_index(&m, dir, &p.id).unwrap(), i);
+        assert_eq!(task_points(&m, i).unwrap(), [i]);
+    }
+    let e = point_index(&m, dir, "nope").unwrap_err().to_string();
+    assert_eq!(e, "no point nope in /sweeps/s");
+    let e = task_points(&m, 3).unwrap_err().to_string();
+    assert_eq!(e, "task 3 does not exist: this sweep has 3 tasks (0 to 2)");
+    assert_eq!(point_dir(dir, "p-1"), Path::new("/sweeps/s/points/p-1"));
+    // A file where the folder should be; a foreign non-empty folder with --force.
+    let d = tempfile::tempdir().unwrap();
+    let file = d.path().join("f");
+    std::fs::write(&file, "x").unwrap();
+    let e = write_manifest(&file, &m, true).unwrap_err().to_string();
+    assert!(e.contains("is not a folder"), "{e}");
+    let other = tempfile::tempdir().unwrap();
+    std::fs::write(other.path().join("x"), "").unwrap();
+    let e = write_manifest(other.path(), &m, false)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("is not empty and not a sweep folder"), "{e}");
+    write_manifest(other.path(), &m, true).unwrap();
+    assert!(other.path().join("points").is_dir());
+    assert_eq!(read_manifest(other.path()).unwrap(), m);
+    // The manifest is written as pretty JSON with a final newline.
+    let text = std::fs::read_to_string(other.path().join(MANIFEST)).unwrap();
+    assert!(
+        text.ends_with("}\n") && text.contains("\n  \"format\""),
+        "{text}"
+    );
+}
