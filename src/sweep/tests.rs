@@ -35,6 +35,11 @@ fn fake() -> Fake {
     Fake
 }
 
+/// The manifest of the sweep file `text` (a training job with the fake syntax).
+fn manifest(text: &str) -> Manifest {
+    plan(text, &fake()).expect("a valid sweep file").manifest
+}
+
 /// The work of one point: fails when its `b` is "fail", else writes `out.txt` with its
 /// options; each run is counted in `ran`.
 struct Writes<'a> {
@@ -190,12 +195,7 @@ fn an_invalid_value_stops_the_plan_before_anything_runs() {
 #[test]
 fn points_resume_and_a_failure_does_not_stop_the_rest() {
     let dir = tempfile::tempdir().unwrap();
-    let m = plan(
-        "job = \"train\"\n[axes]\nb = [\"1\", \"fail\", \"3\"]\n",
-        &fake(),
-    )
-    .unwrap()
-    .manifest;
+    let m = manifest("job = \"train\"\n[axes]\nb = [\"1\", \"fail\", \"3\"]\n");
     write_manifest(dir.path(), &m, false).unwrap();
     let ran_list = Mutex::new(Vec::new());
     let w = works(&m, &ran_list);
@@ -238,13 +238,8 @@ fn points_resume_and_a_failure_does_not_stop_the_rest() {
 #[test]
 fn a_folder_of_another_sweep_is_refused_unless_forced() {
     let dir = tempfile::tempdir().unwrap();
-    let f = fake();
-    let a = plan("job = \"train\"\n[axes]\na = [1, 2]\n", &f)
-        .unwrap()
-        .manifest;
-    let b = plan("job = \"train\"\n[axes]\na = [1, 2, 3]\n", &f)
-        .unwrap()
-        .manifest;
+    let a = manifest("job = \"train\"\n[axes]\na = [1, 2]\n");
+    let b = manifest("job = \"train\"\n[axes]\na = [1, 2, 3]\n");
     write_manifest(dir.path(), &a, false).unwrap();
     write_manifest(dir.path(), &a, false).unwrap();
     let e = write_manifest(dir.path(), &b, false).unwrap_err();
@@ -282,9 +277,7 @@ fn arrays_split_at_the_max_size_and_lists_compress() {
 
 #[test]
 fn packing_by_minutes_keeps_cheap_points_together() {
-    let m = plan("job = \"train\"\n[axes]\na = [1, 2, 3, 4, 5]\n", &fake())
-        .unwrap()
-        .manifest;
+    let m = manifest("job = \"train\"\n[axes]\na = [1, 2, 3, 4, 5]\n");
     assert_eq!(
         slurm::pack(&m, slurm::Packing::PointsPerTask(2)),
         vec![vec![0, 1], vec![2, 3], vec![4]]
@@ -316,9 +309,7 @@ fn packing_by_minutes_keeps_cheap_points_together() {
 #[test]
 fn a_point_locked_by_a_live_process_is_left_to_it_and_a_stale_lock_is_taken_over() {
     let dir = tempfile::tempdir().unwrap();
-    let m = plan("job = \"train\"\n[axes]\nb = [\"1\", \"2\"]\n", &fake())
-        .unwrap()
-        .manifest;
+    let m = manifest("job = \"train\"\n[axes]\nb = [\"1\", \"2\"]\n");
     let ran_list = Mutex::new(Vec::new());
     let w = works(&m, &ran_list);
     let silent = crate::experiment::Silent;
@@ -356,9 +347,7 @@ fn a_point_locked_by_a_live_process_is_left_to_it_and_a_stale_lock_is_taken_over
 #[test]
 fn a_manifest_of_another_format_a_newer_version_or_a_task_without_its_point_is_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let m = plan("job = \"train\"\n[axes]\na = [1, 2, 3]\n", &fake())
-        .unwrap()
-        .manifest;
+    let m = manifest("job = \"train\"\n[axes]\na = [1, 2, 3]\n");
     write_manifest(dir.path(), &m, false).unwrap();
     assert_eq!(read_manifest(dir.path()).unwrap(), m);
     let refused = |edit: &dyn Fn(&mut Manifest), says: &str| {
@@ -399,9 +388,7 @@ fn a_manifest_of_another_format_a_newer_version_or_a_task_without_its_point_is_r
 
 #[test]
 fn points_and_tasks_are_found_by_id_and_number_and_a_file_is_not_a_folder() {
-    let m = plan("job = \"train\"\n[axes]\na = [1, 2, 3]\n", &fake())
-        .unwrap()
-        .manifest;
+    let m = manifest("job = \"train\"\n[axes]\na = [1, 2, 3]\n");
     let dir = Path::new("/sweeps/s");
     for (i, p) in m.points.iter().enumerate() {
         assert_eq!(point_index(&m, dir, &p.id).unwrap(), i);
