@@ -396,6 +396,51 @@ fn diff_json_gives_each_topics_first_differing_message_at_its_index() {
     }
 }
 
+#[test]
+fn a_pair_that_differs_only_outside_the_decisions_is_not_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    let frames = frames_of(&setup(Approach::Default, 8, 1));
+    let a = p(dir.path(), "a.mcap");
+    write(&a, &frames);
+    // One robot state moved by 1 mm, and (in another pair) one obstacle: every decision,
+    // constraint and event as it was.
+    let edits: [(&str, fn(&mut Frame) -> bool); 2] = [
+        (navrec::frame::topics::ROBOT_STATE, |f| match f {
+            Frame::RobotState(m) if m.t > 0.0 => {
+                m.x += 0.001;
+                true
+            }
+            _ => false,
+        }),
+        (navrec::frame::topics::OBSTACLES, |f| match f {
+            Frame::Obstacles(m) => {
+                m.obstacles[0].y += 0.001;
+                true
+            }
+            _ => false,
+        }),
+    ];
+    for (topic, edit) in edits {
+        let mut edited = frames.clone();
+        assert!(edited.iter_mut().any(edit), "{topic}");
+        let b = p(dir.path(), "b.mcap");
+        write(&b, &edited);
+        let (c, v, err) = diff_json(&a, &b, &["--fail-on-change"]);
+        let v = v.unwrap_or_else(|| panic!("{err}"));
+        assert_eq!(v["same"], false, "{topic}: {v}");
+        assert_eq!(
+            c, 1,
+            "{topic}: --fail-on-change exits 1 on any difference: {err}"
+        );
+        assert!(v["first_divergence"].is_null(), "{topic}: no step differs");
+        assert!(v["divergences"].as_array().unwrap().is_empty(), "{topic}");
+        for t in v["topics"].as_array().unwrap() {
+            let want = u64::from(t["topic"] == topic);
+            assert_eq!(t["differing"].as_u64(), Some(want), "{topic}: {t}");
+        }
+    }
+}
+
 /// The checks of a turning step and of a straight one (a turn adds the curvature and turn
 /// speed checks), from one run of the default behaviour.
 fn turning_and_straight_checks() -> (Vec<Frame>, u32, Vec<navrec::robot::ConstraintCheck>) {
