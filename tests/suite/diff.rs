@@ -61,6 +61,11 @@ fn identical_recordings_are_the_same_and_exit_0_with_fail_on_change() {
     let v = v.unwrap();
     assert_eq!(v["same"], true);
     assert!(v["first_divergence"].is_null());
+    let decisions = frames
+        .iter()
+        .filter(|f| matches!(f, Frame::Decision(_)))
+        .count();
+    assert_eq!(v["aligned_steps"].as_u64(), Some(decisions as u64));
     // Text form as well.
     let o = navrec(&["diff", &a.to_string_lossy(), &b.to_string_lossy()]);
     assert_eq!(code(&o), 0);
@@ -218,6 +223,29 @@ fn two_approaches_first_diverge_at_the_first_critical_obstacle() {
     );
     assert!(text.contains("flc fired "), "{text}");
     assert!(text.contains("default kept maximum acceleration"), "{text}");
+    // Steps are aligned by number: those in both, and those in one run only.
+    let steps = |r: &std::path::Path| -> Vec<u64> {
+        navrec::record::Recording::read(r)
+            .unwrap()
+            .decisions
+            .iter()
+            .map(|d| u64::from(d.step))
+            .collect()
+    };
+    let (ka, kb) = (steps(&a), steps(&b));
+    let both = ka.iter().filter(|k| kb.contains(k)).count();
+    assert_eq!(v["aligned_steps"].as_u64(), Some(both as u64));
+    let only = |v: &Value| -> Vec<u64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|k| k.as_u64().unwrap())
+            .collect()
+    };
+    let only_a: Vec<u64> = ka.iter().copied().filter(|k| !kb.contains(k)).collect();
+    let only_b: Vec<u64> = kb.iter().copied().filter(|k| !ka.contains(k)).collect();
+    assert_eq!(only(&v["only_in_a"]), only_a);
+    assert_eq!(only(&v["only_in_b"]), only_b);
 }
 
 #[test]
