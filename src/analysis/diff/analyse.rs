@@ -393,12 +393,13 @@ fn outcome_rank(f: &RunFigures) -> (u8, f64) {
 pub(super) fn consequences(a: &SummaryMsg, b: &SummaryMsg) -> Consequences {
     let (fa, fb) = (figures(a), figures(b));
     let (ra, rb) = (outcome_rank(&fa), outcome_rank(&fb));
-    let better = if ra.0 != rb.0 {
-        Some(if ra.0 < rb.0 { "a" } else { "b" })
-    } else if (ra.1 - rb.1).abs() > 1e-6 {
-        Some(if ra.1 < rb.1 { "a" } else { "b" })
-    } else {
-        None
+    let better = match ra.0.cmp(&rb.0) {
+        std::cmp::Ordering::Less => Some("a"),
+        std::cmp::Ordering::Greater => Some("b"),
+        std::cmp::Ordering::Equal if (ra.1 - rb.1).abs() > 1e-6 => {
+            Some(if ra.1 < rb.1 { "a" } else { "b" })
+        }
+        std::cmp::Ordering::Equal => None,
     };
     Consequences {
         a: fa,

@@ -200,6 +200,8 @@ fn reaching_g_beats_a_timeout_which_beats_a_collision_then_time_or_distance_deci
         better((Reached, 100.0 + 2e-6, 0.0), (Reached, 100.0, 0.0)),
         b
     );
+    // Exactly 1e-6 apart is still a tie.
+    assert_eq!(better((Reached, 0.0, 0.0), (Reached, 1e-6, 0.0)), None);
     // The figures are the summaries'.
     let c = consequences(
         &summary(Reached, 100.0, 0.0),
