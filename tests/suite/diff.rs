@@ -432,7 +432,8 @@ fn a_pair_that_differs_only_outside_the_decisions_is_not_the_same() {
     write(&a, &frames);
     // One robot state moved by 1 mm, and (in another pair) one obstacle: every decision,
     // constraint and event as it was.
-    let edits: [(&str, fn(&mut Frame) -> bool); 2] = [
+    type Edit = fn(&mut Frame) -> bool;
+    let edits: [(&str, Edit); 2] = [
         (navrec::frame::topics::ROBOT_STATE, |f| match f {
             Frame::RobotState(m) if m.t > 0.0 => {
                 m.x += 0.001;
