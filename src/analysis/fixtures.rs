@@ -1,4 +1,5 @@
-//! Small hand-built messages for the unit tests of the analyses.
+//! Small hand-built messages for the unit tests of the analyses (and of other views of a
+//! recording).
 
 use crate::frame::*;
 use crate::robot::ConstraintCheck;

@@ -7,7 +7,7 @@ mod compare;
 pub mod diff;
 pub mod explain;
 #[cfg(test)]
-mod fixtures;
+pub(crate) mod fixtures;
 pub mod inspect;
 mod words;
 

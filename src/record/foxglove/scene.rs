@@ -239,17 +239,9 @@ pub fn rejected(at: Vec2, heading_rad: f64, correction_deg: f64, t: Time) -> Sce
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::Approach;
-    use crate::params::{ModelParams, RobotParams};
-    use crate::sim::RunSetup;
-    use crate::world::Scenario;
 
     fn config() -> RunConfig {
-        let m = ModelParams::default();
-        let scenario = Scenario::generate(4, 1, &m).unwrap();
-        RunSetup::builtin(Approach::Default, scenario, RobotParams::default(), m)
-            .unwrap()
-            .config()
+        crate::analysis::fixtures::config(4, 1)
     }
 
     fn close(a: f64, b: f64) -> bool {
