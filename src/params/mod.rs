@@ -194,19 +194,4 @@ impl ModelParams {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn motor_limit_matches_spec() {
-        let p = RobotParams::default();
-        assert!(
-            (p.motor_accel_limit() - 0.0748).abs() < 5e-5,
-            "{}",
-            p.motor_accel_limit()
-        );
-        assert!((p.radius_m - 0.0501).abs() < 1e-4);
-        let m = ModelParams::default();
-        assert!((m.extended_radius(&p) - 3.2).abs() < 1e-12);
-    }
-}
+mod tests;

@@ -248,6 +248,15 @@ mod tests {
             }
         }
         assert_eq!(cases.len(), 15);
+        // The refusal shows the value as the command line writes it.
+        let e = with(|w| w.obstacle_speed_mps = [0.5, 0.25])
+            .check_values()
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--obstacle-speed 0.5,0.25: MIN 0.5 m/s is above MAX 0.25 m/s"
+        );
+        assert_eq!(WorldParams::range_text([0.25, 0.75]), "0.25,0.75");
         for (w, option, reason) in cases {
             let what = format!("{w:?}");
             for e in [w.check(4, 20.0), w.check_values()] {
