@@ -331,4 +331,63 @@ mod tests {
         assert!((q.z - half).abs() < 1e-6 && (q.w - half).abs() < 1e-6);
         assert_eq!(metres(1.234_56), 1.2346);
     }
+
+    #[test]
+    fn poses_entities_and_levels_as_foxglove_reads_them() {
+        // A time past u32 seconds saturates; the rest of a second is kept.
+        assert_eq!(Time::from_ns(u64::MAX).sec, u32::MAX);
+        assert_eq!(
+            Time::from_ns(999_999_999),
+            Time {
+                sec: 0,
+                nsec: 999_999_999
+            }
+        );
+        // Positions to 0.1 mm, rotations to 1e-6, both rounded to the nearest.
+        assert_eq!(metres(-0.123_46), -0.1235);
+        assert_eq!(metres(2.0), 2.0);
+        let p = Pose::planar(1.000_04, -2.000_06, 0.5, 0.1);
+        assert_eq!(
+            p.position,
+            Vector3 {
+                x: 1.0,
+                y: -2.0001,
+                z: 0.5
+            }
+        );
+        // sin 0.05 = 0.04997917..., cos 0.05 = 0.99875026...
+        assert_eq!(
+            p.orientation,
+            Quaternion {
+                x: 0.0,
+                y: 0.0,
+                z: 0.049979,
+                w: 0.99875
+            }
+        );
+        let q = Pose::at(3.0, 4.0, 0.0);
+        assert_eq!(q.orientation, Quaternion::IDENTITY);
+        assert_eq!(q.position, Vector3::at(3.0, 4.0, 0.0));
+        // A new entity stays until replaced, unlocked, with the metadata added in order.
+        let e = SceneEntity::new("robot", "world", Time::from_ns(16_000_000_000))
+            .with("role", "critical")
+            .with("step", "3");
+        assert_eq!(
+            (e.id.as_str(), e.frame_id, e.timestamp.sec),
+            ("robot", "world", 16)
+        );
+        assert_eq!(e.lifetime, FOREVER);
+        assert_eq!((FOREVER.sec, FOREVER.nsec), (0, 0));
+        assert!(!e.frame_locked);
+        let kv: Vec<(&str, &str)> = e
+            .metadata
+            .iter()
+            .map(|k| (k.key.as_str(), k.value.as_str()))
+            .collect();
+        assert_eq!(kv, [("role", "critical"), ("step", "3")]);
+        let levels = [LogLevel::Info, LogLevel::Warning, LogLevel::Error]
+            .map(|l| serde_json::to_string(&l).unwrap());
+        assert_eq!(levels, ["2", "3", "4"]);
+        assert_eq!(serde_json::to_string(&LineType::Strip).unwrap(), "0");
+    }
 }
