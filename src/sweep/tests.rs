@@ -421,3 +421,149 @@ fn points_and_tasks_are_found_by_id_and_number_and_a_file_is_not_a_folder() {
         "{text}"
     );
 }
+
+/// Work that asks its stop to stop (a second Ctrl-C arriving while it runs), then succeeds.
+struct StopsIt;
+
+impl Work for StopsIt {
+    fn run(
+        &self,
+        dir: &Path,
+        _: bool,
+        _: &dyn crate::experiment::Observer,
+        stop: &Stop,
+    ) -> anyhow::Result<()> {
+        stop.request();
+        std::fs::write(dir.join("out.txt"), "partial")?;
+        Ok(())
+    }
+}
+
+#[test]
+fn a_point_runs_in_its_emptied_folder_and_a_stop_leaves_it_neither_done_nor_failed() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = manifest("job = \"train\"\n[axes]\nb = [\"1\", \"2\"]\n");
+    write_manifest(dir.path(), &m, false).unwrap();
+    let ran_list = Mutex::new(Vec::new());
+    let w = works(&m, &ran_list);
+    let silent = crate::experiment::Silent;
+    // A file left by an earlier, killed run of point 0 is removed before it runs again.
+    let d0 = point_dir(dir.path(), &m.points[0].id);
+    std::fs::create_dir_all(&d0).unwrap();
+    std::fs::write(d0.join("stale.mcap"), "old").unwrap();
+    let seen = Mutex::new(Vec::new());
+    let progress = |p: &Point, r: &PointRun| seen.lock().unwrap().push((p.id.clone(), r.clone()));
+    let ran = run_points(
+        dir.path(),
+        &m,
+        &jobs(&w, &[0]),
+        false,
+        &silent,
+        &progress,
+        &Stop::new(),
+    )
+    .unwrap();
+    assert_eq!(ran.done, 1);
+    assert!(!d0.join("stale.mcap").exists());
+    assert!(d0.join("out.txt").exists());
+    // The point's own description, and its marker with what it cost.
+    let written: Point =
+        serde_json::from_str(&std::fs::read_to_string(d0.join("point.json")).unwrap()).unwrap();
+    assert_eq!(written, m.points[0]);
+    let PointState::Done(marker) = state(dir.path(), &m.points[0].id) else {
+        panic!("point 0 is not done");
+    };
+    assert_eq!(marker.id, m.points[0].id);
+    assert!(
+        marker.wall_s >= 0.0 && marker.wall_s <= ran.wall_s,
+        "{marker:?} {ran:?}"
+    );
+    assert!(ran.cpu_s.is_some_and(|c| c >= 0.0), "{ran:?}");
+    {
+        let seen = seen.lock().unwrap();
+        assert_eq!(seen.len(), 1);
+        assert_eq!(seen[0].0, m.points[0].id);
+        assert!(matches!(seen[0].1, PointRun::Done { wall_s } if wall_s == marker.wall_s));
+    }
+    // Draining (a first Ctrl-C): no point starts, and none is marked.
+    let drained = Stop::new();
+    drained.request_drain();
+    let ran = run_points(
+        dir.path(),
+        &m,
+        &jobs(&w, &[0, 1]),
+        false,
+        &silent,
+        &|_, _| {},
+        &drained,
+    )
+    .unwrap();
+    assert_eq!((ran.skipped, ran.stopped, ran.done), (1, 1, 0), "{ran:?}");
+    assert!(!point_dir(dir.path(), &m.points[1].id).exists());
+    // Stopped while it ran: it ran, returned, and is still not done (it runs again).
+    let stop = Stop::new();
+    let r = run_point(dir.path(), &m, 1, &StopsIt, false, &silent, &stop).unwrap();
+    assert_eq!(r, PointRun::Stopped);
+    assert_eq!(state(dir.path(), &m.points[1].id), PointState::Missing);
+    assert_eq!(status(dir.path(), &m).missing, vec![m.points[1].id.clone()]);
+    assert_eq!(*ran_list.lock().unwrap(), vec![m.points[0].id.clone()]);
+}
+
+#[test]
+fn the_process_cpu_time_grows_with_work_done() {
+    let before = process_cpu_s().expect("Linux's /proc/self/stat");
+    // Work until the process has used 0.2 s more (ticks of 10 ms), or 20 s have passed.
+    let started = std::time::Instant::now();
+    let mut x = 0u64;
+    let mut after = before;
+    while after - before < 0.2 && started.elapsed().as_secs_f64() < 20.0 {
+        for i in 0..100_000u64 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(i);
+        }
+        after = process_cpu_s().unwrap();
+    }
+    std::hint::black_box(x);
+    let wall = started.elapsed().as_secs_f64();
+    let used = after - before;
+    // At least what was asked, and at most what every core (this test's thread and the
+    // other tests' threads of the process) could do in that time.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+    assert!(before >= 0.0, "{before}");
+    assert!(used >= 0.2, "{before} -> {after} in {wall} s");
+    assert!(
+        used <= cores * wall + 0.05,
+        "{before} -> {after} in {wall} s"
+    );
+    // The same count, read from the stat line's 14th and 15th fields (utime, stime).
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap();
+    let fields: Vec<&str> = stat.split(") ").nth(1).unwrap().split(' ').collect();
+    let ticks: f64 = fields[11].parse::<f64>().unwrap() + fields[12].parse::<f64>().unwrap();
+    let now = process_cpu_s().unwrap();
+    assert!(
+        ticks / 100.0 >= after && ticks / 100.0 <= now,
+        "{ticks} {after} {now}"
+    );
+    assert!(wall > 0.0);
+}
+
+#[test]
+fn only_an_experiments_run_recordings_are_removed_from_a_point() {
+    let dir = tempfile::tempdir().unwrap();
+    for f in [
+        "default_n4_s1.mcap",
+        "ga-flc.train.mcap",
+        "ga-flc.json",
+        "table.csv",
+    ] {
+        std::fs::write(dir.path().join(f), "x").unwrap();
+    }
+    remove_run_recordings(dir.path()).unwrap();
+    let mut left: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["ga-flc.json", "ga-flc.train.mcap", "table.csv"]);
+    let e = remove_run_recordings(&dir.path().join("nowhere")).unwrap_err();
+    assert!(format!("{e:#}").starts_with("cannot read "), "{e:#}");
+}
