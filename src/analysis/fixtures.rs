@@ -102,3 +102,40 @@ pub fn config(n: usize, seed: u64) -> RunConfig {
     .expect("a setup")
     .config()
 }
+
+/// A recording of `decisions` of the default run among 4 obstacles of seed 1, timing out
+/// 9.95 m from G, with `events` and `checks`.
+pub fn recording(
+    decisions: Vec<DecisionMsg>,
+    events: Vec<EventMsg>,
+    checks: Vec<ConstraintsMsg>,
+) -> crate::record::Recording {
+    crate::record::Recording {
+        path: "run.mcap".into(),
+        approach: crate::control::Approach::Default,
+        config: config(4, 1),
+        obstacles: Vec::new(),
+        states: Vec::new(),
+        decisions,
+        constraints: checks,
+        events,
+        summary: summary(Outcome::Timeout, 324.0, 9.95),
+        frames: Vec::new(),
+        log_times: Vec::new(),
+        attachments: Vec::new(),
+        warnings: Vec::new(),
+    }
+}
+
+/// An event of `kind` at `step`, its detail `KIND at STEP`.
+pub fn event(kind: EventKind, step: u32, obstacle: Option<u32>) -> EventMsg {
+    EventMsg {
+        kind,
+        step,
+        t: 4.0 + 16.0 * f64::from(step),
+        x: 1.0,
+        y: 1.0,
+        obstacle,
+        detail: format!("{} at {step}", kind.name()),
+    }
+}

@@ -250,4 +250,190 @@ mod tests {
         changes("model", &a, &b, &mut changed);
         assert_eq!(changed, ["model.w.y=2.0"]);
     }
+
+    use crate::analysis::fixtures::{check, constraints as checks, decision, event, recording};
+    use crate::frame::{EventKind, StepKind};
+
+    /// Every row of column `name` of `t` as CSV text.
+    fn texts(t: &Table, name: &str) -> Vec<String> {
+        let c = t.columns.iter().find(|c| c.name == name).expect(name);
+        (0..c.values.len()).map(|i| c.values.text(i)).collect()
+    }
+
+    fn names(t: &Table) -> Vec<&'static str> {
+        t.columns.iter().map(|c| c.name).collect()
+    }
+
+    /// An ANFIS rule `DISTANCE&AL` fired at `strength`.
+    fn fired(rule: usize, distance: &str, strength: f64) -> crate::control::trace::FiredRuleMsg {
+        crate::control::trace::FiredRuleMsg {
+            rule,
+            label: format!("{distance}&AL"),
+            antecedents: [distance.into(), "AL".into()],
+            strength,
+            consequents: None,
+            deviation: None,
+            accel: None,
+            normalized: Some(strength),
+            consequent_values: Some([10.0, 0.01]),
+        }
+    }
+
+    /// Three decisions (the second a stall with obstacle 4 critical and two rules fired),
+    /// three checks over two steps (the second step's plan rejected), two events.
+    fn small() -> Recording {
+        let mut d: Vec<_> = (0..3).map(decision).collect();
+        d[1].kind = StepKind::StallInfeasible;
+        d[1].critical = Some(4);
+        d[1].fired_rules = vec![fired(0, "VN", 0.5), fired(1, "NR", 0.25)];
+        d[2].x = 2.5;
+        let mut rejected = checks(1, vec![check("sliding_mps2", 5.0, 4.9)]);
+        rejected.plan_rejected = true;
+        let c = vec![
+            checks(
+                0,
+                vec![
+                    check("speed_max_mps", 0.1, 1.0),
+                    check("steering_rate_dps", 20.0, 30.0),
+                ],
+            ),
+            rejected,
+        ];
+        let e = vec![
+            event(EventKind::InfeasiblePlan, 1, None),
+            event(EventKind::Timeout, 2, Some(4)),
+        ];
+        recording(d, e, c)
+    }
+
+    #[test]
+    fn each_table_has_its_columns_in_order_and_a_row_per_message() {
+        let t = Tables::of(&small());
+        assert_eq!(
+            t.all().map(|t| (t.name, t.rows())),
+            [
+                ("runs", 1),
+                ("decisions", 3),
+                ("constraints", 3),
+                ("events", 2)
+            ]
+        );
+        assert_eq!(
+            names(&t.events),
+            ["run", "step", "t_s", "kind", "x_m", "y_m", "obstacle", "sentence"]
+        );
+        assert_eq!(
+            names(&t.constraints),
+            [
+                "run",
+                "step",
+                "t_s",
+                "plan_rejected",
+                "name",
+                "value",
+                "limit",
+                "ok"
+            ]
+        );
+        assert_eq!(names(&t.decisions).len(), 23);
+        assert_eq!(names(&t.runs).len(), 36);
+        for table in t.all() {
+            assert_eq!(table.columns[0].name, "run");
+            assert!(texts(table, "run").iter().all(|r| r == "run.mcap"));
+        }
+        // Decisions.
+        assert_eq!(texts(&t.decisions, "step"), ["0", "1", "2"]);
+        assert_eq!(texts(&t.decisions, "stall"), ["false", "true", "false"]);
+        assert_eq!(
+            texts(&t.decisions, "step_kind"),
+            ["move", "stall_infeasible", "move"]
+        );
+        assert_eq!(texts(&t.decisions, "critical_obstacle"), ["", "4", ""]);
+        assert_eq!(texts(&t.decisions, "fired_rules"), ["0", "2", "0"]);
+        assert_eq!(texts(&t.decisions, "x_m"), ["1.0", "1.0", "2.5"]);
+        assert_eq!(texts(&t.decisions, "source")[0], "no_critical_obstacle");
+        // Constraints: one row per check, each with its step's time and rejection.
+        assert_eq!(texts(&t.constraints, "step"), ["0", "0", "1"]);
+        assert_eq!(texts(&t.constraints, "t_s"), ["4.0", "4.0", "20.0"]);
+        assert_eq!(
+            texts(&t.constraints, "plan_rejected"),
+            ["false", "false", "true"]
+        );
+        assert_eq!(
+            texts(&t.constraints, "name"),
+            ["speed_max_mps", "steering_rate_dps", "sliding_mps2"]
+        );
+        assert_eq!(texts(&t.constraints, "ok"), ["true", "true", "false"]);
+        assert_eq!(texts(&t.constraints, "limit"), ["1.0", "30.0", "4.9"]);
+        // Events.
+        assert_eq!(texts(&t.events, "kind"), ["infeasible_plan", "timeout"]);
+        assert_eq!(texts(&t.events, "obstacle"), ["", "4"]);
+        assert_eq!(
+            texts(&t.events, "sentence"),
+            ["infeasible_plan at 1", "timeout at 2"]
+        );
+        assert_eq!(texts(&t.events, "t_s"), ["20.0", "36.0"]);
+        // The run.
+        let r = &t.runs;
+        assert_eq!(texts(r, "approach"), ["default"]);
+        assert_eq!(texts(r, "obstacles"), ["4"]);
+        assert_eq!(texts(r, "seed"), ["1"]);
+        assert_eq!(texts(r, "avoidance"), ["single"]);
+        assert_eq!(texts(r, "prediction"), ["walls"]);
+        assert_eq!(texts(r, "contacts"), ["paper"]);
+        assert_eq!(texts(r, "options"), [""]);
+        assert_eq!(texts(r, "outcome"), ["timeout"]);
+        assert_eq!(texts(r, "decisions"), ["3"]);
+        assert_eq!(texts(r, "steps"), ["7"]);
+        assert_eq!(texts(r, "time_limit_s"), ["324.0"]);
+        assert_eq!(texts(r, "travel_time_s"), ["324.0"]);
+        assert_eq!(texts(r, "distance_to_goal_m"), ["9.95"]);
+        assert_eq!(texts(r, "collision_obstacle"), [""]);
+    }
+
+    #[test]
+    fn tables_of_later_runs_append_their_rows_in_order() {
+        let a = small();
+        let mut b = small();
+        b.path = "second.mcap".into();
+        b.decisions.truncate(1);
+        let mut t = Tables::of(&a);
+        t.append(Tables::of(&b));
+        assert_eq!(
+            t.all().map(|t| (t.name, t.rows())),
+            [
+                ("runs", 2),
+                ("decisions", 4),
+                ("constraints", 6),
+                ("events", 4)
+            ]
+        );
+        assert_eq!(texts(&t.runs, "run"), ["run.mcap", "second.mcap"]);
+        assert_eq!(texts(&t.runs, "decisions"), ["3", "1"]);
+        assert_eq!(texts(&t.decisions, "run")[3], "second.mcap");
+        assert_eq!(texts(&t.events, "run")[2], "second.mcap");
+        assert_eq!(texts(&t.constraints, "run")[3], "second.mcap");
+    }
+
+    #[test]
+    fn a_runs_options_are_the_model_and_robot_fields_off_their_defaults() {
+        let mut r = small();
+        r.config.model.avoidance = crate::params::AvoidanceMode::All;
+        r.config.robot.dt_secs = 8.0;
+        assert_eq!(
+            options(&r.config),
+            "model.avoidance=\"all\"; robot.dt_secs=8.0"
+        );
+        r.config.model.world.obstacle_gap_m = 0.2;
+        assert_eq!(
+            options(&r.config),
+            "model.avoidance=\"all\"; model.world.obstacle_gap_m=0.2; robot.dt_secs=8.0"
+        );
+        // A value that is not a string is written as JSON.
+        assert_eq!(name(&3u32), "3");
+        assert_eq!(
+            name(&StepKind::StallNoFreeDirection),
+            "stall_no_free_direction"
+        );
+    }
 }

@@ -1,7 +1,7 @@
 //! The analysis of `explain` on small hand-built steps and checks.
 
 use super::*;
-use crate::analysis::fixtures::{check, constraints, decision};
+use crate::analysis::fixtures::{check, constraints, decision, event, recording};
 use crate::analysis::words::explain::{stall_episode_text, step_text, why};
 use crate::analysis::words::heading_words;
 use crate::frame::{CandidateMsg, RejectReason};
@@ -105,47 +105,6 @@ fn a_contact_is_in_front_within_30_deg_else_on_its_side_or_from_behind() {
     // From behind wins over the angle.
     assert_eq!(at(10.0, true), "behind-right");
     assert_eq!(at(-10.0, true), "behind-left");
-}
-
-/// A recording of `decisions` of the default run among 4 obstacles of seed 1, timing out
-/// 9.95 m from G, with `events` and `checks`.
-fn recording(
-    decisions: Vec<crate::frame::DecisionMsg>,
-    events: Vec<crate::frame::EventMsg>,
-    checks: Vec<crate::frame::ConstraintsMsg>,
-) -> crate::record::Recording {
-    use crate::analysis::fixtures::{config, summary};
-    crate::record::Recording {
-        path: "run.mcap".into(),
-        approach: crate::control::Approach::Default,
-        config: config(4, 1),
-        obstacles: Vec::new(),
-        states: Vec::new(),
-        decisions,
-        constraints: checks,
-        events,
-        summary: summary(crate::frame::Outcome::Timeout, 324.0, 9.95),
-        frames: Vec::new(),
-        log_times: Vec::new(),
-        attachments: Vec::new(),
-        warnings: Vec::new(),
-    }
-}
-
-fn event(
-    kind: crate::frame::EventKind,
-    step: u32,
-    obstacle: Option<u32>,
-) -> crate::frame::EventMsg {
-    crate::frame::EventMsg {
-        kind,
-        step,
-        t: 4.0 + 16.0 * f64::from(step),
-        x: 1.0,
-        y: 1.0,
-        obstacle,
-        detail: format!("{} at {step}", kind.name()),
-    }
 }
 
 fn blocked(correction_deg: f64, obstacles: Vec<u32>) -> crate::frame::BlockedDirection {
