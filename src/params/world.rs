@@ -348,6 +348,19 @@ mod tests {
         let (_, r) = refusal(big.check(30, 40.0).unwrap_err());
         assert!(r.contains("would cover 55 % of the 40 m field"), "{r}");
         big.check(29, 40.0).unwrap();
+        // Exactly at the jamming coverage is accepted: 6 pi (r + 0.05)^2 / 400 is 0.547 to
+        // the last bit at this radius, and one step of the float above it is refused.
+        let r = 3.357_007_560_333_393_3;
+        let at = with(|w| w.obstacle_radius_m = [r, 3.5]);
+        let need = |w: &WorldParams| {
+            let r = w.obstacle_radius_m[0] + w.obstacle_gap_m / 2.0;
+            6.0 * std::f64::consts::PI * r * r / 400.0
+        };
+        assert_eq!(need(&at), JAMMING_COVERAGE);
+        at.check(6, 20.0).unwrap();
+        let above = with(|w| w.obstacle_radius_m = [f64::from_bits(r.to_bits() + 1), 3.5]);
+        assert!(need(&above) > JAMMING_COVERAGE);
+        above.check(6, 20.0).unwrap_err();
     }
 
     #[test]
