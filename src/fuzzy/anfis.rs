@@ -158,4 +158,57 @@ mod tests {
         let inf = net(500.0).infer([1.0, 0.0]);
         assert_eq!(inf.outputs.unwrap()[0], 90.0);
     }
+
+    #[test]
+    fn strengths_are_products_and_consequents_linear_in_both_inputs_worked_by_hand() {
+        let lin = |a: f64, b: f64, c: f64| Linear { a, b, c };
+        // Two inputs of two shoulders on [0, 1]; rule (i, j) has its own plane.
+        let v = |n: &str| Variable::input(n, &["L", "H"], 0.0, 1.0);
+        let rules = (0..4)
+            .map(|k| TskRule {
+                antecedents: [k / 2, k % 2],
+                consequents: [lin(1.0 + k as f64, 2.0, 3.0), lin(0.5, -0.25, k as f64)],
+            })
+            .collect();
+        let n = Tsk {
+            inputs: [v("a"), v("b")],
+            rules,
+            clamps: [(-100.0, 100.0), (-100.0, 100.0)],
+        };
+        // a = 0.25 (L 0.75, H 0.25), b = 0.5 (L 0.5, H 0.5): products 0.375, 0.375, 0.125,
+        // 0.125, summing to 1.
+        let x = [0.25, 0.5];
+        let inf = n.infer(x);
+        assert_eq!(inf.memberships[0].as_slice(), [0.75, 0.25]);
+        assert_eq!(inf.memberships[1].as_slice(), [0.5, 0.5]);
+        let strengths: Vec<f64> = inf.fired.iter().map(|f| f.strength).collect();
+        assert_eq!(strengths, [0.375, 0.375, 0.125, 0.125]);
+        let normalized: Vec<f64> = inf.fired.iter().map(|f| f.normalized).collect();
+        assert_eq!(normalized, strengths);
+        // Rule 1: (1 + 1) 0.25 + 2 x 0.5 + 3 = 4.5, and 0.5 x 0.25 - 0.25 x 0.5 + 1 = 1.
+        assert_eq!(inf.fired[1].values, [4.5, 1.0]);
+        assert_eq!(inf.fired[2].antecedents, [1, 0]);
+        assert_eq!(inf.fired[2].rule, 2);
+        // Weighted: 0.375 (4.25 + 4.5) + 0.125 (4.75 + 5) = 4.5; 0.375 (0 + 1) + 0.125 (2 + 3).
+        let [o, p] = inf.outputs.unwrap();
+        assert!((o - 4.5).abs() < 1e-12, "{o}");
+        assert!((p - 1.0).abs() < 1e-12, "{p}");
+        // Weights that do not sum to 1 are normalised: b = 0 fires only the L column.
+        let inf = n.infer([0.25, 0.0]);
+        assert_eq!(inf.fired.len(), 2);
+        let normalized: Vec<f64> = inf.fired.iter().map(|f| f.normalized).collect();
+        assert_eq!(normalized, [0.75, 0.25]);
+        // Clamped from below too; a rule base that does not cover the input gives nothing.
+        let low = Tsk {
+            clamps: [(-100.0, 100.0), (2.0, 3.0)],
+            ..n.clone()
+        };
+        assert_eq!(low.infer(x).outputs.unwrap()[1], 2.0);
+        let none = Tsk {
+            rules: n.rules[3..].to_vec(),
+            ..n
+        };
+        let inf = none.infer([0.0, 0.0]);
+        assert!(inf.fired.is_empty() && inf.outputs.is_none());
+    }
 }
