@@ -252,4 +252,42 @@ mod tests {
             "{e}"
         );
     }
+
+    #[test]
+    fn accel_rules_are_a_preset_or_a_file_of_four_rows() {
+        assert_eq!(parse_accel_rules("max").unwrap(), AccelRules([[3; 5]; 4]));
+        assert_eq!(parse_accel_rules("ours").unwrap(), AccelRules::default());
+        assert!(AccelRules::default().is_ours());
+        assert!(!AccelRules::preset("cautious").unwrap().is_ours());
+        assert_eq!(AccelRules::preset("fastest"), None);
+        // A table of the user's own is no preset.
+        let mut own = AccelRules::OURS;
+        own.0[1][2] = 3;
+        assert_eq!(own.preset_name(), None);
+        assert_eq!(own.row_text(1), "H L VH L H");
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("rules.json");
+        std::fs::write(&file, serde_json::to_string(&own).unwrap()).unwrap();
+        let arg = file.to_str().unwrap();
+        assert_eq!(parse_accel_rules(arg).unwrap(), own);
+        std::fs::write(&file, r#"{"VN":"H H H H H"}"#).unwrap();
+        let e = parse_accel_rules(arg).unwrap_err();
+        assert!(
+            e.starts_with(&format!("{arg}: ")) && e.contains("row NR is missing"),
+            "{e}"
+        );
+        // A folder exists but cannot be read as a file.
+        let e = parse_accel_rules(dir.path().to_str().unwrap()).unwrap_err();
+        assert!(e.starts_with("cannot read "), "{e}");
+        // The schema names the four rows, each five terms.
+        let schema = serde_json::to_value(schemars::schema_for!(AccelRules)).unwrap();
+        assert_eq!(
+            schema["required"],
+            serde_json::json!(["VN", "NR", "FR", "VF"])
+        );
+        let pattern =
+            regex::Regex::new(schema["properties"]["NR"]["pattern"].as_str().unwrap()).unwrap();
+        assert!(pattern.is_match("H L VL L H"));
+        assert!(!pattern.is_match("H L VL L"));
+    }
 }
