@@ -182,6 +182,12 @@ fn a_deadlock_covers_its_window_with_the_progress_and_the_obstacle_most_often_in
         "{}",
         dl.text
     );
+    // Critical in the stall too: obstacle 7, three times, against the blocker's two.
+    let mut d = deadlocked();
+    d[3].critical = Some(7);
+    let r = recording(d, vec![event(EventKind::Deadlock, 4, Some(9))], vec![]);
+    let dl = &explain(&r, None).unwrap().outcome.deadlock_episodes[0];
+    assert_eq!(dl.obstacle, Some(7));
     // Critical once more: obstacle 7 holds it.
     let mut d = deadlocked();
     d[3].critical = Some(7);
