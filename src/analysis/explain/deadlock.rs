@@ -123,7 +123,8 @@ fn force_causes(window: &[&DecisionMsg]) -> Vec<DeadlockCause> {
     for d in window {
         if let Some(p) = &d.potential {
             let (att, rep, tot) = (norm(p.attractive), norm(p.repulsive), norm(p.total));
-            if att > 0.0 && tot < 0.5 * att {
+            // A norm is never negative, so this holds only with some attraction (not at G).
+            if tot < 0.5 * att {
                 causes.push(DeadlockCause::ForcesCancel {
                     step: d.step,
                     attractive: att,
@@ -262,6 +263,17 @@ mod tests {
                 attractive: 1.0,
                 repulsive: 0.6,
                 total: 0.4,
+            }]
+        );
+        // Half of an attraction of 2 is 1: a total of 0.9 is below it.
+        let d = [potential([2.0, 0.0], [-1.1, 0.0], [0.9, 0.0])];
+        assert_eq!(
+            force_causes(&window(&d)),
+            [DeadlockCause::ForcesCancel {
+                step: 5,
+                attractive: 2.0,
+                repulsive: 1.1,
+                total: 0.9,
             }]
         );
         // Exactly half: not cancelling; repulsion 0.5 below attraction 1: no cause.
