@@ -453,6 +453,17 @@ fn a_point_runs_in_its_emptied_folder_and_a_stop_leaves_it_neither_done_nor_fail
     std::fs::write(d0.join("stale.mcap"), "old").unwrap();
     let seen = Mutex::new(Vec::new());
     let progress = |p: &Point, r: &PointRun| seen.lock().unwrap().push((p.id.clone(), r.clone()));
+    // The run's CPU time is what the process used during it, not since it started: make
+    // the process have used some before.
+    let started = std::time::Instant::now();
+    let mut x = 0u64;
+    while process_cpu_s().unwrap() < 0.1 && started.elapsed().as_secs_f64() < 20.0 {
+        for i in 0..100_000u64 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(i);
+        }
+    }
+    std::hint::black_box(x);
+    let before = process_cpu_s().unwrap();
     let ran = run_points(
         dir.path(),
         &m,
@@ -463,7 +474,13 @@ fn a_point_runs_in_its_emptied_folder_and_a_stop_leaves_it_neither_done_nor_fail
         &Stop::new(),
     )
     .unwrap();
+    let after = process_cpu_s().unwrap();
     assert_eq!(ran.done, 1);
+    assert!(
+        ran.cpu_s
+            .is_some_and(|c| c >= 0.0 && c <= after - before + 1e-9),
+        "{ran:?}: {before} -> {after}"
+    );
     assert!(!d0.join("stale.mcap").exists());
     assert!(d0.join("out.txt").exists());
     // The point's own description, and its marker with what it cost.
@@ -478,7 +495,6 @@ fn a_point_runs_in_its_emptied_folder_and_a_stop_leaves_it_neither_done_nor_fail
         marker.wall_s >= 0.0 && marker.wall_s <= ran.wall_s,
         "{marker:?} {ran:?}"
     );
-    assert!(ran.cpu_s.is_some_and(|c| c >= 0.0), "{ran:?}");
     {
         let seen = seen.lock().unwrap();
         assert_eq!(seen.len(), 1);
