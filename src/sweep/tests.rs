@@ -439,6 +439,22 @@ impl Work for StopsIt {
     }
 }
 
+/// Keeps this thread busy until the process has used `cpu_s` seconds of CPU time, or 20 s
+/// have passed; returns the process's CPU time then.
+fn use_cpu_until(cpu_s: f64) -> f64 {
+    let started = std::time::Instant::now();
+    let mut x = 0u64;
+    let mut used = process_cpu_s().expect("Linux's /proc/self/stat");
+    while used < cpu_s && started.elapsed().as_secs_f64() < 20.0 {
+        for i in 0..100_000u64 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(i);
+        }
+        used = process_cpu_s().unwrap();
+    }
+    std::hint::black_box(x);
+    used
+}
+
 #[test]
 fn a_point_runs_in_its_emptied_folder_and_a_stop_leaves_it_neither_done_nor_failed() {
     let dir = tempfile::tempdir().unwrap();
@@ -455,14 +471,7 @@ fn a_point_runs_in_its_emptied_folder_and_a_stop_leaves_it_neither_done_nor_fail
     let progress = |p: &Point, r: &PointRun| seen.lock().unwrap().push((p.id.clone(), r.clone()));
     // The run's CPU time is what the process used during it, not since it started: make
     // the process have used some before.
-    let started = std::time::Instant::now();
-    let mut x = 0u64;
-    while process_cpu_s().unwrap() < 0.1 && started.elapsed().as_secs_f64() < 20.0 {
-        for i in 0..100_000u64 {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(i);
-        }
-    }
-    std::hint::black_box(x);
+    use_cpu_until(0.1);
     let before = process_cpu_s().unwrap();
     let ran = run_points(
         dir.path(),
@@ -530,15 +539,7 @@ fn the_process_cpu_time_grows_with_work_done() {
     let before = process_cpu_s().expect("Linux's /proc/self/stat");
     // Work until the process has used 0.2 s more (ticks of 10 ms), or 20 s have passed.
     let started = std::time::Instant::now();
-    let mut x = 0u64;
-    let mut after = before;
-    while after - before < 0.2 && started.elapsed().as_secs_f64() < 20.0 {
-        for i in 0..100_000u64 {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(i);
-        }
-        after = process_cpu_s().unwrap();
-    }
-    std::hint::black_box(x);
+    let after = use_cpu_until(before + 0.2);
     let wall = started.elapsed().as_secs_f64();
     let used = after - before;
     // At least what was asked, and at most what every core (this test's thread and the
