@@ -542,11 +542,12 @@ fn the_process_cpu_time_grows_with_work_done() {
     let after = use_cpu_until(before + 0.2);
     let wall = started.elapsed().as_secs_f64();
     let used = after - before;
-    // At least what was asked, and at most what every core (this test's thread and the
+    // At least what was asked (compared as the loop compares it: `after - before` can round
+    // below 0.2, e.g. 4.13 - 3.93), and at most what every core (this test's thread and the
     // other tests' threads of the process) could do in that time.
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
     assert!(before >= 0.0, "{before}");
-    assert!(used >= 0.2, "{before} -> {after} in {wall} s");
+    assert!(after >= before + 0.2, "{before} -> {after} in {wall} s");
     assert!(
         used <= cores * wall + 0.05,
         "{before} -> {after} in {wall} s"
