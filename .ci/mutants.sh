@@ -18,6 +18,8 @@
 # mutant (which test binaries to build and run: every mutant builds only those). Results:
 # out/mutants/<files>/mutants.out/, named by the files mutated (not by the tests), so that a
 # second run with --iterate tests only the mutants the first one did not catch.
+# A mutant's tests are stopped after NAVREC_MUTANTS_TIMEOUT seconds (default 300; the unit tests
+# of one module take a few seconds, so 60 finds a mutant that hangs them sooner).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -61,7 +63,7 @@ if [ ! -d "$TARGET" ] && [ -d "$ROOT/target/release" ]; then
 fi
 status=0
 (cd "$WT" && CARGO_TARGET_DIR="$TARGET" cargo mutants --in-place --profile release \
-    --timeout 300 -o "$OUT" -C --config=profile.release.package.navrec.codegen-units=16 \
+    --timeout "${NAVREC_MUTANTS_TIMEOUT:-300}" -o "$OUT" -C --config=profile.release.package.navrec.codegen-units=16 \
     -C --config=profile.release.package.navrec.opt-level=1 \
     -C --config=profile.release.incremental=true \
     "${mutants_args[@]}") || status=$?
