@@ -193,11 +193,24 @@ mod tests {
         let [o, p] = inf.outputs.unwrap();
         assert!((o - 4.5).abs() < 1e-12, "{o}");
         assert!((p - 1.0).abs() < 1e-12, "{p}");
-        // Weights that do not sum to 1 are normalised: b = 0 fires only the L column.
+        // b = 0 fires only the L column.
         let inf = n.infer([0.25, 0.0]);
         assert_eq!(inf.fired.len(), 2);
         let normalized: Vec<f64> = inf.fired.iter().map(|f| f.normalized).collect();
         assert_eq!(normalized, [0.75, 0.25]);
+        // Strengths that do not sum to 1 are normalised: without rule 3 they sum to 0.875,
+        // and the outputs are the weighted mean of the three planes.
+        let three = Tsk {
+            rules: n.rules[..3].to_vec(),
+            ..n.clone()
+        };
+        let inf = three.infer(x);
+        let normalized: Vec<f64> = inf.fired.iter().map(|f| f.normalized).collect();
+        assert_eq!(normalized, [0.375 / 0.875, 0.375 / 0.875, 0.125 / 0.875]);
+        let [o, p] = inf.outputs.unwrap();
+        let want = (0.375 * 4.25 + 0.375 * 4.5 + 0.125 * 4.75) / 0.875;
+        assert!((o - want).abs() < 1e-12, "{o} {want}");
+        assert!((p - (0.375 + 0.125 * 2.0) / 0.875).abs() < 1e-12, "{p}");
         // Clamped from below too; a rule base that does not cover the input gives nothing.
         let low = Tsk {
             clamps: [(-100.0, 100.0), (2.0, 3.0)],

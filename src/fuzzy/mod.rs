@@ -246,10 +246,12 @@ impl Mamdani {
                 contributions,
             });
         }
-        let outputs = if fired.is_empty() || den[0] <= 0.0 || den[1] <= 0.0 {
-            None
-        } else {
+        // No rule fired (both sums are 0), or an output's fired terms have no area (a width of
+        // 0): no outputs rather than 0 / 0.
+        let outputs = if den[0] > 0.0 && den[1] > 0.0 {
             Some([num[0] / den[0], num[1] / den[1]])
+        } else {
+            None
         };
         Inference {
             memberships,
@@ -447,5 +449,13 @@ mod tests {
         // No rule fires: no outputs, and no trace.
         let none = small_controller(&[([1, 1], [2, 0])]).infer([0.0, 0.0]);
         assert!(none.fired.is_empty() && none.outputs.is_none());
+        // Rules fire, but the speed's terms have no width, so no area: no outputs either, not
+        // a deviation and a speed of 0 / 0.
+        let mut flat = c.clone();
+        flat.outputs[1] = Variable::output_from_top("p", &["S", "F"], 1.0, 0.0);
+        let inf = flat.infer([0.25, 0.0]);
+        assert_eq!(inf.fired.len(), 2);
+        assert_eq!(inf.fired[0].contributions[1].area, 0.0);
+        assert_eq!(inf.outputs, None);
     }
 }
