@@ -457,5 +457,12 @@ mod tests {
         assert_eq!(inf.fired.len(), 2);
         assert_eq!(inf.fired[0].contributions[1].area, 0.0);
         assert_eq!(inf.outputs, None);
+        // The same with a deviation of width 0 and the speed as it was.
+        let mut flat = c.clone();
+        flat.outputs[0] = Variable::output("o", &["N", "Z", "P"], -10.0, 0.0);
+        let inf = flat.infer([0.25, 0.0]);
+        assert_eq!(inf.fired.len(), 2);
+        assert_eq!(inf.fired[0].contributions[0].area, 0.0);
+        assert_eq!(inf.outputs, None);
     }
 }
