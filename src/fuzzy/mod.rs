@@ -449,20 +449,18 @@ mod tests {
         // No rule fires: no outputs, and no trace.
         let none = small_controller(&[([1, 1], [2, 0])]).infer([0.0, 0.0]);
         assert!(none.fired.is_empty() && none.outputs.is_none());
-        // Rules fire, but the speed's terms have no width, so no area: no outputs either, not
-        // a deviation and a speed of 0 / 0.
-        let mut flat = c.clone();
-        flat.outputs[1] = Variable::output_from_top("p", &["S", "F"], 1.0, 0.0);
-        let inf = flat.infer([0.25, 0.0]);
-        assert_eq!(inf.fired.len(), 2);
-        assert_eq!(inf.fired[0].contributions[1].area, 0.0);
-        assert_eq!(inf.outputs, None);
-        // The same with a deviation of width 0 and the speed as it was.
-        let mut flat = c.clone();
-        flat.outputs[0] = Variable::output("o", &["N", "Z", "P"], -10.0, 0.0);
-        let inf = flat.infer([0.25, 0.0]);
-        assert_eq!(inf.fired.len(), 2);
-        assert_eq!(inf.fired[0].contributions[0].area, 0.0);
-        assert_eq!(inf.outputs, None);
+        // Rules fire, but one output's terms have no width, so no area: no outputs either, not
+        // a value of 0 / 0 (the speed flat, then the deviation, the other as it was).
+        for (k, no_width) in [
+            (1, Variable::output_from_top("p", &["S", "F"], 1.0, 0.0)),
+            (0, Variable::output("o", &["N", "Z", "P"], -10.0, 0.0)),
+        ] {
+            let mut flat = c.clone();
+            flat.outputs[k] = no_width;
+            let inf = flat.infer([0.25, 0.0]);
+            assert_eq!(inf.fired.len(), 2);
+            assert_eq!(inf.fired[0].contributions[k].area, 0.0);
+            assert_eq!(inf.outputs, None, "output {k} of width 0");
+        }
     }
 }
