@@ -220,6 +220,17 @@ fn points_resume_and_a_failure_does_not_stop_the_rest() {
         (2, 1, 0)
     );
     assert!(st.failed[0].error.contains("b said fail"));
+    // What `sweep status` and a failed run print of it, and its JSON: the id, then the error.
+    let failed = &st.failed[0];
+    assert_eq!(failed.id, m.points[1].id);
+    assert_eq!(
+        failed.to_string(),
+        format!("{}: {}", m.points[1].id, failed.error)
+    );
+    assert_eq!(
+        serde_json::to_value(failed).unwrap(),
+        serde_json::json!([m.points[1].id, failed.error])
+    );
     assert_eq!(
         st.tasks_to_rerun,
         vec![1],
