@@ -284,3 +284,154 @@ fn recordings_compare_across_formats_2_and_later_and_in_one_scenario_unless_forc
     let forced = comparable(&a, &b, &DiffOptions::default().force(true)).expect("forced");
     assert_eq!(forced, scenario_differences(&a, &b));
 }
+
+/// A report of two hand-made runs: the same, or differing in every part the text shows.
+fn report(same: bool) -> DiffReport {
+    let info = |file: &str, approach: &str, seed| RunInfo {
+        file: file.into(),
+        approach: approach.into(),
+        kb_id: None,
+        seed,
+        obstacles: 8,
+        format_version: 3,
+    };
+    let field = |field, text: &str| FieldDiff {
+        field,
+        path: String::new(),
+        a: serde_json::Value::Null,
+        b: serde_json::Value::Null,
+        text: text.into(),
+    };
+    let step = |step, fields| StepDiff {
+        step,
+        t_a: 4.0 + 16.0 * f64::from(step),
+        t_b: 4.0 + 16.0 * f64::from(step),
+        fields,
+    };
+    let topic = |topic: &str, count_a, count_b, differing| TopicDiff {
+        topic: topic.into(),
+        count_a,
+        count_b,
+        differing,
+        first: None,
+    };
+    let figures = |outcome, travel_time_s, steps| RunFigures {
+        outcome,
+        travel_time_s,
+        steps,
+        stalls: steps / 4,
+        deadlocks: steps / 8,
+        collisions: u32::from(outcome == Outcome::Collision),
+        path_length_m: 2.0 * travel_time_s / 10.0,
+        distance_to_goal_m: if outcome == Outcome::Reached {
+            0.0
+        } else {
+            3.25
+        },
+    };
+    let divergences = vec![
+        step(
+            2,
+            vec![
+                field(Aspect::Critical, "critical none vs obstacle 7"),
+                field(Aspect::Final, "accel 0.050 vs 0.020"),
+            ],
+        ),
+        step(
+            5,
+            vec![field(Aspect::Outputs, "-"), field(Aspect::Events, "-")],
+        ),
+        step(11, vec![field(Aspect::Constraints, "-")]),
+    ];
+    DiffReport {
+        a: info("a.mcap", "default", Some(17)),
+        b: info("b.mcap", "flc", None),
+        tolerance: 1e-9,
+        same,
+        scenario_differences: if same {
+            Vec::new()
+        } else {
+            vec![
+                "scenario.seed: 17 vs custom".into(),
+                "obstacles: 8 vs 8".into(),
+            ]
+        },
+        config_differences: if same {
+            Vec::new()
+        } else {
+            vec!["approach: default vs flc".into()]
+        },
+        aligned_steps: 12,
+        first_divergence: (!same).then(|| divergences[0].clone()),
+        divergences: if same { Vec::new() } else { divergences },
+        only_in_a: if same { Vec::new() } else { vec![12, 13] },
+        only_in_b: if same { Vec::new() } else { vec![14] },
+        topics: vec![
+            topic("/run/decision", 14, 13, if same { 0 } else { 3 }),
+            topic("/run/events", 2, 5, if same { 0 } else { 1 }),
+            topic("/robot/state", 15, 14, 0),
+        ],
+        consequences: Consequences {
+            a: figures(Outcome::Reached, 150.125, 14),
+            b: figures(Outcome::Timeout, 324.0, 20),
+            better: Some("A".into()),
+        },
+        explanation: "A reached G 173.9 s sooner.".into(),
+    }
+}
+
+#[test]
+fn the_text_of_a_diff_shows_the_runs_divergences_messages_and_outcomes() {
+    assert_eq!(
+        render(&report(true)),
+        "A: a.mcap (default, N=8, seed 17)\n\
+         B: b.mcap (flc, N=8, seed custom)\n\
+         same: 12 steps, every message equal within 0.000000001\n"
+    );
+    let expected = [
+        "A: a.mcap (default, N=8, seed 17)",
+        "B: b.mcap (flc, N=8, seed custom)",
+        "different scenarios (compared with --force):",
+        "  scenario.seed: 17 vs custom",
+        "  obstacles: 8 vs 8",
+        "config: approach: default vs flc",
+        "first divergence at step 2 (t=36.0 s):",
+        "  critical     critical none vs obstacle 7",
+        "  final        accel 0.050 vs 0.020",
+        "later divergences:",
+        "  step  5: outputs, events",
+        "  step 11: constraints",
+        "steps only in A: [12, 13]",
+        "steps only in B: [14]",
+        "differing messages: /run/decision 3/14, /run/events 1/5",
+        "                                  A              B",
+        "outcome                     reached        timeout",
+        "travel time s               150.125        324.000",
+        "steps                            14             20",
+        "stalls                            3              5",
+        "deadlocks                         1              2",
+        "collisions                        0              0",
+        "path length m                30.025         64.800",
+        "to goal m                     0.000          3.250",
+        "A reached G 173.9 s sooner.",
+    ];
+    let text = render(&report(false));
+    assert_eq!(text.lines().collect::<Vec<_>>(), expected, "{text}");
+    assert!(text.ends_with(".\n"));
+    // Without a divergent decision, and nothing else to list.
+    let mut r = report(false);
+    r.first_divergence = None;
+    r.divergences.clear();
+    r.only_in_a.clear();
+    r.only_in_b.clear();
+    r.scenario_differences.clear();
+    r.config_differences.clear();
+    for t in &mut r.topics {
+        t.differing = 0;
+    }
+    let text = render(&r);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[2], "no decision differs");
+    assert_eq!(lines[3], expected[15], "then the outcomes: {text}");
+    assert_eq!(lines.len(), 2 + 1 + 9 + 1, "{text}");
+}

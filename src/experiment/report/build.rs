@@ -359,3 +359,416 @@ fn interesting_runs(dir: &Path, runs: &[RunRow]) -> Vec<Interesting> {
 fn reached_or(f: Option<Failure>) -> &'static str {
     f.map_or("reached", Failure::name)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::fixtures::{decision, event, recording, summary};
+    use crate::frame::{CollisionMsg, EventKind};
+    use crate::params::ContactPolicy;
+
+    /// The time a failed run counts as in these tests (the default model's 324 s).
+    const LIMIT: f64 = 324.0;
+
+    /// A recording of `approach` among `n` obstacles of scenario `seed`: `outcome` after
+    /// `t` s, no stall or deadlock, one decision per CPU time in `cpu_ns`.
+    fn run(approach: Approach, n: usize, seed: u64, outcome: Outcome, t: f64) -> Recording {
+        let mut r = recording(Vec::new(), Vec::new(), Vec::new());
+        r.path = format!("out/{}-n{n}-s{seed}.mcap", approach.name()).into();
+        r.approach = approach;
+        r.config.obstacles = n;
+        r.config.seed = Some(seed);
+        r.summary = summary(outcome, t, 0.0);
+        r.summary.stalls = 0;
+        r.summary.deadlocks = 0;
+        r
+    }
+
+    fn with_cpu(mut r: Recording, cpu_ns: &[u64]) -> Recording {
+        r.decisions = (0u32..)
+            .zip(cpu_ns)
+            .map(|(i, &c)| {
+                let mut d = decision(i);
+                d.cpu_time_ns = c;
+                d
+            })
+            .collect();
+        r
+    }
+
+    fn collided(mut r: Recording, moving: bool, from_behind: bool, bounce: bool) -> Recording {
+        r.summary.collision = Some(CollisionMsg {
+            obstacle: 2,
+            t: r.summary.travel_time_s,
+            x: 5.0,
+            y: 6.0,
+            robot_moving: moving,
+            contact_angle_deg: if from_behind { 170.0 } else { 10.0 },
+            from_behind,
+            unforeseen_bounce: bounce,
+        });
+        r
+    }
+
+    /// The run with an ignored contact (an obstacle hit it from behind) at step 3.
+    fn hit_from_behind(mut r: Recording) -> Recording {
+        r.events = vec![event(EventKind::IgnoredContact, 3, Some(1))];
+        r.summary.ignored_contacts = 1;
+        r
+    }
+
+    #[test]
+    fn a_run_row_counts_a_failure_at_the_time_limit_and_names_how_it_failed() {
+        let mut r = with_cpu(run(Approach::Flc, 8, 5, Outcome::Reached, 150.5), &[7, 9]);
+        r.summary.steps = 11;
+        r.summary.stalls = 2;
+        r.summary.deadlocks = 3;
+        r.summary.ignored_contacts = 4;
+        r.summary.path_length_m = 31.25;
+        r.config.kb_fitness = Some("time".into());
+        let row = run_row(&r, LIMIT);
+        assert_eq!(row.file, "flc-n8-s5.mcap");
+        assert_eq!((row.approach, row.approach_number), (Approach::Flc, 2));
+        assert_eq!((row.obstacles, row.seed), (8, Some(5)));
+        assert_eq!((row.outcome, row.failure), (Outcome::Reached, None));
+        assert_eq!(
+            (row.travel_time_s, row.time_with_failures_s),
+            (150.5, 150.5)
+        );
+        assert_eq!(
+            (row.steps, row.stalls, row.deadlocks, row.ignored_contacts),
+            (11, 2, 3, 4)
+        );
+        assert_eq!(row.path_length_m, 31.25);
+        assert_eq!((row.all_outcome, row.all_failure), (Outcome::Reached, None));
+        assert_eq!(row.all_time_with_failures_s, 150.5);
+        assert!(!row.unforeseen_bounce);
+        assert_eq!(row.kb_fitness.as_deref(), Some("time"));
+        assert_eq!(row.cpu_ns, vec![7, 9]);
+
+        // A failure counts at the time limit, whatever time the run ended.
+        let kind = |r: Recording| {
+            let row = run_row(&r, LIMIT);
+            assert_eq!(row.time_with_failures_s, LIMIT, "{}", row.file);
+            assert_eq!(row.travel_time_s, r.summary.travel_time_s);
+            (row.failure, row.unforeseen_bounce)
+        };
+        let at = |o| run(Approach::Default, 4, 1, o, 200.0);
+        assert_eq!(kind(at(Outcome::Timeout)), (Some(Failure::Timeout), false));
+        let c = || at(Outcome::Collision);
+        assert_eq!(
+            kind(collided(c(), true, false, false)),
+            (Some(Failure::Collision), false)
+        );
+        assert_eq!(
+            kind(collided(c(), true, false, true)),
+            (Some(Failure::Collision), true)
+        );
+        assert_eq!(
+            kind(collided(c(), true, true, false)),
+            (Some(Failure::CollisionFromBehind), false),
+            "hit from behind"
+        );
+        assert_eq!(
+            kind(collided(c(), false, false, false)),
+            (Some(Failure::CollisionFromBehind), false),
+            "hit while standing"
+        );
+    }
+
+    #[test]
+    fn a_paper_run_with_an_ignored_contact_is_a_collision_under_all_contacts() {
+        let r = hit_from_behind(run(Approach::Default, 4, 1, Outcome::Reached, 150.0));
+        let row = run_row(&r, LIMIT);
+        assert_eq!((row.outcome, row.failure), (Outcome::Reached, None));
+        assert_eq!(row.time_with_failures_s, 150.0);
+        assert_eq!(
+            (row.all_outcome, row.all_failure),
+            (Outcome::Collision, Some(Failure::CollisionFromBehind))
+        );
+        assert_eq!(row.all_time_with_failures_s, LIMIT);
+        // Recorded under `all`, a run is its own view (there, the contact would have ended it).
+        let mut all = r.clone();
+        all.config.contacts = ContactPolicy::All;
+        let row = run_row(&all, LIMIT);
+        assert_eq!((row.all_outcome, row.all_failure), (Outcome::Reached, None));
+        assert_eq!(row.all_time_with_failures_s, 150.0);
+        // A timeout stays a timeout under `all` when nothing touched it.
+        let t = run(Approach::Default, 4, 1, Outcome::Timeout, 324.0);
+        assert_eq!(
+            all_contacts_view(&t, Some(Failure::Timeout)),
+            (Outcome::Timeout, Some(Failure::Timeout))
+        );
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-9
+    }
+
+    #[test]
+    fn table_2_has_one_cell_per_n_and_approach_with_its_means_counts_and_the_papers_numbers() {
+        let recs = [
+            run(Approach::Default, 8, 1, Outcome::Reached, 160.0),
+            collided(
+                run(Approach::Flc, 4, 1, Outcome::Collision, 90.0),
+                true,
+                false,
+                true,
+            ),
+            with_cpu(
+                run(Approach::Default, 4, 1, Outcome::Reached, 150.0),
+                &[10_000, 30_000],
+            ),
+            collided(
+                run(Approach::Flc, 4, 2, Outcome::Collision, 120.0),
+                false,
+                false,
+                false,
+            ),
+            with_cpu(
+                hit_from_behind(run(Approach::Default, 4, 2, Outcome::Reached, 170.0)),
+                &[20_000],
+            ),
+            run(Approach::VelocityObstacle, 4, 1, Outcome::Reached, 140.0),
+            run(Approach::Default, 4, 3, Outcome::Timeout, 324.0),
+        ];
+        let mut recs = recs.to_vec();
+        recs[1].config.kb_fitness = Some("flc fitness".into());
+        recs[2].summary.stalls = 2;
+        recs[4].summary.stalls = 1;
+        recs[4].summary.deadlocks = 1;
+        let rows: Vec<RunRow> = recs.iter().map(|r| run_row(r, LIMIT)).collect();
+        let cells = table(&rows);
+        let keys: Vec<(usize, u8, usize)> = cells
+            .iter()
+            .map(|c| (c.obstacles, c.approach_number, c.runs))
+            .collect();
+        assert_eq!(keys, [(4, 1, 3), (4, 2, 2), (4, 7, 1), (8, 1, 1)]);
+
+        // Default at N = 4: 150 and 170 s reached, one timeout (324 s with failures).
+        let d = &cells[0];
+        assert_eq!(d.approach, Approach::Default);
+        assert_eq!(d.reached, 2);
+        assert_eq!(d.mean_s, Some(160.0));
+        assert!(close(d.std_s.unwrap(), 200f64.sqrt()), "{:?}", d.std_s);
+        let mf = (150.0 + 170.0 + 324.0) / 3.0;
+        assert!(close(d.mean_with_failures_s, mf));
+        let var = [150.0, 170.0, 324.0]
+            .iter()
+            .map(|x: &f64| (x - mf).powi(2))
+            .sum::<f64>()
+            / 2.0;
+        assert!(close(d.std_with_failures_s, var.sqrt()));
+        assert_eq!(
+            (d.timeouts, d.collisions, d.collisions_from_behind),
+            (1, 0, 0)
+        );
+        assert_eq!((d.stalls, d.deadlocks), (3, 1));
+        // CPU times 10, 20, 30 us: median rank 2, 99th percentile rank 3.
+        assert_eq!((d.cpu_median_us, d.cpu_p99_us), (20.0, 30.0));
+        // Under `all`, the 170 s run hit from behind is a collision at 324 s.
+        assert_eq!((d.all_reached, d.all_collisions), (1, 1));
+        assert!(close(
+            d.all_mean_with_failures_s,
+            (150.0 + 324.0 + 324.0) / 3.0
+        ));
+        assert_eq!(d.unforeseen_bounce_collisions, 0);
+        assert_eq!(d.kb_fitness, None);
+        assert_eq!(
+            (d.paper_mean_s, d.paper_std_s),
+            (Some(193.015), Some(71.205))
+        );
+        assert!(close(d.diff_mean_s.unwrap(), mf - 193.015));
+
+        // The FLC at N = 4: a frontal collision after a bounce, one while standing.
+        let f = &cells[1];
+        assert_eq!(f.approach, Approach::Flc);
+        assert_eq!((f.reached, f.mean_s, f.std_s), (0, None, None));
+        assert_eq!(
+            (f.mean_with_failures_s, f.std_with_failures_s),
+            (LIMIT, 0.0)
+        );
+        assert_eq!(
+            (f.timeouts, f.collisions, f.collisions_from_behind),
+            (0, 1, 1)
+        );
+        assert_eq!((f.all_reached, f.all_collisions), (0, 2));
+        assert_eq!(f.unforeseen_bounce_collisions, 1);
+        assert_eq!(f.kb_fitness.as_deref(), Some("flc fitness"));
+        assert_eq!(
+            (f.paper_mean_s, f.paper_std_s),
+            (Some(165.206), Some(39.056))
+        );
+        assert_eq!((f.stalls, f.deadlocks), (0, 0));
+        assert_eq!((f.cpu_median_us, f.cpu_p99_us), (0.0, 0.0), "no decisions");
+
+        // Approach 7 is not in the paper; one run has no spread.
+        let v = &cells[2];
+        assert_eq!(
+            (v.paper_mean_s, v.paper_std_s, v.diff_mean_s),
+            (None, None, None)
+        );
+        assert_eq!((v.mean_s, v.std_s), (Some(140.0), Some(0.0)));
+        assert_eq!(cells[3].paper_mean_s, Some(206.432));
+    }
+
+    #[test]
+    fn the_runs_worth_a_look_are_the_widest_spreads_then_the_stalled_runs() {
+        let mut recs = Vec::new();
+        // Seven scenarios at N = 4, the spread between the two approaches growing with the
+        // seed (seed s: 10 s times s); one run alone at N = 8.
+        for seed in 1..=7u64 {
+            let worst = 140.0 + 10.0 * seed as f64;
+            recs.push(run(Approach::Default, 4, seed, Outcome::Reached, 140.0));
+            recs.push(run(Approach::Flc, 4, seed, Outcome::Reached, worst));
+        }
+        recs[13] = run(Approach::Flc, 4, 7, Outcome::Timeout, 300.0);
+        recs.push(run(Approach::GaFlc, 8, 1, Outcome::Reached, 150.0));
+        recs[0].summary.stalls = 1;
+        recs[3].summary.deadlocks = 2;
+        let rows: Vec<RunRow> = recs.iter().map(|r| run_row(r, LIMIT)).collect();
+        let out = interesting_runs(Path::new("exp"), &rows);
+        let why: Vec<&str> = out.iter().map(|i| i.why.as_str()).collect();
+        assert_eq!(
+            why,
+            [
+                "N=4 seed 7: default took 140.0 s, flc 324.0 s (timeout), a spread of 184.0 s",
+                "N=4 seed 6: default took 140.0 s, flc 200.0 s (reached), a spread of 60.0 s",
+                "N=4 seed 5: default took 140.0 s, flc 190.0 s (reached), a spread of 50.0 s",
+                "N=4 seed 4: default took 140.0 s, flc 180.0 s (reached), a spread of 40.0 s",
+                "N=4 seed 3: default took 140.0 s, flc 170.0 s (reached), a spread of 30.0 s",
+                "default-n4-s1.mcap: 1 stalls, 0 deadlocks, reached",
+                "flc-n4-s2.mcap: 0 stalls, 2 deadlocks, reached",
+            ]
+        );
+        assert_eq!(
+            out[0].explain,
+            "navrec diff exp/default-n4-s7.mcap exp/flc-n4-s7.mcap"
+        );
+        assert_eq!(
+            out[0].replay,
+            "navrec replay exp/default-n4-s7.mcap exp/flc-n4-s7.mcap"
+        );
+        assert_eq!(out[5].explain, "navrec explain exp/default-n4-s1.mcap");
+        assert_eq!(out[6].replay, "navrec replay exp/flc-n4-s2.mcap");
+    }
+
+    #[test]
+    fn the_manifests_runs_not_in_the_folder_are_missing() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut warnings = Vec::new();
+        assert!(missing_runs(dir.path(), &mut warnings).is_empty());
+        assert!(warnings.is_empty(), "no manifest: nothing to say");
+        let planned = |file: &str| crate::experiment::PlannedRun {
+            file: file.into(),
+            approach: Approach::Default,
+            obstacles: 4,
+            seed: 1,
+        };
+        let plan = Plan {
+            navrec_version: "0".into(),
+            obstacles: vec![4],
+            test_scenarios: 3,
+            seed: 1,
+            approaches: vec![Approach::Default],
+            model: crate::params::ModelParams::default(),
+            runs: vec![planned("a.mcap"), planned("b.mcap"), planned("c.mcap")],
+        };
+        std::fs::write(
+            dir.path().join(MANIFEST),
+            serde_json::to_string(&plan).unwrap(),
+        )
+        .unwrap();
+        std::fs::write(dir.path().join("b.mcap"), b"").unwrap();
+        assert_eq!(
+            missing_runs(dir.path(), &mut warnings),
+            ["a.mcap", "c.mcap"]
+        );
+        assert!(warnings.is_empty());
+        std::fs::write(dir.path().join(MANIFEST), "{").unwrap();
+        assert!(missing_runs(dir.path(), &mut warnings).is_empty());
+        assert_eq!(warnings.len(), 1);
+        assert!(
+            warnings[0].starts_with(&format!("{MANIFEST} is not a valid experiment manifest (")),
+            "{}",
+            warnings[0]
+        );
+        assert!(
+            warnings[0].ends_with("); missing runs are not listed"),
+            "{}",
+            warnings[0]
+        );
+    }
+
+    #[test]
+    fn a_learned_run_is_set_beside_its_training_and_the_manual_flc_on_the_same_scenarios() {
+        let dir = tempfile::tempdir().unwrap();
+        let trainings = crate::train::files::training_recordings_for(dir.path());
+        let learned = |a: Approach| {
+            trainings
+                .iter()
+                .find(|t| t.config.approach == a.name())
+                .unwrap_or_else(|| panic!("a shipped {a} training"))
+        };
+        let (ga, nn) = (learned(Approach::GaFlc), learned(Approach::NnFlc));
+        let of = |a: Approach, n: usize, seed: u64, t: &TrainingRecording| {
+            let mut r = run(a, n, seed, Outcome::Reached, 150.0);
+            r.config.kb_digest = Some(t.result.kb_digest.clone());
+            r.config.kb_fitness = Some(format!("{a} fitness"));
+            r
+        };
+        let mut unknown = of(Approach::GaAnfis, 4, 1, ga);
+        unknown.config.kb_digest = Some("no such digest".into());
+        let recs = [
+            of(Approach::NnFlc, 8, 1, nn),
+            of(Approach::GaFlc, 8, 1, ga),
+            of(Approach::GaFlc, 8, 2, ga), // the same N, approach and knowledge base
+            of(Approach::GaFlc, 4, 1, ga),
+            unknown,
+            run(Approach::Flc, 4, 1, Outcome::Reached, 150.0), // no knowledge base
+        ];
+        let rows = training_rows(&trainings, &recs);
+        let keys: Vec<(usize, Approach)> = rows.iter().map(|r| (r.obstacles, r.approach)).collect();
+        assert_eq!(
+            keys,
+            [
+                (4, Approach::GaFlc),
+                (8, Approach::GaFlc),
+                (8, Approach::NnFlc)
+            ],
+            "one row per N, approach and knowledge base, sorted by N then name"
+        );
+        let manual = nn
+            .progress
+            .first()
+            .filter(|p| p.iteration == 1)
+            .expect("epoch 1");
+        for row in &rows {
+            let t = if row.approach == Approach::GaFlc {
+                ga
+            } else {
+                nn
+            };
+            assert_eq!(row.fitness, Some(format!("{} fitness", row.approach)));
+            assert_eq!(row.kb_id, t.result.kb_id);
+            assert_eq!(row.training_recording, t.path.display().to_string());
+            assert_eq!(
+                row.mean_training_time_s,
+                t.result.summary.stats.mean_travel_time_s
+            );
+            assert_eq!(row.training_failures, t.result.summary.stats.failures);
+            let same_set = nn.config.case == t.config.case
+                && nn.config.training.scenarios == t.config.training.scenarios
+                && nn.config.model == t.config.model;
+            assert!(same_set, "the shipped trainings share their scenarios");
+            assert_eq!(
+                row.manual_flc_mean_training_time_s,
+                Some(manual.stats.mean_travel_time_s)
+            );
+            assert_eq!(
+                row.manual_flc_training_failures,
+                Some(manual.stats.failures)
+            );
+        }
+    }
+}
