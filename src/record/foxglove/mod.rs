@@ -395,3 +395,107 @@ fn log(e: &EventMsg) -> serde_json::Result<Message> {
         data: serde_json::to_vec(&m)?,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A recorded state at `t` s at `(x, 0)` heading +x at 1 m/s, starting `phase` with
+    /// `accel` m/s^2 and `turn_rate` rad/s.
+    fn state(t: f64, x: f64, phase: Phase, accel: f64, turn_rate: f64) -> RobotStateMsg {
+        RobotStateMsg {
+            step: 0,
+            t,
+            x,
+            y: 0.0,
+            theta: 0.0,
+            speed: 1.0,
+            accel,
+            turn_rate,
+            phase,
+        }
+    }
+
+    fn seg(duration: f64, accel: f64, turn_rate: f64) -> Segment {
+        state(0.0, 0.0, Phase::Turn, accel, turn_rate).segment(duration)
+    }
+
+    #[test]
+    fn a_segment_is_cut_every_10_deg_of_turning_and_every_2_s_of_changing_speed() {
+        // 0.5 rad/s for 1 s: 28.6 deg, 3 pieces, on the path and for the transforms.
+        assert_eq!(pieces(&seg(1.0, 0.0, 0.5), false), 3);
+        assert_eq!(pieces(&seg(1.0, 0.0, -0.5), true), 3, "either way round");
+        // Speeding up for 5 s: 3 transforms' pieces, one path piece (a straight line).
+        assert_eq!(pieces(&seg(5.0, 0.1, 0.0), true), 3);
+        assert_eq!(pieces(&seg(5.0, -0.1, 0.0), true), 3);
+        assert_eq!(pieces(&seg(5.0, 0.1, 0.0), false), 1);
+        // At constant speed, straight: one piece, however long.
+        assert_eq!(pieces(&seg(9.0, 0.0, 0.0), true), 1);
+        // Turning and speeding up: the finer of the two cuts (15 deg: 2; 5 s: 3).
+        let both = seg(5.0, 0.1, 3f64.to_radians());
+        assert_eq!((pieces(&both, true), pieces(&both, false)), (3, 2));
+        let both = seg(2.0, 0.1, 25f64.to_radians());
+        assert_eq!((pieces(&both, true), pieces(&both, false)), (5, 5));
+        // At most 64, and one for what cannot be cut.
+        assert_eq!(pieces(&seg(1.0, 0.0, 1e6), true), MAX_SEGMENT_SAMPLES);
+        assert_eq!(pieces(&seg(1.0, 0.0, f64::NAN), true), 1);
+        assert_eq!(pieces(&seg(0.0, 0.1, 0.5), true), 1);
+    }
+
+    #[test]
+    fn the_robot_moves_from_a_state_until_the_next_one_unless_it_has_stopped() {
+        let s = state(4.0, 1.0, Phase::Cruise, 0.0, 0.0);
+        let g = segment(&s, 6.5).expect("moving");
+        assert_eq!((g.t0, g.duration, g.p0.x), (4.0, 2.5, 1.0));
+        assert!(segment(&s, 4.0).is_none(), "no time to move");
+        assert!(segment(&s, 3.0).is_none(), "a next state before it");
+        let stopped = state(4.0, 1.0, Phase::Stopped, 0.0, 0.0);
+        assert!(segment(&stopped, 6.5).is_none());
+    }
+
+    #[test]
+    fn a_steps_planned_path_runs_through_its_states_along_their_turns_to_its_end() {
+        let straight = state(0.0, 0.0, Phase::Cruise, 0.0, 0.0);
+        // 2 s at 1 m/s to x = 2, then a turn of 25 deg a second for 1 s (3 pieces).
+        let turning = state(2.0, 2.0, Phase::Turn, 0.0, 25f64.to_radians());
+        let mut end = state(3.0, 2.9, Phase::Cruise, 0.0, 0.0);
+        end.y = 0.4;
+        let states = [straight.clone(), turning.clone()];
+        let path = planned_path(&states, Some(&end));
+        let seg = turning.segment(1.0);
+        let expected = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(2.0, 0.0),
+            seg.pos_at(1.0 / 3.0),
+            seg.pos_at(2.0 / 3.0),
+            Vec2::new(2.9, 0.4),
+        ];
+        assert_eq!(path, expected);
+        // Without its end, the path stops at the last state.
+        assert_eq!(
+            planned_path(&states, None),
+            [Vec2::new(0.0, 0.0), Vec2::new(2.0, 0.0)]
+        );
+        // An end at the last state's time is that state: not added twice.
+        let mut at_last = turning.clone();
+        at_last.x = 7.0;
+        assert_eq!(
+            planned_path(&states, Some(&at_last)),
+            [Vec2::new(0.0, 0.0), Vec2::new(2.0, 0.0)]
+        );
+        // No recorded state: the end alone.
+        assert_eq!(planned_path(&[], Some(&end)), [Vec2::new(2.9, 0.4)]);
+    }
+
+    #[test]
+    fn collisions_and_deadlocks_are_errors_stalls_warnings_and_the_rest_information() {
+        use crate::frame::EventKind::*;
+        assert_eq!(log_level(Collision), LogLevel::Error);
+        assert_eq!(log_level(Deadlock), LogLevel::Error);
+        assert_eq!(log_level(Stall), LogLevel::Warning);
+        assert_eq!(log_level(IgnoredContact), LogLevel::Info);
+        assert!(topics::ALL.iter().all(|t| is_foxglove_topic(t)));
+        assert!(!is_foxglove_topic("/run/decision"));
+        assert!(!is_foxglove_topic("/foxglove"));
+    }
+}
