@@ -376,6 +376,12 @@ mod tests {
         assert!(r.is_err());
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
         assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
+        // A producer that says it wrote the file but did not: the error says so.
+        let e = write_with(&p, |_| anyhow::Ok(())).unwrap_err();
+        assert_eq!(e.to_string(), format!("{} was not written", p.display()));
+        assert_eq!(std::fs::read(&p).unwrap(), b"old");
+        // To standard output (`-`) there is no file to find: what it wrote went out.
+        assert_eq!(write_with(Path::new(STDOUT), |_| anyhow::Ok(7)).unwrap(), 7);
     }
 
     #[test]
@@ -423,24 +429,29 @@ mod tests {
         assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
     }
 
-    #[test]
-    fn a_full_device_is_an_error_and_is_not_replaced() {
-        // A node like /dev/full of the test's own where mknod is allowed (as root), so that
-        // code that wrongly replaces its output replaces this one, not the system's, which
-        // other tests write to meanwhile (a mutation run replaced it once).
-        let d = tempfile::tempdir().unwrap();
-        let node = d.path().join("full");
+    /// A node in `dir` like the device `/dev/NAME` (character device 1, `minor`), of the
+    /// test's own where mknod is allowed (as root), so that code that wrongly replaces its
+    /// output replaces this one, not the system's, which other tests write to meanwhile (a
+    /// mutation run replaced /dev/full once); the system's elsewhere.
+    fn device(dir: &Path, name: &str, minor: u32) -> PathBuf {
+        let node = dir.join(name);
         let own = std::process::Command::new("mknod")
             .arg("-m666")
             .arg(&node)
-            .args(["c", "1", "7"])
+            .args(["c", "1", &minor.to_string()])
             .status()
             .is_ok_and(|s| s.success());
-        let full = if own {
+        if own {
             node
         } else {
-            PathBuf::from("/dev/full")
-        };
+            Path::new("/dev").join(name)
+        }
+    }
+
+    #[test]
+    fn a_full_device_is_an_error_and_is_not_replaced() {
+        let d = tempfile::tempdir().unwrap();
+        let full = device(d.path(), "full", 7);
         let e = write(&full, &[0u8; 100_000]).unwrap_err();
         assert!(e.to_string().contains("No space left"), "{e}");
         use std::os::unix::fs::FileTypeExt;
@@ -537,6 +548,7 @@ mod tests {
         let tmp_b = tb.path().to_path_buf();
         let e = commit_all(vec![ta, tb]).unwrap_err();
         assert_eq!(e.path, a, "{e}");
+        assert!(!e.to_string().contains("already replaced"), "{e}");
         assert!(!tmp_a.exists() && !tmp_b.exists());
         assert_eq!(std::fs::read(&b).unwrap(), b"old b");
         assert_eq!(names(d.path()), ["a.txt", "b.txt"]);
@@ -552,6 +564,26 @@ mod tests {
         assert!(!tmp_b.exists(), "{} left behind", tmp_b.display());
         assert_eq!(std::fs::read(&a).unwrap(), b"new a");
         assert_eq!(names(d.path()), ["a.txt", "b.txt"]);
+    }
+
+    #[test]
+    fn commit_all_writes_a_device_in_place_beside_the_files_it_renames() {
+        // A device cannot be synced (EINVAL): it is written in place, only the files are.
+        let d = tempfile::tempdir().unwrap();
+        let null = device(d.path(), "null", 3);
+        let a = d.path().join("a.txt");
+        let (tn, ta) = (TempFile::new(&null).unwrap(), TempFile::new(&a).unwrap());
+        assert!(tn.is_stream() && !ta.is_stream());
+        std::fs::write(ta.path(), b"new a").unwrap();
+        std::fs::write(tn.path(), b"gone").unwrap();
+        let done = commit_all(vec![tn, ta]).unwrap();
+        assert_eq!(done, [null.clone(), a.clone()]);
+        assert_eq!(std::fs::read(&a).unwrap(), b"new a");
+        use std::os::unix::fs::FileTypeExt;
+        assert!(std::fs::metadata(&null)
+            .unwrap()
+            .file_type()
+            .is_char_device());
     }
 
     #[test]

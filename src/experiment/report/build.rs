@@ -727,7 +727,21 @@ mod tests {
             unknown,
             run(Approach::Flc, 4, 1, Outcome::Reached, 150.0), // no knowledge base
         ];
-        let rows = training_rows(&trainings, &recs);
+        // Trainings that are not the manual FLC on the same scenarios, listed first: an
+        // nn-flc training of another case, and another approach's on the same scenarios.
+        let decoy = |t: &TrainingRecording, name: &str| {
+            let mut d = t.clone();
+            d.result.kb_digest = name.into();
+            d.progress.truncate(1);
+            d.progress[0].stats.mean_travel_time_s = 999.0;
+            d.progress[0].stats.failures = 99;
+            d
+        };
+        let mut other_case = decoy(nn, "nn-flc of another case");
+        other_case.config.case += 1;
+        let mut all = vec![other_case, decoy(ga, "ga-flc on the same scenarios")];
+        all.extend(trainings.iter().cloned());
+        let rows = training_rows(&all, &recs);
         let keys: Vec<(usize, Approach)> = rows.iter().map(|r| (r.obstacles, r.approach)).collect();
         assert_eq!(
             keys,
@@ -770,5 +784,57 @@ mod tests {
                 Some(manual.stats.failures)
             );
         }
+    }
+
+    #[test]
+    fn the_report_of_a_folder_reads_its_recordings_and_says_what_it_left_out() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let e = build(d).unwrap_err().to_string();
+        let shown = d.display();
+        assert_eq!(
+            e,
+            format!(
+                "{shown} holds no recordings (*.mcap); run `navrec experiment --out {shown}` first"
+            )
+        );
+        std::fs::write(d.join("bad.mcap"), b"not a recording").unwrap();
+        let e = build(d).unwrap_err().to_string();
+        let head = format!("none of the 1 recordings in {shown} can be read:\n  bad.mcap: ");
+        assert!(e.starts_with(&head), "{e}");
+        // Two of the shipped samples beside it: the report of those two, the bad one listed.
+        let samples = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings");
+        for f in ["default-n8-s1000011.mcap", "flc-n8-s1000011.mcap"] {
+            std::fs::copy(samples.join(f), d.join(f)).unwrap();
+        }
+        let (report, recs) = build(d).unwrap();
+        assert_eq!(recs.len(), 2);
+        let files: Vec<&str> = report.runs.iter().map(|r| r.file.as_str()).collect();
+        assert_eq!(files, ["default-n8-s1000011.mcap", "flc-n8-s1000011.mcap"]);
+        let skipped: Vec<&str> = report.skipped.iter().map(|s| s.file.as_str()).collect();
+        assert_eq!(skipped, ["bad.mcap"]);
+        assert_eq!(report.time_limit_s, LIMIT);
+        assert_eq!(report.format_version, recs[0].config.format_version);
+        assert_eq!(report.dir, d);
+        for (row, r) in report.runs.iter().zip(&recs) {
+            let expected = run_row(r, LIMIT);
+            assert_eq!(
+                (row.approach, row.travel_time_s, row.time_with_failures_s),
+                (
+                    expected.approach,
+                    expected.travel_time_s,
+                    expected.time_with_failures_s
+                )
+            );
+        }
+        let cells: Vec<(usize, u8)> = report
+            .table
+            .iter()
+            .map(|c| (c.obstacles, c.approach_number))
+            .collect();
+        assert_eq!(cells, [(8, 1), (8, 2)]);
+        assert!(report.missing.is_empty() && report.warnings.is_empty());
+        // One scenario, both approaches: one paired comparison of the two.
+        assert_eq!(report.comparisons.len(), 1, "{:?}", report.comparisons);
     }
 }
