@@ -507,7 +507,7 @@ mod tests {
 
     #[test]
     fn table_2_has_one_cell_per_n_and_approach_with_its_means_counts_and_the_papers_numbers() {
-        let recs = [
+        let mut recs = vec![
             run(Approach::Default, 8, 1, Outcome::Reached, 160.0),
             collided(
                 run(Approach::Flc, 4, 1, Outcome::Collision, 90.0),
@@ -532,7 +532,6 @@ mod tests {
             run(Approach::VelocityObstacle, 4, 1, Outcome::Reached, 140.0),
             run(Approach::Default, 4, 3, Outcome::Timeout, 324.0),
         ];
-        let mut recs = recs.to_vec();
         recs[1].config.kb_fitness = Some("flc fitness".into());
         recs[2].summary.stalls = 2;
         recs[4].summary.stalls = 1;
