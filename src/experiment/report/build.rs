@@ -507,7 +507,7 @@ mod tests {
 
     #[test]
     fn table_2_has_one_cell_per_n_and_approach_with_its_means_counts_and_the_papers_numbers() {
-        let mut recs = vec![
+        let mut recs = [
             run(Approach::Default, 8, 1, Outcome::Reached, 160.0),
             collided(
                 run(Approach::Flc, 4, 1, Outcome::Collision, 90.0),
