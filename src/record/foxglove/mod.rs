@@ -487,6 +487,61 @@ mod tests {
         assert_eq!(planned_path(&[], Some(&end)), [Vec2::new(2.9, 0.4)]);
     }
 
+    /// The frames of the default run among 4 obstacles of scenario 1.
+    fn run_frames() -> Vec<Frame> {
+        let m = crate::params::ModelParams::default();
+        let sc = crate::world::Scenario::generate(4, 1, &m).expect("a scenario");
+        let robot = crate::params::RobotParams::default();
+        let setup = crate::sim::RunSetup::builtin(crate::control::Approach::Default, sc, robot, m)
+            .expect("a setup");
+        let mut frames = Vec::new();
+        crate::sim::run(&setup, None, &mut frames, crate::sim::RunMode::Recorded).expect("run");
+        frames
+    }
+
+    /// The log times of the scene updates among `messages`.
+    fn scene_times(messages: &[Message]) -> Vec<u64> {
+        let scene = messages.iter().filter(|m| m.topic == topics::SCENE);
+        scene.map(|m| m.log_time).collect()
+    }
+
+    #[test]
+    fn a_run_cut_short_gets_the_scene_update_of_its_last_step_when_it_is_finished() {
+        let frames = run_frames();
+        // Cut after the first recorded state of the third decision's step (its decision
+        // point), which is pending: its update waits for the step's end.
+        let third = (0..frames.len())
+            .filter(|&i| matches!(frames[i], Frame::Decision(_)))
+            .nth(2)
+            .expect("three decisions");
+        let (cut, pending_t) = (third..frames.len())
+            .find_map(|i| match &frames[i] {
+                Frame::RobotState(s) => Some((i + 1, s.t)),
+                _ => None,
+            })
+            .expect("a state after the third decision");
+        let mut fox = Foxglove::new();
+        let mut out = Vec::new();
+        for f in &frames[..cut] {
+            fox.on_frame(f, &mut out).expect("messages");
+        }
+        let before = scene_times(&out);
+        assert!(!before.contains(&crate::record::log_time_ns(pending_t)));
+        fox.finish(&mut out).expect("finish");
+        let after = scene_times(&out);
+        assert_eq!(after.len(), before.len() + 1, "one update more: {after:?}");
+        assert_eq!(after.last(), Some(&crate::record::log_time_ns(pending_t)));
+        // A whole run has nothing left to finish.
+        let mut fox = Foxglove::new();
+        let mut out = Vec::new();
+        for f in &frames {
+            fox.on_frame(f, &mut out).expect("messages");
+        }
+        let n = out.len();
+        fox.finish(&mut out).expect("finish");
+        assert_eq!(out.len(), n);
+    }
+
     #[test]
     fn collisions_and_deadlocks_are_errors_stalls_warnings_and_the_rest_information() {
         use crate::frame::EventKind::*;
