@@ -228,10 +228,9 @@ impl Foxglove {
     fn state(&mut self, s: &RobotStateMsg, out: &mut Vec<Message>) -> serde_json::Result<()> {
         let first = self.last.is_none();
         self.motion(s, out)?;
-        let starts_next = self
-            .next
-            .as_ref()
-            .is_some_and(|d| d.step == Some(s.step) && s.t >= d.t - 1e-9);
+        // A decision's step starts at the first state recorded after it (the simulator
+        // records a step's states after its decision, the first at the decision's time).
+        let starts_next = self.next.as_ref().is_some_and(|d| d.step == Some(s.step));
         if first || starts_next || s.phase == Phase::Stopped {
             out.push(self.path_message(s.t)?);
         }
