@@ -486,6 +486,53 @@ mod tests {
         assert_eq!(planned_path(&[], Some(&end)), [Vec2::new(2.9, 0.4)]);
     }
 
+    #[test]
+    fn the_transforms_and_the_path_so_far_follow_a_turn_between_two_states() {
+        // 25 deg a second for 2 s from (2, 0) at 1 m/s: 50 deg, 5 pieces, then stopped.
+        let turning = state(2.0, 2.0, Phase::Turn, 0.0, 25f64.to_radians());
+        let seg = turning.segment(2.0);
+        let (end, end_heading, _) = seg.at(2.0);
+        let mut stopped = state(4.0, end.x, Phase::Stopped, 0.0, 0.0);
+        (stopped.y, stopped.theta, stopped.speed) = (end.y, end_heading, 0.0);
+        let mut fox = Foxglove::new();
+        let mut out = Vec::new();
+        for s in [&turning, &stopped] {
+            fox.on_frame(&Frame::RobotState(s.clone()), &mut out)
+                .expect("messages");
+        }
+        let along: Vec<(f64, Vec2, f64)> = (0..=5)
+            .map(|k| {
+                let tau = 2.0 * f64::from(k) / 5.0;
+                let (p, heading, _) = seg.at(tau);
+                (2.0 + tau, p, heading)
+            })
+            .collect();
+        let json =
+            |m: &Message| -> serde_json::Value { serde_json::from_slice(&m.data).expect("JSON") };
+        // The path so far, when the robot stops: its start, 4 poses along the turn, its end.
+        let path = out.iter().filter(|m| m.topic == topics::PATH).last();
+        let poses: Vec<Pose> = along
+            .iter()
+            .map(|(_, p, h)| Pose::planar(p.x, p.y, 0.0, *h))
+            .collect();
+        let expected = serde_json::to_value(&poses).expect("JSON");
+        assert_eq!(json(path.expect("a path")).get("poses"), Some(&expected));
+        // A transform at each: its time and where the robot is.
+        let tf: Vec<(u64, serde_json::Value)> = out
+            .iter()
+            .filter(|m| m.topic == topics::TF)
+            .map(|m| (m.log_time, json(m)["transforms"][0]["translation"].clone()))
+            .collect();
+        let expected: Vec<(u64, serde_json::Value)> = along
+            .iter()
+            .map(|(t, p, _)| {
+                let at = serde_json::to_value(Vector3::at(p.x, p.y, 0.0)).expect("JSON");
+                (crate::record::log_time_ns(*t), at)
+            })
+            .collect();
+        assert_eq!(tf, expected);
+    }
+
     /// The frames of the default run among 4 obstacles of scenario 1.
     fn run_frames() -> Vec<Frame> {
         let m = crate::params::ModelParams::default();
