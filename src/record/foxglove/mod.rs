@@ -510,7 +510,7 @@ mod tests {
         let json =
             |m: &Message| -> serde_json::Value { serde_json::from_slice(&m.data).expect("JSON") };
         // The path so far, when the robot stops: its start, 4 poses along the turn, its end.
-        let path = out.iter().filter(|m| m.topic == topics::PATH).last();
+        let path = out.iter().rfind(|m| m.topic == topics::PATH);
         let poses: Vec<Pose> = along
             .iter()
             .map(|(_, p, h)| Pose::planar(p.x, p.y, 0.0, *h))
