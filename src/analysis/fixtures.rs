@@ -89,8 +89,8 @@ pub fn summary(outcome: Outcome, travel_time_s: f64, distance_to_goal_m: f64) ->
     }
 }
 
-/// The `/run/config` of a default-behaviour run among `n` obstacles of scenario `seed`.
-pub fn config(n: usize, seed: u64) -> RunConfig {
+/// The default-behaviour run among `n` obstacles of scenario `seed`, on the default model.
+pub fn setup(n: usize, seed: u64) -> crate::sim::RunSetup {
     let m = crate::params::ModelParams::default();
     let scenario = crate::world::Scenario::generate(n, seed, &m).expect("a scenario");
     crate::sim::RunSetup::builtin(
@@ -100,7 +100,11 @@ pub fn config(n: usize, seed: u64) -> RunConfig {
         m,
     )
     .expect("a setup")
-    .config()
+}
+
+/// The `/run/config` of [`setup`]'s run.
+pub fn config(n: usize, seed: u64) -> RunConfig {
+    setup(n, seed).config()
 }
 
 /// A recording of `decisions` of the default run among 4 obstacles of seed 1, timing out

@@ -535,11 +535,7 @@ mod tests {
 
     /// The frames of the default run among 4 obstacles of scenario 1.
     fn run_frames() -> Vec<Frame> {
-        let m = crate::params::ModelParams::default();
-        let sc = crate::world::Scenario::generate(4, 1, &m).expect("a scenario");
-        let robot = crate::params::RobotParams::default();
-        let setup = crate::sim::RunSetup::builtin(crate::control::Approach::Default, sc, robot, m)
-            .expect("a setup");
+        let setup = crate::analysis::fixtures::setup(4, 1);
         let mut frames = Vec::new();
         crate::sim::run(&setup, None, &mut frames, crate::sim::RunMode::Recorded).expect("run");
         frames
